@@ -24,8 +24,6 @@ def main(repeats: int = 6, duration_s: float = 120.0) -> None:
                     c.run(None)
                     times[variant].append(time.perf_counter() - t0)
                     continue
-                if variant == "native":
-                    c._native_aircraft()
                 fdm = bench._plain_fdm(c)
                 with cosim.captured_output(True):
                     t0 = time.perf_counter()

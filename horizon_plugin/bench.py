@@ -101,7 +101,6 @@ def _script_120s(work: Path) -> Path:
     text = src.read_text().replace('end="70.0"', 'end="125.0"')
     out = work / "bench_turn_entry_120s.xml"
     out.write_text(text)
-    (work / "init_300kmh_2000m.xml").write_text((PROJECT_SCRIPTS_DIR / "init_300kmh_2000m.xml").read_text())
     return out
 
 
@@ -121,14 +120,14 @@ def _plain_fdm(c: Any) -> Any:
     from .cosim import (
         TrimResult,
         _initial_speed_altitude,
-        _initialization_file,
         _prepared_script,
         captured_output,
         engage_autopilot,
     )
 
-    script = _prepared_script(c.scenario, c.aircraft, c.aircraft_base, c.work)
-    tas, alt, _psi = _initial_speed_altitude(_initialization_file(c.scenario))
+    c._aircraft_copy()  # the aircraft as flown: with the native system only for --native
+    script = _prepared_script(c.scenario, c.aircraft, c.aircraft_base, c.work, c.init_file)
+    tas, alt, _psi = _initial_speed_altitude(c.init_file)
     with captured_output(True) as console:
         fdm = c._new_fdm(console)
         fdm.get_property_manager().get_node(P.AP_ARMED.name, True).set_double_value(1.0)
@@ -177,8 +176,6 @@ def run_bench(
                 say(f"{variant} {r + 1}/{repeats}")
                 path = csv_script if variant == "d_jsbsim_csv" else script
                 with Cosim(path, duration_s=duration_s, native=variant == "g_native_bare") as c:
-                    if variant == "g_native_bare":
-                        c._native_aircraft()
                     if variant in ("a_bare", "d_jsbsim_csv", "g_native_bare"):
                         # bare JSBSim as a user runs a script: load, initialize, step (the autopilot
                         # engaged at the initial condition's speed and altitude; the project's trim

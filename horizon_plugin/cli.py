@@ -11,6 +11,7 @@ from typing import Any
 
 import orjson
 
+from . import __version__
 from .errors import HorizonError, UserInputError
 
 
@@ -59,6 +60,19 @@ def cmd_paper(args: argparse.Namespace) -> int:
                 f"wrote {args.out}/paper_rows.csv, paper_summary.csv, paper.txt, paper.json, paper_xy.png\n"
             )
     return 0
+
+
+def _json_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout (nothing else)")
+
+
+def _root_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--root",
+        metavar="DIR",
+        help="a JSBSim root (aircraft/, engine/, systems/, scripts/) searched before the project's "
+        "aircraft and scenarios and JSBSim's stock aircraft",
+    )
 
 
 def _params_args(p: argparse.ArgumentParser) -> None:
@@ -143,6 +157,8 @@ def cmd_run(args: argparse.Namespace) -> int:
         params=params,
         verbose=args.verbose,
         duration_s=args.duration_s,
+        native=args.native,
+        root=args.root,
     )
     obj = res.to_dict()
     if args.json:
@@ -187,17 +203,20 @@ def cmd_compare(args: argparse.Namespace) -> int:
 
 
 def cmd_study(args: argparse.Namespace) -> int:
+    from .cosim import check_root, scenario_scripts
     from .report import summary_text
     from .study import run_study
 
+    root = check_root(args.root)
     scripts = None
-    if args.scripts:
-        from .cosim import scenario_scripts
-
-        scripts = scenario_scripts(args.scripts)
+    folder = args.scripts or (str(root / "scripts") if root is not None else None)
+    if folder:
+        scripts = scenario_scripts(folder)
         if not scripts:
-            raise UserInputError(f"--scripts {args.scripts}: no JSBSim scripts there")
-    res = run_study(args.out, scripts=scripts, aircraft=args.aircraft, quiet=args.json)
+            raise UserInputError(
+                f"{folder}: no JSBSim scripts there (expected *.xml with a <runscript> root)"
+            )
+    res = run_study(args.out, scripts=scripts, aircraft=args.aircraft, quiet=args.json, root=root)
     if args.json:
         _print_json({"out": str(res.out), "summary": res.summary, "failures": res.failures})
     else:
@@ -205,6 +224,9 @@ def cmd_study(args: argparse.Namespace) -> int:
         sys.stdout.write(f"report: {res.out / 'report.md'}\n")
         for name, why in res.failures:
             sys.stderr.write(f"horizon study: scenario {name} failed: {why}\n")
+    if not res.summary:
+        sys.stderr.write("horizon study: no scenario was flown and compared; the report says nothing\n")
+        return 1
     return 1 if res.failures else 0
 
 
@@ -226,8 +248,10 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
+    from .layout import find_shipped
     from .sweep import run_sweep
 
+    config = find_shipped(args.config) or Path(args.config)
     executor = None
     client = None
     if args.scheduler:
@@ -242,12 +266,13 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         executor = client.get_executor()
     try:
         rows = run_sweep(
-            args.config,
+            config,
             args.out,
             executor=executor,
             jobs=args.jobs,
             keep_logs=args.keep_logs,
             progress=not args.json,
+            root=args.root,
         )
     finally:
         if client is not None:
@@ -355,10 +380,11 @@ def build_parser() -> argparse.ArgumentParser:
         "enters and flies a turn: the instrument, the founding paper, a JSBSim co-simulation, MCAP logs "
         "and the study. Start with 'horizon study'.",
     )
-    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    p.add_argument("--version", action="version", version=f"horizon_plugin {__version__}")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser, metavar="COMMAND")
 
     sp = sub.add_parser("paper", help="reproduce the founding paper's Tables 2-4 and errors at 1 s")
-    sp.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    _json_arg(sp)
     sp.add_argument("--out", metavar="DIR", help="also write CSV, text, JSON and a PNG here")
     sp.set_defaults(func=cmd_paper)
 
@@ -378,7 +404,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sp.add_argument("--speed-kmh", type=float, default=300.0, metavar="V", help="speed, km/h (default 300)")
     sp.add_argument("--out", required=True, metavar="LOG", help="the MCAP log to write")
-    sp.add_argument("--json", action="store_true")
+    _json_arg(sp)
     _params_args(sp)
     sp.set_defaults(func=cmd_ramp)
 
@@ -393,14 +419,16 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument(
         "--native",
         action="store_true",
-        help="fly the exported JSBSim system (export-system) instead of the Python instrument",
+        help="fly the exported JSBSim system (export-system, with these parameters) aboard the aircraft "
+        "instead of the Python instrument; the log records which",
     )
-    sp.add_argument("--json", action="store_true")
+    _root_arg(sp)
+    _json_arg(sp)
     _params_args(sp)
     sp.set_defaults(func=cmd_run)
 
     sp = sub.add_parser("export-system", help="the instrument as a JSBSim <system> file")
-    sp.add_argument("--out", required=True, metavar="FILE")
+    sp.add_argument("--out", required=True, metavar="FILE", help="the <system> XML file to write")
     sp.add_argument(
         "--prefix",
         default="instrumentation/gyro-horizon",
@@ -411,16 +439,17 @@ def build_parser() -> argparse.ArgumentParser:
     sp.set_defaults(func=cmd_export_system)
 
     sp = sub.add_parser("compare", help="realistic vs linear-ramp runs: figures, tables, report")
-    sp.add_argument("logs", nargs="+", metavar="LOG")
-    sp.add_argument("--out", required=True, metavar="DIR")
-    sp.add_argument("--json", action="store_true")
+    sp.add_argument("logs", nargs="+", metavar="LOG", help="MCAP logs of this project (JSBSim or ramp runs)")
+    sp.add_argument("--out", required=True, metavar="DIR", help="folder for the report and figures")
+    _json_arg(sp)
     sp.set_defaults(func=cmd_compare)
 
     sp = sub.add_parser("study", help="the main job: every scenario, its matched ramps, the report")
     sp.add_argument("--out", default="logs/study", metavar="DIR", help="output folder (default logs/study)")
     sp.add_argument("--scripts", metavar="DIR", help="scenario folder (default the project's scripts/)")
     sp.add_argument("--aircraft", metavar="NAME", help="fly this aircraft instead of the scripts' own")
-    sp.add_argument("--json", action="store_true")
+    _root_arg(sp)
+    _json_arg(sp)
     sp.set_defaults(func=cmd_study)
 
     sp = sub.add_parser("bench", help="speed of the plugin against bare JSBSim, in one process")
@@ -429,39 +458,43 @@ def build_parser() -> argparse.ArgumentParser:
         "--duration-s", type=float, default=120.0, metavar="S", help="simulated time (default 120)"
     )
     sp.add_argument("--out", metavar="FILE", help="also write the JSON result here")
-    sp.add_argument("--json", action="store_true")
+    _json_arg(sp)
     sp.set_defaults(func=cmd_bench)
 
     sp = sub.add_parser("sweep", help="many runs over a grid (TOML), local pool or Dask")
-    sp.add_argument("config", metavar="CONFIG")
-    sp.add_argument("--out", required=True, metavar="DIR")
+    sp.add_argument(
+        "config",
+        metavar="CONFIG",
+        help="a TOML sweep config (e.g. examples/sweep.toml, shipped with the package)",
+    )
+    sp.add_argument(
+        "--out", required=True, metavar="DIR", help="folder for results.csv and per-point results"
+    )
     sp.add_argument("-j", "--jobs", type=int, metavar="N", help="local worker processes (default: cores)")
     sp.add_argument("--scheduler", metavar="ADDRESS", help="a dask.distributed scheduler address")
     sp.add_argument("--keep-logs", action="store_true", help="keep every point's log in DIR/logs")
-    sp.add_argument("--json", action="store_true")
+    _root_arg(sp)
+    _json_arg(sp)
     sp.set_defaults(func=cmd_sweep)
 
     sp = sub.add_parser("info", help="what a log holds")
-    sp.add_argument("log", metavar="LOG")
-    sp.add_argument("--json", action="store_true")
+    sp.add_argument("log", metavar="LOG", help="an MCAP log of this project")
+    _json_arg(sp)
     sp.set_defaults(func=cmd_info)
 
     sp = sub.add_parser("replay", help="re-run the instrument on a log's recorded inputs")
-    sp.add_argument("log", metavar="LOG")
+    sp.add_argument("log", metavar="LOG", help="the MCAP log whose recorded inputs are replayed")
     sp.add_argument("--out", metavar="LOG2", help="write the replayed run as a new log")
-    sp.add_argument("--json", action="store_true")
+    _json_arg(sp)
     _params_args(sp)
     sp.set_defaults(func=cmd_replay)
 
     sp = sub.add_parser("recover", help="a valid log of everything before a truncation")
-    sp.add_argument("log", metavar="LOG")
-    sp.add_argument("--out", required=True, metavar="LOG2")
-    sp.add_argument("--json", action="store_true")
+    sp.add_argument("log", metavar="LOG", help="a damaged or unfinished log (e.g. a .partial file)")
+    sp.add_argument("--out", required=True, metavar="LOG2", help="the recovered log to write")
+    _json_arg(sp)
     sp.set_defaults(func=cmd_recover)
     return p
-
-
-COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

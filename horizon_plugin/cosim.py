@@ -31,6 +31,7 @@ from __future__ import annotations
 import contextlib
 import math
 import os
+import re
 import sys
 import tempfile
 import xml.etree.ElementTree as ET
@@ -41,21 +42,24 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from . import layout
 from . import properties as P
 from .errors import RunFailedError, UserInputError
 from .instrument import GyroHorizon, HorizonOutput, HorizonParams
 from .interrupts import check as check_interrupt
-from .runner import Collector, RollInSummary, step_instrument
+from .runner import Collector, RollInSummary, roll_in_missing, step_instrument
 from .samples import FdmSample
 
 os.environ.setdefault("JSBSIM_DEBUG", "0")
 import jsbsim
 
-REPO_ROOT = Path(__file__).resolve().parent.parent
-PROJECT_AIRCRAFT_DIR = REPO_ROOT / "aircraft"
-PROJECT_SCRIPTS_DIR = REPO_ROOT / "scripts"
+PROJECT_AIRCRAFT_DIR = layout.AIRCRAFT_DIR
+PROJECT_SCRIPTS_DIR = layout.SCRIPTS_DIR
 DEFAULT_AIRCRAFT = "a5m4"
 JSBSIM_ROOT = Path(jsbsim.get_default_root_dir())
+#: The file name (stem) of the exported gyro-horizon system the project's aircraft carries.
+NATIVE_SYSTEM = "gyro_horizon"
+_NATIVE_LINE = re.compile(r'[ \t]*<system\s+file="gyro_horizon"\s*/>[ \t]*\n?')
 
 
 # -- quiet C++ output --------------------------------------------------------------------
@@ -226,11 +230,33 @@ def script_ap_properties(path: Path) -> list[str]:
     return sorted(names)
 
 
-def resolve_aircraft(name: str) -> tuple[str, Path]:
+def check_root(root: str | Path | None) -> Path | None:
+    """A user's JSBSim root (``--root``): a folder with ``aircraft/`` (and optionally ``engine/``,
+    ``systems/``, ``scripts/``), or a one-line error."""
+    if root is None:
+        return None
+    r = Path(root)
+    if not r.is_dir():
+        raise UserInputError(f"--root {root}: no such folder (expected a JSBSim root with aircraft/)")
+    if not (r / "aircraft").is_dir() and not (r / "scripts").is_dir():
+        raise UserInputError(
+            f"--root {root}: neither aircraft/ nor scripts/ in it (expected a JSBSim root: aircraft/, "
+            "engine/, systems/, scripts/)"
+        )
+    return r.resolve()
+
+
+def aircraft_search_path(root: Path | None = None) -> list[Path]:
+    """Where aircraft are looked up, in order: a user's root, the project's, JSBSim's stock ones."""
+    bases = [root / "aircraft"] if root is not None and (root / "aircraft").is_dir() else []
+    return [*bases, PROJECT_AIRCRAFT_DIR, JSBSIM_ROOT / "aircraft"]
+
+
+def resolve_aircraft(name: str, root: Path | None = None) -> tuple[str, Path]:
     """An aircraft's name and the folder that holds its folder.
 
-    ``name`` is a name (looked up in the project's ``aircraft/`` first, then in JSBSim's) or the
-    path of an aircraft folder (``some/dir/myplane`` holding ``myplane.xml``).
+    ``name`` is a name (looked up in ``root/aircraft`` first, then the project's aircraft, then
+    JSBSim's) or the path of an aircraft folder (``some/dir/myplane`` holding ``myplane.xml``).
     """
     p = Path(name)
     if p.is_dir():
@@ -239,38 +265,76 @@ def resolve_aircraft(name: str) -> tuple[str, Path]:
         return p.name, p.resolve().parent
     if "/" in name or os.sep in name:
         raise UserInputError(f"aircraft {name!r}: no such aircraft folder")
-    return name, find_aircraft_dir(name)
+    return name, find_aircraft_dir(name, root)
 
 
-def find_aircraft_dir(name: str) -> Path:
-    """The folder holding aircraft ``name``: the project's ``aircraft/`` first, then JSBSim's."""
-    for base in (PROJECT_AIRCRAFT_DIR, JSBSIM_ROOT / "aircraft"):
+def find_aircraft_dir(name: str, root: Path | None = None) -> Path:
+    """The folder holding aircraft ``name``, along :func:`aircraft_search_path`."""
+    bases = aircraft_search_path(root)
+    for base in bases:
         if (base / name / f"{name}.xml").is_file():
             return base
     raise UserInputError(
-        f"aircraft {name!r}: not found in {PROJECT_AIRCRAFT_DIR} or in JSBSim's aircraft folder "
-        f"{JSBSIM_ROOT / 'aircraft'}"
+        f"aircraft {name!r}: not found in " + ", ".join(str(b) for b in bases) + f" (no {name}/{name}.xml)"
     )
 
 
-def _initialization_file(scenario: Scenario) -> Path:
+def resolve_script(name: str | Path, root: Path | None = None) -> Path:
+    """A scenario script as a user names it: a path, or a name in ``root/scripts`` or the package's.
+
+    ``scripts/turn_entry_25deg_1s_case_b.xml`` works from any working directory (the package's
+    own scenarios); a path that exists is taken as it is.
+    """
+    found = layout.find_shipped(name, *([root] if root is not None else []))
+    if found is None or not found.is_file():
+        where = f" (nor in {root / 'scripts'})" if root is not None else ""
+        raise UserInputError(
+            f"{name}: no such script file{where}; the project's scenarios are in {PROJECT_SCRIPTS_DIR}"
+        )
+    return found
+
+
+def _initialization_file(scenario: Scenario, aircraft_bases: list[Path] | None = None) -> Path:
+    """The script's initialization file: beside the script, else in the aircraft's folder.
+
+    JSBSim itself looks in the aircraft's folder (where the project's scenarios keep theirs, so
+    that plain JSBSim flies them); a file of that name beside the script is taken first, so that
+    a copied and edited script-and-initialization pair flies as edited.
+    """
     name = scenario.initialize if scenario.initialize.endswith(".xml") else scenario.initialize + ".xml"
-    for cand in (scenario.path.parent / name, PROJECT_AIRCRAFT_DIR / scenario.aircraft / name):
+    cands = [scenario.path.parent / name]
+    cands += [b / scenario.aircraft / name for b in (aircraft_bases or [PROJECT_AIRCRAFT_DIR])]
+    for cand in cands:
         if cand.is_file():
             return cand
-    raise UserInputError(f"{scenario.path}: initialization file {name} not found beside the script")
+    raise UserInputError(
+        f"{scenario.path}: initialization file {name} not found in the folder of aircraft "
+        f"{scenario.aircraft} (where JSBSim looks) nor beside the script"
+    )
 
 
-def _prepared_script(scenario: Scenario, aircraft: str, aircraft_base: Path, work: Path) -> Path:
+def initialization_file_for(script: str | Path, root: Path | None = None) -> Path | None:
+    """The initialization file a script names, found where :class:`Cosim` finds it (or ``None``)."""
+    try:
+        sc = parse_script(script)
+        return _initialization_file(sc, aircraft_search_path(root))
+    except UserInputError:
+        return None
+
+
+def _prepared_script(
+    scenario: Scenario, aircraft: str, aircraft_base: Path, work: Path, init: Path | None = None
+) -> Path:
     """A copy of the script naming the chosen aircraft, its initialization file made reachable.
 
-    JSBSim looks for a script's initialization file in the aircraft's folder; the project keeps
-    them beside the scripts, so the copy points at it by a path relative to that folder.
+    JSBSim looks for a script's initialization file in the aircraft's folder; when another
+    aircraft (or a copy of the aircraft) flies the script, the copy points at the file by a path
+    relative to that folder.
     """
     tree = ET.parse(scenario.path)
     use = tree.getroot().find("use")
     assert use is not None
-    init = _initialization_file(scenario)
+    init = init if init is not None else _initialization_file(scenario)
     rel = os.path.relpath(init.with_suffix(""), aircraft_base / aircraft)
     use.set("aircraft", aircraft)
     use.set("initialize", rel)
@@ -697,6 +761,12 @@ class Cosim:
         Show JSBSim's console output.
     duration_s
         Stop after this much simulated time (default: the script's end).
+    native
+        Fly the exported JSBSim ``<system>`` (:mod:`horizon_plugin.native`) instead of the Python
+        instrument; the log records which.
+    root
+        A JSBSim root (``aircraft/``, ``engine/``, ``systems/``, ``scripts/``) searched before the
+        project's data and JSBSim's stock aircraft.
     """
 
     def __init__(
@@ -707,9 +777,18 @@ class Cosim:
         verbose: bool = False,
         duration_s: float | None = None,
         native: bool = False,
+        root: str | Path | None = None,
     ) -> None:
-        self.scenario = parse_script(script)
-        self.aircraft, self.aircraft_base = resolve_aircraft(aircraft or self.scenario.aircraft)
+        self.root = check_root(root)
+        self.scenario = parse_script(resolve_script(script, self.root))
+        self.aircraft, self.aircraft_base = resolve_aircraft(aircraft or self.scenario.aircraft, self.root)
+        #: the aircraft's own folder, as found (the attachments come from here, not from a copy)
+        self.aircraft_source = self.aircraft_base / self.aircraft
+        self.init_file = _initialization_file(self.scenario, aircraft_search_path(self.root))
+        #: the aircraft carries the project's roll-in autopilot (the scenarios' ap/* properties act)
+        self.has_autopilot = 'file="horizon_autopilot"' in (
+            self.aircraft_source / f"{self.aircraft}.xml"
+        ).read_text(errors="replace")
         self.params = params if params is not None else HorizonParams()
         self.verbose = verbose
         self.duration_s = duration_s
@@ -731,49 +810,65 @@ class Cosim:
         self.close()
 
     def attachments(self) -> list[tuple[str, str, bytes]]:
-        """The script, its initialization file and the aircraft file, for the log."""
+        """The script, its initialization file and the aircraft's files, for the log."""
         out = [(f"script/{self.scenario.path.name}", "application/xml", self.scenario.path.read_bytes())]
-        init = _initialization_file(self.scenario)
+        init = self.init_file
         out.append((f"script/{init.name}", "application/xml", init.read_bytes()))
-        ac = self.aircraft_base / self.aircraft / f"{self.aircraft}.xml"
+        src = self.aircraft_source
+        ac = src / f"{self.aircraft}.xml"
         out.append((f"aircraft/{ac.name}", "application/xml", ac.read_bytes()))
-        for sub in ("Systems", "Engines"):
-            d = self.aircraft_base / self.aircraft / sub
-            if d.is_dir() and self.aircraft_base == PROJECT_AIRCRAFT_DIR:
-                for f in sorted(d.glob("*.xml")):
-                    out.append((f"aircraft/{sub}/{f.name}", "application/xml", f.read_bytes()))
+        if src.parent != JSBSIM_ROOT / "aircraft":  # a stock aircraft is named by its JSBSim version
+            for sub in ("Systems", "Engines"):
+                d = src / sub
+                if d.is_dir():
+                    for f in sorted(d.glob("*.xml")):
+                        out.append((f"aircraft/{sub}/{f.name}", "application/xml", f.read_bytes()))
         return out
 
-    def _native_aircraft(self) -> None:
-        """A copy of the aircraft folder with the exported gyro-horizon system included (--native)."""
+    def _aircraft_copy(self) -> None:
+        """The aircraft as this run flies it, in the work folder when it must differ from the source.
+
+        ``--native``: a copy carrying the exported gyro-horizon system with this run's parameters
+        (added with one ``<system file="gyro_horizon"/>`` line if the aircraft lacks it). Python
+        instrument: an aircraft that carries the native system (the project's A5M4 does, for plain
+        JSBSim) is flown as a copy without it, so that only the Python instrument publishes.
+        """
         import shutil
 
         from .native import write_system
 
-        src = self.aircraft_base / self.aircraft
+        src = self.aircraft_source
+        xml_text = (src / f"{self.aircraft}.xml").read_text()
+        has_native = _NATIVE_LINE.search(xml_text) is not None
+        if not self.native and not has_native:
+            return
         base = self.work / "aircraft"
         dst = base / self.aircraft
         if not dst.exists():
             shutil.copytree(src, dst)
-            (dst / "Systems").mkdir(exist_ok=True)
-            write_system(dst / "Systems" / "gyro_horizon.xml", self.params)
             xml = dst / f"{self.aircraft}.xml"
-            text = xml.read_text()
-            if "</fdm_config>" not in text:
-                raise UserInputError(f"{src}: no </fdm_config> to add the gyro-horizon system to")
-            xml.write_text(text.replace("</fdm_config>", '  <system file="gyro_horizon"/>\n</fdm_config>', 1))
+            if self.native:
+                (dst / "Systems").mkdir(exist_ok=True)
+                write_system(dst / "Systems" / f"{NATIVE_SYSTEM}.xml", self.params)
+                if not has_native:
+                    if "</fdm_config>" not in xml_text:
+                        raise UserInputError(f"{src}: no </fdm_config> to add the gyro-horizon system to")
+                    xml_text = xml_text.replace(
+                        "</fdm_config>", f'  <system file="{NATIVE_SYSTEM}"/>\n</fdm_config>', 1
+                    )
+            else:
+                xml_text = _NATIVE_LINE.sub("", xml_text)
+            xml.write_text(xml_text)
         self.aircraft_base = base
 
     def load(self) -> None:
         """Create the FDM, load the script (and aircraft), trim, engage the autopilot."""
-        if self.native:
-            self._native_aircraft()
-        script = _prepared_script(self.scenario, self.aircraft, self.aircraft_base, self.work)
-        init = _initialization_file(self.scenario)
-        tas, alt, psi = _initial_speed_altitude(init)
+        self._aircraft_copy()
+        script = _prepared_script(self.scenario, self.aircraft, self.aircraft_base, self.work, self.init_file)
+        tas, alt, psi = _initial_speed_altitude(self.init_file)
         with captured_output(not self.verbose) as console:
             fdm = self._new_fdm(console)
-            if self.aircraft_base != PROJECT_AIRCRAFT_DIR:
+            if not self.has_autopilot:
                 # another aircraft has no roll-in autopilot: create the ap/* properties the script
                 # sets or tests, so that it loads (they act on nothing there)
                 pm0 = fdm.get_property_manager()
@@ -796,12 +891,13 @@ class Cosim:
             # project's scenario events are gated on ap/armed, which stays 0 until the trim is done.
             pm = fdm.get_property_manager()
             pm.get_node(P.AP_ARMED.name, True).set_double_value(0.0)
+            pm.get_node(P.AP_PLUGIN_TRIM.name, True).set_double_value(1.0)
             if self.native:
                 fdm[P.NATIVE_CAGE] = 1.0  # the native gyro is caged (held erect) while trimming
             pm.get_node(P.AP_ENGAGED.name, True).set_double_value(0.0)
             try:
                 fdm.run_ic()
-                if pm.hasNode(P.AP_ALT_SETPOINT.name):
+                if self.has_autopilot:
                     # the project's aircraft: static trim, then flown level by its autopilot
                     self.trim = trim_level(fdm, tas, alt, psi)
                     self.autopilot = engage_autopilot(fdm, self.trim, self.scenario.mode_case)
@@ -820,6 +916,19 @@ class Cosim:
                 fdm[P.NATIVE_CAGE] = 0.0  # release the native gyro, erect, at the scenario's start
         self.fdm = fdm
 
+    def _check_roll_in(self, col: Collector) -> None:
+        """Fail a scenario whose roll-in never happened (e.g. its autopilot acts on nothing here)."""
+        why = roll_in_missing(np.asarray(col.t_s), np.asarray(col.roll_rad), self.scenario.roll_in_start_s)
+        if why is not None:
+            hint = (
+                " (this aircraft has no horizon_autopilot system, so the script's ap/* commands act on "
+                "nothing: fly a scenario that moves the controls itself, e.g. turn_entry_25deg_1s_pilot.xml, "
+                "or give the aircraft the project's Systems/horizon_autopilot.xml)"
+                if not self.has_autopilot
+                else ""
+            )
+            raise RunFailedError(f"{self.scenario.path.name} on aircraft {self.aircraft}: {why}{hint}")
+
     def _jsbsim_error(self, exc: BaseException, what: str) -> Exception:
         """One line for a JSBSim exception: a missing property is the aircraft's (or script's) fault."""
         msg = " ".join(str(exc).split())
@@ -836,8 +945,13 @@ class Cosim:
             fdm.set_debug_level(1 if self.verbose else 0)
             fdm.set_output_path(str(self.work))
             fdm.set_aircraft_path(str(self.aircraft_base))
-            fdm.set_engine_path(str(JSBSIM_ROOT / "engine"))
-            fdm.set_systems_path(str(JSBSIM_ROOT / "systems"))
+            r = self.root
+            fdm.set_engine_path(
+                str(r / "engine" if r is not None and (r / "engine").is_dir() else JSBSIM_ROOT / "engine")
+            )
+            fdm.set_systems_path(
+                str(r / "systems" if r is not None and (r / "systems").is_dir() else JSBSIM_ROOT / "systems")
+            )
             create_output_properties(fdm)
         except Exception as exc:
             raise RunFailedError(
@@ -969,6 +1083,7 @@ class Cosim:
                         progress(k * dt)
                     if not alive:
                         break
+            self._check_roll_in(col)
         except BaseException as exc:
             status = "incomplete"
             reason = "interrupted" if isinstance(exc, KeyboardInterrupt) else str(exc)
@@ -1003,13 +1118,14 @@ def run_script(
     keep_all: bool = False,
     duration_s: float | None = None,
     native: bool = False,
+    root: str | Path | None = None,
 ) -> CosimResult:
     """Load, trim and fly one script with the instrument coupled; log it if ``log_path`` is given.
 
     ``native``: fly the exported JSBSim system (``horizon export-system``) instead of the Python
-    instrument, and log its outputs in the same format.
+    instrument, and log its outputs in the same format. ``root``: a user's JSBSim root.
     """
-    with Cosim(script, aircraft, params, verbose, duration_s, native) as c:
+    with Cosim(script, aircraft, params, verbose, duration_s, native, root) as c:
         return c.run(log_path, keep_all=keep_all)
 
 

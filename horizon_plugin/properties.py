@@ -81,6 +81,9 @@ IC_R = Prop("ic/r-rad_sec", "rad/s")
 AP_ENGAGED = Prop("ap/engaged", "1")
 #: Scenario events are gated on this: 0 while the plugin trims, 1 from the scenario's start.
 AP_ARMED = Prop("ap/armed", "1")
+#: 1 once the plugin has trimmed and engaged the autopilot itself: the scripts' plain-JSBSim
+#: ``engage`` event (which applies the shipped trim at t = 0) then stays silent
+AP_PLUGIN_TRIM = Prop("ap/plugin-trim", "1")
 AP_ROLL_IN_START = Prop("ap/roll-in-start-s", "s")
 AP_MODE_CASE_A = Prop("ap/mode-case-a", "1")
 AP_ALT_SETPOINT = Prop("ap/altitude-setpoint-ft", "ft", FT_TO_M)

@@ -68,6 +68,32 @@ def summarize(
     )
 
 
+#: A roll-in has happened when the bank exceeds this within :data:`ROLL_IN_WINDOW_S` of its start, rad.
+ROLL_IN_MIN_BANK_RAD = math.radians(5.0)
+#: The time after the stated roll-in start within which the bank must pass the threshold, s.
+ROLL_IN_WINDOW_S = 3.0
+
+
+def roll_in_missing(t_s: np.ndarray, roll_rad: np.ndarray, roll_in_start_s: float) -> str | None:
+    """Why a run's roll-in did not happen, or ``None`` when it did (or the run ended too early to say).
+
+    A scenario states its roll-in start; the bank must pass 5 deg within 3 s of it (every
+    scenario of the project reaches 20 deg within 1.2 s).
+    """
+    t_end = roll_in_start_s + ROLL_IN_WINDOW_S
+    if t_s.size == 0 or t_s[-1] < t_end:
+        return None
+    window = (t_s >= roll_in_start_s) & (t_s <= t_end)
+    peak = float(np.max(np.abs(roll_rad[window]))) if window.any() else 0.0
+    if peak >= ROLL_IN_MIN_BANK_RAD:
+        return None
+    return (
+        f"the roll-in never happened: the bank stayed below {math.degrees(ROLL_IN_MIN_BANK_RAD):.0f} deg "
+        f"(largest {math.degrees(peak):.3f} deg) in the {ROLL_IN_WINDOW_S:.0f} s after roll_in_start_s = "
+        f"{roll_in_start_s:g} s"
+    )
+
+
 class Collector:
     """A sink that keeps the few columns a summary needs (and optionally everything)."""
 

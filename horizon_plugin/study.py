@@ -20,7 +20,7 @@ import orjson
 
 from . import plots
 from .compare import Comparison, compare
-from .errors import HorizonError
+from .errors import HorizonError, UserInputError
 from .instrument import HorizonParams
 from .mcaplog import read_log
 from .metrics import ANALYSIS_TOPICS, run_metrics, series
@@ -119,7 +119,9 @@ def _write_csv(path: Path, rows: list[dict[str, Any]]) -> None:
             w.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in r.items()})
 
 
-def _scenario_task(script: Path, out_dir: Path, aircraft: str | None) -> dict[str, Any]:
+def _scenario_task(
+    script: Path, out_dir: Path, aircraft: str | None, root: Path | None = None
+) -> dict[str, Any]:
     """One scenario: fly it, match and fly its ramps, compare, draw, replay for the sensitivity.
 
     Runs in a worker process; returns plain, picklable results (or the failure).
@@ -128,7 +130,7 @@ def _scenario_task(script: Path, out_dir: Path, aircraft: str | None) -> dict[st
 
     log = out_dir / "logs" / f"{script.stem}.mcap"
     try:
-        cosim.run_script(script, log, aircraft=aircraft)
+        cosim.run_script(script, log, aircraft=aircraft, root=root)
     except HorizonError as exc:
         return {"name": script.stem, "failure": str(exc)}
     except Exception as exc:  # a bug must not lose the other scenarios; it is reported
@@ -149,10 +151,13 @@ def run_study(
     aircraft: str | None = None,
     quiet: bool = False,
     jobs: int | None = None,
+    root: Path | None = None,
 ) -> StudyResult:
     """Fly every scenario, match, compare, write the report; failures are collected, not raised.
 
-    Scenarios run in parallel on ``jobs`` processes (default: the machine's cores).
+    Scenarios run in parallel on ``jobs`` processes (default: the machine's cores). ``root``: a
+    user's JSBSim root (its aircraft are found before the project's). A study with no scenario
+    to fly is refused (:class:`UserInputError`).
     """
     import os
     from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -161,23 +166,25 @@ def run_study(
 
     from . import cosim
 
+    scripts = scripts if scripts is not None else cosim.scenario_scripts()
+    if not scripts:
+        raise UserInputError("no scenario scripts to fly (expected *.xml JSBSim scripts)")
     out_dir = Path(out)
     out_dir.mkdir(parents=True, exist_ok=True)
     (out_dir / "logs").mkdir(exist_ok=True)
     _clean(out_dir)
-    scripts = scripts if scripts is not None else cosim.scenario_scripts()
     jobs = jobs or min(len(scripts), os.cpu_count() or 1) or 1
     results: dict[str, dict[str, Any]] = {}
     bar = tqdm(total=len(scripts), desc="study", file=sys.stderr, disable=quiet, unit="scenario")
     if jobs == 1:
         for script in scripts:
-            results[script.stem] = _scenario_task(script, out_dir, aircraft)
+            results[script.stem] = _scenario_task(script, out_dir, aircraft, root)
             bar.update()
     else:
         import multiprocessing
 
         with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
-            futs = {pool.submit(_scenario_task, sc, out_dir, aircraft): sc for sc in scripts}
+            futs = {pool.submit(_scenario_task, sc, out_dir, aircraft, root): sc for sc in scripts}
             for fut in as_completed(futs):
                 sc = futs[fut]
                 try:

@@ -37,6 +37,7 @@ import itertools
 import math
 import os
 import tempfile
+import tomllib
 import xml.etree.ElementTree as ET
 from collections.abc import Callable
 from concurrent.futures import Executor, as_completed
@@ -45,7 +46,6 @@ from pathlib import Path
 from typing import Any
 
 import orjson
-import tomllib
 
 from .errors import HorizonError, UserInputError
 
@@ -103,8 +103,12 @@ class Point:
         return hashlib.sha256(blob).hexdigest()[:16]
 
 
-def load_config(path: str | Path) -> tuple[list[Point], Path]:
-    """Parse a sweep config into points (validated; errors name the file and the key)."""
+def load_config(path: str | Path, root: Path | None = None) -> tuple[list[Point], Path]:
+    """Parse a sweep config into points (validated; errors name the file and the key).
+
+    ``root``: a user's JSBSim root, where the points' scripts are looked for after the config's
+    own folder.
+    """
     p = Path(path)
     try:
         data = tomllib.loads(p.read_text())
@@ -136,7 +140,7 @@ def load_config(path: str | Path) -> tuple[list[Point], Path]:
         for key in ("bank_deg", "roll_in_time_s", "speed_kmh", "eps_per_s", "alpha_deg", "duration_s"):
             params[key] = float(params[key])
         if params["kind"] == "jsbsim":
-            params["script"] = str(_script_path(p.parent, params["script"]))
+            params["script"] = str(_script_path(p.parent, params["script"], root))
         points.append(Point(i, params))
     return points, p.parent
 
@@ -175,18 +179,21 @@ def _validate(path: Path, i: int, q: dict[str, Any]) -> None:
         raise bad("left", "true or false")
 
 
-def _script_path(base: Path, name: str) -> Path:
-    from .cosim import PROJECT_SCRIPTS_DIR
+def _script_path(base: Path, name: str, root: Path | None = None) -> Path:
+    from .layout import find_shipped
 
-    for cand in (base / name, PROJECT_SCRIPTS_DIR / name, Path(name)):
-        if cand.is_file():
-            return cand.resolve()
+    cand = base / name
+    if cand.is_file():
+        return cand.resolve()
+    found = find_shipped(name, *([root] if root is not None else []))
+    if found is not None and found.is_file():
+        return found.resolve()
     return (base / name).resolve()  # reported as a failed point when run
 
 
-def _scenario_copy(params: dict[str, Any], work: Path) -> Path:
+def _scenario_copy(params: dict[str, Any], work: Path, root: Path | None = None) -> Path:
     """The point's script: its roll-in command, ramp time, mode and speed rewritten."""
-    from .cosim import read_script_tree
+    from .cosim import initialization_file_for, read_script_tree
 
     src = Path(params["script"])
     tree = read_script_tree(src)
@@ -200,22 +207,28 @@ def _scenario_copy(params: dict[str, Any], work: Path) -> Path:
         if name == "ap/mode-case-a":
             s.set("value", "1" if params["case"] == "a" else "0")
     use = tree.getroot().find("use")
-    init_name = (use.get("initialize") if use is not None else None) or ""
-    init_src = src.parent / (init_name if init_name.endswith(".xml") else init_name + ".xml")
-    if init_src.is_file():
+    init_src = initialization_file_for(src, root)
+    if init_src is not None and use is not None:
+        # the point's own initialization file, beside its script copy under a name no aircraft
+        # folder holds (the aircraft's folder is searched first)
         itree = ET.parse(init_src)
         vt = itree.getroot().find("vt")
         if vt is not None:
             vt.set("unit", "FT/SEC")
             vt.text = f" {float(params['speed_kmh']) / 3.6 / 0.3048!r} "
-        itree.write(work / init_src.name)
+        point_init = f"{init_src.stem}_sweep_point"
+        itree.write(work / f"{point_init}.xml")
+        use.set("initialize", point_init)
     out = work / src.name
     tree.write(out)
     return out
 
 
-def run_point(params: dict[str, Any], log_dir: str | None = None) -> dict[str, Any]:
-    """One point, start to finish: returns its metrics, or its error (never raises for a bad point)."""
+def run_point(params: dict[str, Any], log_dir: str | None = None, root: str | None = None) -> dict[str, Any]:
+    """One point, start to finish: returns its metrics, or its error (never raises for a bad point).
+
+    ``root``: a user's JSBSim root for the point's aircraft and initialization file.
+    """
     from .instrument import HorizonParams
     from .mcaplog import read_log
     from .metrics import ANALYSIS_TOPICS, run_metrics, series
@@ -248,13 +261,15 @@ def run_point(params: dict[str, Any], log_dir: str | None = None) -> dict[str, A
             else:
                 from .cosim import run_script
 
-                script = _scenario_copy(params, work)
+                root_dir = Path(root) if root is not None else None
+                script = _scenario_copy(params, work, root_dir)
                 run_script(
                     script,
                     log,
                     aircraft=params["aircraft"],
                     params=inst,
                     duration_s=float(params["duration_s"]),
+                    root=root_dir,
                 )
             m = run_metrics(series(read_log(log, topics=ANALYSIS_TOPICS)))
             out.update(
@@ -290,13 +305,21 @@ def run_sweep(
     keep_logs: bool = False,
     progress: bool = True,
     on_result: Callable[[Point, dict[str, Any]], None] | None = None,
+    root: str | Path | None = None,
 ) -> list[dict[str, Any]]:
-    """Run every point not already done; return the rows of ``results.csv`` (config order)."""
+    """Run every point not already done; return the rows of ``results.csv`` (config order).
+
+    ``root``: a user's JSBSim root (scripts, aircraft, initialization files looked up there first).
+    """
     from concurrent.futures import ProcessPoolExecutor
 
     from tqdm import tqdm
 
-    points, _base = load_config(config)
+    from .cosim import check_root
+
+    root_dir = check_root(root)
+    root_str = str(root_dir) if root_dir is not None else None
+    points, _base = load_config(config, root_dir)
     out_dir = Path(out)
     (out_dir / "points").mkdir(parents=True, exist_ok=True)
     log_dir = out_dir / "logs" if keep_logs else None
@@ -316,7 +339,9 @@ def run_sweep(
         total=len(points), initial=len(points) - len(todo), desc="sweep", unit="point", disable=not progress
     )
     try:
-        futs = {executor.submit(run_point, p.params, str(log_dir) if log_dir else None): p for p in todo}
+        futs = {
+            executor.submit(run_point, p.params, str(log_dir) if log_dir else None, root_str): p for p in todo
+        }
         for fut in as_completed(futs):
             p = futs[fut]
             try:

@@ -4,12 +4,31 @@
     Turn entry to 25 deg of LEFT bank within 1 s at constant speed (case b): the mirror of
     turn_entry_25deg_1s_case_b.
     roll_in_start_s = 5.0 (also the property ap/roll-in-start-s). Trimmed level flight at
-    300 km/h, 2,000 m (init_300kmh_2000m.xml). Events are gated on ap/armed, which the plugin sets
-    once the aircraft is trimmed (its trim steps the FDM).
+    300 km/h, 2,000 m (aircraft/a5m4/init_300kmh_2000m.xml). Events are gated on ap/armed: 1 by
+    default (the autopilot declares it), so plain JSBSim flies the script as it is; the plugin holds
+    it at 0 while its own trim steps the FDM and arms it once trimmed.
   </description>
   <use aircraft="a5m4" initialize="init_300kmh_2000m"/>
   <run start="0.0" end="70.0" dt="0.008333333333333333">
     <property value="5.0"> ap/roll-in-start-s </property>
+    <event name="engage">
+      <description>
+        Plain JSBSim only: the control trims and setpoints of init_300kmh_2000m (the plugin's trim, written by
+        tools/write_trim.py), and the autopilot engaged at t = 0. The plugin trims and engages the
+        autopilot itself and sets ap/plugin-trim, so this never fires in its runs.
+      </description>
+      <condition logic="AND">
+        ap/armed eq 1
+        ap/plugin-trim eq 0
+      </condition>
+      <set name="fcs/elevator-cmd-norm" value="-0.0585489"/>
+      <set name="fcs/aileron-cmd-norm" value="0.03297"/>
+      <set name="fcs/rudder-cmd-norm" value="0.00697425"/>
+      <set name="ap/throttle-trim-norm" value="0.818342"/>
+      <set name="ap/altitude-setpoint-ft" value="6561.68"/>
+      <set name="ap/speed-setpoint-fps" value="273.403"/>
+      <set name="ap/engaged" value="1"/>
+    </event>
     <event name="modes">
       <condition> ap/armed eq 1 </condition>
       <set name="ap/mode-case-a" value="0"/>

@@ -15,6 +15,8 @@ from horizon_plugin import mcaplog
 #: The repository's root and its JSBSim scripts, for tests that run the shipped files.
 REPO = Path(__file__).resolve().parent.parent
 SCRIPTS = REPO / "scripts"
+#: the scenarios' initialization file, in the aircraft's folder (where JSBSim looks for it)
+INIT_FILE = REPO / "aircraft" / "a5m4" / "init_300kmh_2000m.xml"
 
 
 def horizon(*args: str, timeout: float = 300) -> subprocess.CompletedProcess[str]:

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import REPO, SCRIPTS, horizon
+from helpers import INIT_FILE, REPO, SCRIPTS, horizon
 
 from horizon_plugin import cosim, mcaplog
 from horizon_plugin.errors import RunFailedError, UserInputError
@@ -73,7 +73,7 @@ def test_aircraft_trims_straight_and_level_at_300_kmh(altitude_m, tmp_path):
     # accelerations below 0.05 m/s^2 - settle() raises otherwise).
     init = tmp_path / "init.xml"
     text = (
-        (SCRIPTS / "init_300kmh_2000m.xml")
+        (INIT_FILE)
         .read_text()
         .replace('<altitude unit="M"> 2000.0 </altitude>', f'<altitude unit="M"> {altitude_m} </altitude>')
     )
@@ -174,7 +174,7 @@ def test_script_event_reads_the_published_indication(tmp_path):
             '    <property value="0"> test/indicated-bank-seen </property>',
         )
     )
-    shutil.copy(SCRIPTS / "init_300kmh_2000m.xml", tmp_path)
+    shutil.copy(INIT_FILE, tmp_path)
     with cosim.Cosim(script, duration_s=8.0) as c:
         c.run()
         assert c.fdm["test/indicated-bank-seen"] == 1.0
@@ -299,7 +299,7 @@ def test_failed_trim(tmp_path):
     # 60 km/h is below the stall: no level flight there
     shutil.copy(SCRIPTS / "turn_entry_25deg_1s_case_b.xml", tmp_path / "s.xml")
     (tmp_path / "init_300kmh_2000m.xml").write_text(
-        (SCRIPTS / "init_300kmh_2000m.xml").read_text().replace("273.403325", "54.68")
+        (INIT_FILE).read_text().replace("273.403325", "54.68")
     )
     p = horizon("run", str(tmp_path / "s.xml"), "--out", str(tmp_path / "x.mcap"))
     _one_line_error(p, 1, "trim failed")
@@ -320,7 +320,7 @@ def test_run_into_the_ground_is_reported_and_the_log_marked_incomplete(tmp_path)
     </event>
   </run>"""
     (tmp_path / "dive.xml").write_text(src.replace("  </run>", dive))
-    shutil.copy(SCRIPTS / "init_300kmh_2000m.xml", tmp_path)
+    shutil.copy(INIT_FILE, tmp_path)
     out = tmp_path / "dive.mcap"
     p = horizon("run", str(tmp_path / "dive.xml"), "--out", str(out))
     _one_line_error(p, 1, "hit the ground")

@@ -13,7 +13,7 @@ import time
 from pathlib import Path
 
 import pytest
-from helpers import SCRIPTS, horizon, rewrite_log
+from helpers import INIT_FILE, SCRIPTS, horizon, rewrite_log
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -273,7 +273,7 @@ def test_inverted_and_vertical_flight_tumble_as_documented():
 def test_study_reports_failed_scenarios_and_finishes_the_others(tmp_path):
     scripts = tmp_path / "scripts"
     scripts.mkdir()
-    shutil.copy(SCRIPTS / "init_300kmh_2000m.xml", scripts)
+    shutil.copy(INIT_FILE, scripts)
     (scripts / "ok.xml").write_text(
         (SCRIPTS / "turn_entry_25deg_1s_case_b.xml").read_text().replace('end="70.0"', 'end="15.0"')
     )
@@ -284,7 +284,7 @@ def test_study_reports_failed_scenarios_and_finishes_the_others(tmp_path):
         .replace('initialize="init_300kmh_2000m"', 'initialize="slow"')
     )
     (scripts / "slow.xml").write_text(
-        (SCRIPTS / "init_300kmh_2000m.xml").read_text().replace("273.403325", "60.0")
+        (INIT_FILE).read_text().replace("273.403325", "60.0")
     )
     p = horizon("study", "--scripts", str(scripts), "--out", str(tmp_path / "out"))
     assert p.returncode == 1

@@ -12,7 +12,7 @@ from pathlib import Path
 import helpers
 import numpy as np
 import pytest
-from helpers import SCRIPTS
+from helpers import INIT_FILE, SCRIPTS
 
 from horizon_plugin import compare, matching, mcaplog, metrics, ramp
 from horizon_plugin.instrument import HorizonParams
@@ -69,7 +69,7 @@ def short_study(tmp_path_factory: pytest.TempPathFactory) -> Path:
     d = tmp_path_factory.mktemp("study")
     scripts = d / "scripts"
     scripts.mkdir()
-    shutil.copy(SCRIPTS / "init_300kmh_2000m.xml", scripts)
+    shutil.copy(INIT_FILE, scripts)
     (scripts / "entry.xml").write_text(
         (SCRIPTS / "turn_entry_25deg_1s_case_b.xml").read_text().replace('end="70.0"', 'end="25.0"')
     )

@@ -158,6 +158,9 @@
   </propulsion>
 
   <system file="horizon_autopilot"/>
+  <!-- the Sperry-type gyro horizon (horizon export-system, default parameters): plain JSBSim flies
+       it; the plugin's Python-instrument runs fly a copy of this aircraft without this line -->
+  <system file="gyro_horizon"/>
 
   <flight_control name="FCS">
     <!-- automatic mixture control: the fuel flow follows the air density (best power is at

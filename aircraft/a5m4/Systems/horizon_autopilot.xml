@@ -5,6 +5,12 @@
   throttle command when engaged.
 
   Inputs (set by scripts; the plugin sets the setpoints and engages it after trimming):
+    ap/armed                1 (the default): the scenario scripts' events may fire. The plugin holds
+                               it at 0 while its trim steps the FDM and sets it once trimmed; plain
+                               JSBSim leaves it at 1, and the scripts' "engage" event then gives the
+                               autopilot its setpoints and the control trims at t = 0.
+    ap/plugin-trim          0 (the default); the plugin sets 1: it trimmed and engaged the autopilot
+                               itself, so the scripts' plain-JSBSim "engage" event stays silent.
     ap/engaged              0/1
     ap/bank-hold            1: aileron tracks ap/bank-cmd-deg; 0: open-loop ap/aileron-step-norm
     ap/bank-cmd-deg         commanded bank, deg (right positive)
@@ -21,6 +27,8 @@
     and fcs/throttle-cmd-norm (written back unchanged while disengaged, so a trim is not upset).
 -->
 <system name="horizon_autopilot">
+  <property value="1"> ap/armed </property>
+  <property value="0"> ap/plugin-trim </property>
   <property value="0"> ap/engaged </property>
   <property value="0"> ap/bank-hold </property>
   <property value="0"> ap/bank-cmd-deg </property>

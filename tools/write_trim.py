@@ -1,0 +1,87 @@
+"""Write the plugin's trim into the shipped initialization file and scenario scripts (developer tool).
+
+Plain JSBSim (``jsbsim --root <repo> --script scripts/<scenario>.xml``) cannot run the plugin's
+trim (a root find in Python, then 90 s flown by the autopilot), so the trimmed state is written
+where JSBSim reads it: the angle of attack and sideslip into ``aircraft/a5m4/init_300kmh_2000m.xml``,
+the control trims and the autopilot's setpoints into each scenario's ``engage`` event (which fires
+at t = 0 in a plain run, and never in the plugin's, which engages the autopilot itself and sets
+ap/plugin-trim).
+
+Run it after changing the aircraft: ``python tools/write_trim.py``; ``tests/test_plain_jsbsim.py``
+fails when the shipped values drift from a fresh trim.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import sys
+from pathlib import Path
+
+from horizon_plugin import properties as P
+from horizon_plugin.cosim import Cosim
+
+REPO = Path(__file__).resolve().parent.parent
+INIT = REPO / "aircraft" / "a5m4" / "init_300kmh_2000m.xml"
+SCRIPTS = REPO / "scripts"
+
+ENGAGE = """    <event name="engage">
+      <description>
+        Plain JSBSim only: the control trims and setpoints of {init} (the plugin's trim, written by
+        tools/write_trim.py), and the autopilot engaged at t = 0. The plugin trims and engages the
+        autopilot itself and sets ap/plugin-trim, so this never fires in its runs.
+      </description>
+      <condition logic="AND">
+        ap/armed eq 1
+        ap/plugin-trim eq 0
+      </condition>
+{sets}      <set name="ap/engaged" value="1"/>
+    </event>
+"""
+
+
+def trimmed_values() -> tuple[dict[str, float], dict[str, float]]:
+    """The trim as the plugin flies it: (initialization values in deg, script settings)."""
+    with Cosim(SCRIPTS / "turn_entry_25deg_1s_case_b.xml") as c:
+        c.load()
+        f = c.fdm
+        init = {"alpha": math.degrees(f[P.ALPHA.name]), "beta": math.degrees(f[P.BETA.name])}
+        sets = {
+            # the pilot's commands: the autopilot's integrators start at zero in a plain run, so the
+            # whole trimmed deflection goes to the pilot's command
+            "fcs/elevator-cmd-norm": f["fcs/elevator-cmd-norm"] + f["ap/elevator-cmd-norm"],
+            "fcs/aileron-cmd-norm": f["fcs/aileron-cmd-norm"] + f["ap/aileron-cmd-norm"],
+            "fcs/rudder-cmd-norm": f["fcs/rudder-cmd-norm"] + f["ap/rudder-cmd-norm"],
+            "ap/throttle-trim-norm": f["fcs/throttle-cmd-norm"],
+            "ap/altitude-setpoint-ft": f[P.AP_ALT_SETPOINT.name],
+            "ap/speed-setpoint-fps": f[P.AP_SPEED_SETPOINT.name],
+        }
+    return init, sets
+
+
+def main() -> int:
+    init, sets = trimmed_values()
+    text = INIT.read_text()
+    for tag, value in init.items():
+        text, n = re.subn(rf"<{tag} unit=\"DEG\">[^<]*</{tag}>", f'<{tag} unit="DEG"> {value:.4f} </{tag}>', text)
+        if n != 1:
+            sys.exit(f"{INIT}: expected one <{tag} unit=\"DEG\">")
+    INIT.write_text(text)
+    set_lines = "".join(f'      <set name="{k}" value="{v:.6g}"/>\n' for k, v in sets.items())
+    for script in sorted(SCRIPTS.glob("*.xml")):
+        s = script.read_text()
+        m = re.search(r'<use aircraft="a5m4" initialize="([^"]+)"/>', s)
+        if m is None:
+            continue
+        block = ENGAGE.format(init=m.group(1), sets=set_lines)
+        s, n = re.subn(r'    <event name="engage">.*?</event>\n', lambda _m: block, s, flags=re.S)
+        if n == 0:
+            s = s.replace("    <event ", block + "    <event ", 1)
+        script.write_text(s)
+        print(f"wrote {script.name}")
+    print(f"wrote {INIT.name}: " + ", ".join(f"{k} {v:.4f} deg" for k, v in init.items()))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
