@@ -130,7 +130,11 @@ def _plain_fdm(c: Any) -> Any:
     tas, alt, _psi = _initial_speed_altitude(c.init_file)
     with captured_output(True) as console:
         fdm = c._new_fdm(console)
-        fdm.get_property_manager().get_node(P.AP_ARMED.name, True).set_double_value(1.0)
+        pm = fdm.get_property_manager()
+        pm.get_node(P.AP_ARMED.name, True).set_double_value(1.0)
+        # the bench engages the autopilot itself (below): the scripts' plain-JSBSim settle stays out
+        pm.get_node(P.AP_PLUGIN_TRIM.name, True).set_double_value(1.0)
+        pm.get_node(P.NATIVE_CAGE, True)
         fdm.load_script(str(script))
         fdm.run_ic()
         fdm[P.MIXTURE_CMD.name] = 1.0

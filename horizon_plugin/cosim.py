@@ -135,6 +135,15 @@ class Scenario:
     properties: dict[str, float] = field(default_factory=dict)
 
     @property
+    def flown_from_s(self) -> float:
+        """Where the plugin's run starts, s: the script's start, or 0 when the script starts earlier.
+
+        A script's time before 0 is its plain-JSBSim settle (the autopilot flying the shipped trim
+        until the engine and speed loop are steady); the plugin's own trim replaces it.
+        """
+        return max(self.start_s, 0.0)
+
+    @property
     def mode_case(self) -> str:
         """``"a"`` (constant angle of attack) or ``"b"`` (constant speed), from ap/mode-case-a."""
         return "a" if self.properties.get("ap/mode-case-a", 0.0) == 1.0 else "b"
@@ -892,6 +901,7 @@ class Cosim:
             pm = fdm.get_property_manager()
             pm.get_node(P.AP_ARMED.name, True).set_double_value(0.0)
             pm.get_node(P.AP_PLUGIN_TRIM.name, True).set_double_value(1.0)
+            pm.get_node(P.NATIVE_CAGE, True)  # the scripts' plain-JSBSim events name it
             if self.native:
                 fdm[P.NATIVE_CAGE] = 1.0  # the native gyro is caged (held erect) while trimming
             pm.get_node(P.AP_ENGAGED.name, True).set_double_value(0.0)
@@ -910,7 +920,7 @@ class Cosim:
                 raise
             except Exception as exc:
                 raise self._jsbsim_error(exc, "trim failed") from None
-            fdm.set_sim_time(self.scenario.start_s)
+            fdm.set_sim_time(self.scenario.flown_from_s)
             fdm[P.AP_ARMED.name] = 1.0
             if self.native:
                 fdm[P.NATIVE_CAGE] = 0.0  # release the native gyro, erect, at the scenario's start
@@ -1003,9 +1013,9 @@ class Cosim:
         end_s = (
             self.scenario.end_s
             if self.duration_s is None
-            else min(self.scenario.end_s, self.scenario.start_s + self.duration_s)
+            else min(self.scenario.end_s, self.scenario.flown_from_s + self.duration_s)
         )
-        n_steps = int(round((end_s - self.scenario.start_s) / dt))
+        n_steps = int(round((end_s - self.scenario.flown_from_s) / dt))
         log = (
             LogWriter(log_path, self.run_description(), self.attachments()) if log_path is not None else None
         )

@@ -9,12 +9,13 @@
     it at 0 while its own trim steps the FDM and arms it once trimmed.
   </description>
   <use aircraft="a5m4" initialize="init_300kmh_2000m"/>
-  <run start="0.0" end="70.0" dt="0.008333333333333333">
+  <run start="-40.0" end="70.0" dt="0.008333333333333333">
     <property value="5.0"> ap/roll-in-start-s </property>
     <event name="engage">
       <description>
         Plain JSBSim only: the control trims and setpoints of init_300kmh_2000m (the plugin's trim, written by
-        tools/write_trim.py), and the autopilot engaged at t = 0. The plugin trims and engages the
+        tools/write_trim.py), and the autopilot engaged at the script's start (t = -40 s: the
+        time before 0 is the plain run's settle). The plugin trims and engages the
         autopilot itself and sets ap/plugin-trim, so this never fires in its runs.
       </description>
       <condition logic="AND">
@@ -28,6 +29,19 @@
       <set name="ap/altitude-setpoint-ft" value="6561.68"/>
       <set name="ap/speed-setpoint-fps" value="273.403"/>
       <set name="ap/engaged" value="1"/>
+      <set name="instrumentation/gyro-horizon/cage" value="1"/>
+    </event>
+    <event name="release the gyro">
+      <description>
+        Plain JSBSim only: the gyro horizon, caged (held erect) while the engine's manifold
+        pressure settles from its initial value (about 3 s), is freed 1 s before the
+        roll-in, as the plugin frees it after its own trim.
+      </description>
+      <condition logic="AND">
+        simulation/sim-time-sec ge 4
+        ap/plugin-trim eq 0
+      </condition>
+      <set name="instrumentation/gyro-horizon/cage" value="0"/>
     </event>
     <event name="modes">
       <condition> ap/armed eq 1 </condition>

@@ -4,7 +4,7 @@ Plain JSBSim (``jsbsim --root <repo> --script scripts/<scenario>.xml``) cannot r
 trim (a root find in Python, then 90 s flown by the autopilot), so the trimmed state is written
 where JSBSim reads it: the angle of attack and sideslip into ``aircraft/a5m4/init_300kmh_2000m.xml``,
 the control trims and the autopilot's setpoints into each scenario's ``engage`` event (which fires
-at t = 0 in a plain run, and never in the plugin's, which engages the autopilot itself and sets
+at the script's start in a plain run, and never in the plugin's, which engages the autopilot itself and sets
 ap/plugin-trim).
 
 Run it after changing the aircraft: ``python tools/write_trim.py``; ``tests/test_plain_jsbsim.py``
@@ -28,7 +28,8 @@ SCRIPTS = REPO / "scripts"
 ENGAGE = """    <event name="engage">
       <description>
         Plain JSBSim only: the control trims and setpoints of {init} (the plugin's trim, written by
-        tools/write_trim.py), and the autopilot engaged at t = 0. The plugin trims and engages the
+        tools/write_trim.py), and the autopilot engaged at the script's start (t = -{settle_s:g} s: the
+        time before 0 is the plain run's settle). The plugin trims and engages the
         autopilot itself and sets ap/plugin-trim, so this never fires in its runs.
       </description>
       <condition logic="AND">
@@ -36,8 +37,27 @@ ENGAGE = """    <event name="engage">
         ap/plugin-trim eq 0
       </condition>
 {sets}      <set name="ap/engaged" value="1"/>
+      <set name="instrumentation/gyro-horizon/cage" value="1"/>
+    </event>
+    <event name="release the gyro">
+      <description>
+        Plain JSBSim only: the gyro horizon, caged (held erect) while the engine's manifold
+        pressure settles from its initial value (about 3 s), is freed {release_lead_s:g} s before the
+        roll-in, as the plugin frees it after its own trim.
+      </description>
+      <condition logic="AND">
+        simulation/sim-time-sec ge {release_s:g}
+        ap/plugin-trim eq 0
+      </condition>
+      <set name="instrumentation/gyro-horizon/cage" value="0"/>
     </event>
 """
+#: The plain run frees the gyro this long before the roll-in start, s.
+RELEASE_LEAD_S = 1.0
+#: Plain JSBSim settles for this long before t = 0 (the script's run starts at minus this): the
+#: speed loop's ~24 s oscillation after the manifold-pressure transient has decayed to ~1 mrad of
+#: apparent-vertical offset. The plugin's own trim replaces this part (it flies from t = 0).
+PLAIN_SETTLE_S = 40.0
 
 
 def trimmed_values() -> tuple[dict[str, float], dict[str, float]]:
@@ -63,9 +83,11 @@ def main() -> int:
     init, sets = trimmed_values()
     text = INIT.read_text()
     for tag, value in init.items():
-        text, n = re.subn(rf"<{tag} unit=\"DEG\">[^<]*</{tag}>", f'<{tag} unit="DEG"> {value:.4f} </{tag}>', text)
+        text, n = re.subn(
+            rf"<{tag} unit=\"DEG\">[^<]*</{tag}>", f'<{tag} unit="DEG"> {value:.4f} </{tag}>', text
+        )
         if n != 1:
-            sys.exit(f"{INIT}: expected one <{tag} unit=\"DEG\">")
+            sys.exit(f'{INIT}: expected one <{tag} unit="DEG">')
     INIT.write_text(text)
     set_lines = "".join(f'      <set name="{k}" value="{v:.6g}"/>\n' for k, v in sets.items())
     for script in sorted(SCRIPTS.glob("*.xml")):
@@ -73,10 +95,28 @@ def main() -> int:
         m = re.search(r'<use aircraft="a5m4" initialize="([^"]+)"/>', s)
         if m is None:
             continue
-        block = ENGAGE.format(init=m.group(1), sets=set_lines)
-        s, n = re.subn(r'    <event name="engage">.*?</event>\n', lambda _m: block, s, flags=re.S)
+        start = re.search(r'<property value="([^"]+)"> ap/roll-in-start-s </property>', s)
+        if start is None:
+            sys.exit(f"{script}: no ap/roll-in-start-s property")
+        release_s = float(start.group(1)) - RELEASE_LEAD_S
+        block = ENGAGE.format(
+            init=m.group(1),
+            sets=set_lines,
+            release_s=release_s,
+            release_lead_s=RELEASE_LEAD_S,
+            settle_s=PLAIN_SETTLE_S,
+        )
+        s, n = re.subn(
+            r'    <event name="engage">.*?</event>\n(    <event name="release the gyro">.*?</event>\n)?',
+            lambda _m: block,
+            s,
+            flags=re.S,
+        )
         if n == 0:
             s = s.replace("    <event ", block + "    <event ", 1)
+        s, n = re.subn(r'<run start="[^"]*"', f'<run start="{-PLAIN_SETTLE_S:.1f}"', s)
+        if n != 1:
+            sys.exit(f"{script}: expected one <run start=...>")
         script.write_text(s)
         print(f"wrote {script.name}")
     print(f"wrote {INIT.name}: " + ", ".join(f"{k} {v:.4f} deg" for k, v in init.items()))
