@@ -108,7 +108,7 @@ def main() -> int:
         )
         s, n = re.subn(
             r'    <event name="engage">.*?</event>\n(    <event name="release the gyro">.*?</event>\n)?',
-            lambda _m: block,
+            lambda _m, block=block: block,
             s,
             flags=re.S,
         )
