@@ -6,15 +6,30 @@ force and the attitude, and publishes its indication into the property tree unde
 
 Which specific force the instrument sees
 -----------------------------------------
-After ``FGFDMExec.run()`` the state (attitude, rates) is at the new time t_k, but the forces and
-accelerations were computed from the state at t_(k-1) (they drive the integration to t_k). The
-instrument therefore consumes *consistent pairs*: the state saved after the previous run with
-the forces of this run, i.e. the specific force at the CG ``f = F_total / m`` (aerodynamic,
-propulsive and ground forces, no gravity) and the attitude and heading rate of the same instant
-t_(k-1). Pairing the new attitude with the old forces instead would misplace the apparent
-vertical by ``p * dt`` during the roll-in (0.5 deg at 1 rad/s and 120 Hz). The price is that the
-published indication refers to t_(k-1), one frame behind JSBSim's state; the log carries the
-instant it refers to (``t_s``), so truth and indication are compared at the same time.
+JSBSim's ``FGFDMExec::Run`` executes Propagate first: one ``run()`` integrates the state from
+t_(k-1) to t_k with the accelerations of frame k-1, then runs the systems (FCS, scripts, the
+native gyro horizon), the propulsion and the aerodynamics on the new state and sums the total
+forces ``forces/f*-total-lbs`` *from the state at t_k*. After ``run()`` the state and the total
+forces therefore belong to the same instant, t_k (``accelerations/[uvw]dot`` too; the
+``accelerations/N*`` load factors, computed by FGAuxiliary before the forces, still hold
+frame k-1's). The instrument consumes that pair: frame k is JSBSim's attitude, rates and heading
+rate after k ``run()`` calls together with the specific force at the CG ``f = F_total / m``
+(aerodynamic, propulsive and ground forces, no gravity) read at the same moment; frame 0 is the
+trimmed state before the first ``run()`` (the trim's last ``run()`` left its forces). The test
+``test_specific_force_is_paired_with_the_state_of_its_own_frame`` holds this against JSBSim's own
+body-velocity derivative of the frame. Pairing the previous frame's state with these forces
+instead (the code before issue #13) misplaces the apparent vertical by ``p * dt`` during the
+roll-in.
+
+Which frame the published outputs belong to: the Python instrument steps on frame k right after
+the k-th ``run()`` and publishes into ``instrumentation/gyro-horizon/*`` at once, so after
+``run()`` the published indication refers to the state JSBSim holds (t_k); JSBSim's scripts and
+systems read it during the next ``run()``, i.e. one frame behind the state they see there (as
+they see the forces). The native system (``--native``, :mod:`horizon_plugin.native`) runs inside
+``run()`` before the forces are summed, so it can only use frame k-1's forces: it pairs them with
+frame k-1's attitude and, after ``run()``, its outputs refer to t_(k-1). The co-simulation reads
+them after the ``run()`` that follows frame k, so the log pairs every frame's truth with the
+indication of that same frame in both implementations (``t_s`` is that frame's time).
 
 Trim
 ----
@@ -863,8 +878,13 @@ class Cosim:
             "trim": self.trim.to_dict() if self.trim else None,
             "autopilot": self.autopilot,
             "jsbsim_version": jsbsim.__version__,
-            "specific_force": "CG, (aero + propulsion + ground forces) / mass, paired with the state they "
-            "were computed from (one frame behind JSBSim's state after run())",
+            "specific_force": "CG, (aero + propulsion + ground forces) / mass (forces/f*-total-lbs), paired "
+            "with the state they were computed from: both read after the same run() (frame k = JSBSim's "
+            "state after k run() calls and that frame's forces; frame 0 = the trimmed state)",
+            "published_outputs": "instrumentation/gyro-horizon/*: python, the indication of the state "
+            "JSBSim holds after run() (frame k); native, of the frame before it (the system runs inside "
+            "run() before the forces are summed); every log message pairs a frame's truth with its own "
+            "indication",
         }
 
     def run(
@@ -873,7 +893,26 @@ class Cosim:
         keep_all: bool = False,
         progress: Callable[[float], None] | None = None,
     ) -> CosimResult:
-        """Fly the script with the instrument coupled every step."""
+        """Fly the script with the instrument coupled every step.
+
+        Step k pairs JSBSim's state after k ``run()`` calls with the total forces of that same
+        ``run()`` (frame 0: the trimmed state before the first ``run()``); see the module docstring
+        for the frame order and for which frame the published properties belong to.
+
+        Parameters
+        ----------
+        log_path
+            Write the MCAP log here (none if ``None``).
+        keep_all
+            Keep every sample and output in the result's collector.
+        progress
+            Called with the simulated time every 600 steps.
+
+        Returns
+        -------
+        CosimResult
+            The summary, the scenario, the trim, the status and (``keep_all``) the collector.
+        """
         import time
 
         from .mcaplog import LogWriter
@@ -907,7 +946,6 @@ class Cosim:
         fxg, fyg, fzg, mg = (n.get_double_value for n in forces)
         c0, c1, c2, c3 = (n.get_double_value for n in (*controls, thr_node))
         agl_get = agl.get_double_value
-        prev = [g() for g in getters]
         lbf, slug = P.LBF_TO_N, P.SLUG_TO_KG
         ft = P.FT_TO_M
         two_pi = 2 * math.pi
@@ -915,17 +953,34 @@ class Cosim:
         write_col = col.write_step
         fdm_run = fdm.run
         native = _NativeOutputs(fdm) if self.native else None
+
+        def run_frame(k: int) -> bool:
+            try:
+                return bool(fdm_run())
+            except Exception as exc:
+                raise self._jsbsim_error(exc, f"JSBSim failed at t = {k * dt:.3f} s") from None
+
         try:
             with captured_output(not self.verbose):
+                alive = True
                 for k in range(n_steps):
                     check_interrupt()
-                    try:
-                        alive = fdm_run()
-                    except Exception as exc:
-                        raise self._jsbsim_error(exc, f"JSBSim failed at t = {k * dt:.3f} s") from None
+                    # Frame k: JSBSim's state after k run()s and the forces computed from that
+                    # state in the same run() (frame 0: the trim's last run()). Same instant t_k.
+                    if k > 0 and native is None:
+                        alive = run_frame(k)
+                    state = [g() for g in getters]
+                    if not isfinite(sum(state)):  # any NaN or infinity makes the sum one
+                        raise RunFailedError(
+                            f"{self.scenario.path}: the flight diverged (NaN state) at t = {k * dt:.3f} s"
+                        )
+                    if agl_get() < 0.0:
+                        raise RunFailedError(
+                            f"{self.scenario.path}: the aircraft hit the ground at t = {k * dt:.3f} s"
+                        )
                     m = mg()
                     inv_m = lbf / (m * slug) if m > 0 else math.nan
-                    roll, pitch, hdg, p, q, r, psidot, vt, h, a, b, nz = prev
+                    roll, pitch, hdg, p, q, r, psidot, vt, h, a, b, nz = state
                     sample = FdmSample(
                         k * dt,
                         roll,
@@ -946,25 +1001,14 @@ class Cosim:
                     if native is None:
                         out = step_instrument(gh, k, dt, sample)
                         publish(nodes, out)
-                        if log is not None:
-                            log.write_step(k, sample, out)
-                        write_col(k, sample, out)
                     else:
-                        # the native system ran inside this run() on the same instant's state and forces
+                        # the native system runs inside JSBSim's next frame, on this frame's state
+                        # and forces (it runs before that frame's forces are computed)
+                        alive = run_frame(k + 1)
                         out = native.read()
-                        if log is not None:
-                            log.write_step(k, sample, out)
-                        col.write_step(k, sample, out)
-                    prev = [g() for g in getters]
-                    if not isfinite(sum(prev)):  # any NaN or infinity makes the sum one
-                        raise RunFailedError(
-                            f"{self.scenario.path}: the flight diverged (NaN state) at "
-                            f"t = {(k + 1) * dt:.3f} s"
-                        )
-                    if agl_get() < 0.0:
-                        raise RunFailedError(
-                            f"{self.scenario.path}: the aircraft hit the ground at t = {(k + 1) * dt:.3f} s"
-                        )
+                    if log is not None:
+                        log.write_step(k, sample, out)
+                    write_col(k, sample, out)
                     if progress is not None and k % 600 == 0:
                         progress(k * dt)
                     if not alive:

@@ -41,7 +41,8 @@ LOAD_FACTOR = Prop("accelerations/Nz", "g")
 SIM_TIME = Prop("simulation/sim-time-sec", "s")
 DT = Prop("simulation/dt", "s")
 
-# -- forces for the specific force at the CG (lag one frame after run(): see cosim.py) ------
+# -- forces for the specific force at the CG: after run() they belong to the state JSBSim then --
+# -- holds (Propagate runs first; see cosim.py); accelerations/N* lag them by one frame ---------
 FX_TOTAL = Prop("forces/fbx-total-lbs", "lbf", LBF_TO_N)
 FY_TOTAL = Prop("forces/fby-total-lbs", "lbf", LBF_TO_N)
 FZ_TOTAL = Prop("forces/fbz-total-lbs", "lbf", LBF_TO_N)

@@ -13,6 +13,7 @@ import pytest
 from helpers import REPO, SCRIPTS, horizon
 
 from horizon_plugin import cosim, mcaplog
+from horizon_plugin import properties as P
 from horizon_plugin.errors import RunFailedError, UserInputError
 from horizon_plugin.instrument import HorizonParams
 
@@ -336,3 +337,93 @@ def test_parse_script_errors_are_user_errors(tmp_path):
     with pytest.raises(UserInputError, match="not a JSBSim script"):
         cosim.parse_script(tmp_path / "x.xml")
     assert issubclass(RunFailedError, Exception)
+
+
+#: JSBSim properties of one frame, for the pairing test (imperial, as JSBSim names them).
+_FRAME_PROPS = (
+    "attitude/phi-rad",
+    "attitude/theta-rad",
+    "attitude/psi-rad",
+    "velocities/u-fps",
+    "velocities/v-fps",
+    "velocities/w-fps",
+    "velocities/pi-rad_sec",
+    "velocities/qi-rad_sec",
+    "velocities/ri-rad_sec",
+    "accelerations/udot-ft_sec2",
+    "accelerations/vdot-ft_sec2",
+    "accelerations/wdot-ft_sec2",
+    "accelerations/gravity-ft_sec2",
+)
+
+
+def _body_to_ned(
+    roll_rad: np.ndarray, pitch_rad: np.ndarray, heading_rad: np.ndarray, x: np.ndarray
+) -> np.ndarray:
+    """Rows of body-axis vectors rotated into north-east-down (R = Rz(psi) Ry(theta) Rx(phi))."""
+    cf, sf, ct, st, cp, sp = (
+        np.cos(roll_rad),
+        np.sin(roll_rad),
+        np.cos(pitch_rad),
+        np.sin(pitch_rad),
+        np.cos(heading_rad),
+        np.sin(heading_rad),
+    )
+    y1, z1 = cf * x[:, 1] - sf * x[:, 2], sf * x[:, 1] + cf * x[:, 2]
+    x2, z2 = ct * x[:, 0] + st * z1, -st * x[:, 0] + ct * z1
+    return np.column_stack([cp * x2 - sp * y1, sp * x2 + cp * y1, z2])
+
+
+def test_specific_force_is_paired_with_the_state_of_its_own_frame():
+    # Issue #13. JSBSim's FGFDMExec runs Propagate first, so after run() the total forces belong to
+    # the new state. Reference: JSBSim's own body-velocity derivative of the frame
+    # (accelerations/[uvw]dot, FGAccelerations: computed from that frame's forces and state),
+    #     vdot_b = f + g_b(roll, pitch) - (omega_b/e + 2 Omega_earth) x v_b,
+    # evaluated with the sample's specific force, attitude and body rates. Its residual, rotated
+    # into north-east-down, is a constant (the Earth's centrifugal term, left out above) when the
+    # pairing is right: measured spread 6e-6 m/s^2 over a 25 deg roll-in. Pairing the forces with
+    # the previous frame's state (the bug of issue #13) spreads it to 0.088 m/s^2 (g p dt during
+    # the roll-in), so the bound 1e-3 m/s^2 fails for the wrong pairing by a factor of ~90.
+    script = SCRIPTS / "turn_entry_25deg_1s_case_b.xml"
+    n = 1800  # 15 s: the lead-in, the roll-in at 5 s and the first 9 s of the turn
+    res = cosim.run_script(script, keep_all=True, duration_s=n / 120.0)
+    c = res.collector
+    assert c is not None and len(c.fdm) == n
+    # JSBSim alone, the same trim (deterministic), frame k = the state after k run()s
+    with cosim.Cosim(script) as bare:
+        bare.load()
+        fdm = bare.fdm
+        rows = []
+        for _ in range(n):
+            rows.append([fdm[name] for name in _FRAME_PROPS])
+            fdm.run()
+    jf = np.array(rows)
+    ft = P.FT_TO_M
+    roll = np.array([s.roll_rad for s in c.fdm])
+    pitch = np.array([s.pitch_rad for s in c.fdm])
+    heading = np.array([s.heading_rad for s in c.fdm])
+    np.testing.assert_array_equal(roll, jf[:, 0])  # sample k is JSBSim's frame k
+    f = np.array([s.specific_force_body_m_s2 for s in c.fdm])
+    omega = np.array([[s.p_rad_s, s.q_rad_s, s.r_rad_s] for s in c.fdm])
+    v_b = jf[:, 3:6] * ft
+    omega_earth = jf[:, 6:9] - omega
+    vdot_b = jf[:, 9:12] * ft
+    g_m_s2 = jf[:, 12] * ft
+    g_b = g_m_s2[:, None] * np.column_stack(
+        [-np.sin(pitch), np.cos(pitch) * np.sin(roll), np.cos(pitch) * np.cos(roll)]
+    )
+
+    def spread(shift: int) -> float:
+        """Closure residual's spread, forces of frame k with the state of frame k + shift."""
+        k = np.arange(1, n - 1)
+        ks = k + shift
+        resid = vdot_b[k] - (f[k] + g_b[ks] - np.cross(omega[ks] + 2 * omega_earth[ks], v_b[ks]))
+        ned = _body_to_ned(roll[k], pitch[k], heading[k], resid)
+        ned -= ned[:300].mean(axis=0)  # the constant centrifugal term, from the level lead-in
+        return float(np.max(np.linalg.norm(ned, axis=1)))
+
+    same, previous = spread(0), spread(-1)
+    assert same < 1e-3, (
+        f"same-frame closure {same:.3g} m/s^2 (expected < 1e-3; previous-frame {previous:.3g})"
+    )
+    assert previous > 0.05, f"the check cannot tell the pairings apart: previous-frame closure {previous:.3g}"
