@@ -7,14 +7,20 @@ publishes the same properties as the Python plugin (``instrumentation/gyro-horiz
 The model is :mod:`horizon_plugin.instrument`'s: the spin axis (right, forward, up) in the level
 frame that turns with the heading; ds/dt = Omega x s with Omega = (-r_y, r_x, psi-dot) and
 r = eps sat(apparent vertical - tilt, alpha) per housing axis; the indicated roll and pitch are the
-aircraft's attitude measured from the spin axis. JSBSim's integrators are trapezoidal with the
-state fed back from the previous frame (second order); the Python instrument is a fourth-order
-Runge-Kutta step. Their difference is O((dt Omega)^2) of the tilt, far below 1e-4 rad.
+aircraft's attitude measured from the spin axis. JSBSim's integrators are trapezoidal; their output
+lags their input by a frame, so the rate is evaluated at the spin axis carried one frame ahead with
+the previous frame's rate (a predictor-corrector, second order); the Python instrument is a
+fourth-order Runge-Kutta step that splits a step at a regime switch.
 
-Timing: inside JSBSim's frame the system runs before the forces are computed, so it sees the
-previous frame's forces; the attitude and heading rate are delayed one frame to pair them with
-the forces of the same instant (as the Python plugin does). Its outputs refer to the state two
-frames before the one JSBSim holds after ``run()``.
+Timing: JSBSim runs Propagate first, then the systems, then the forces. Inside ``run()`` k the
+system therefore sees the forces of frame k-1 (summed from frame k-1's state in the previous
+``run()``) beside frame k's attitude; it delays the attitude one frame (``attitude/*`` is
+Propagate's) and reads the heading rate as it is (``velocities/psidot-rad_sec`` is FGAuxiliary's,
+which runs after the systems, so it still holds frame k-1's value), and steps the gyro on frame
+k-1's state and forces. After ``run()`` k its outputs refer to frame k-1, one frame behind the state
+JSBSim then holds (the Python plugin's published outputs refer to frame k); ``horizon run --native``
+logs them beside frame k-1's truth. Measured against the Python instrument over every scenario:
+within 3e-7 rad (``tests/test_native.py``).
 
 Differences from the Python instrument, documented: the gimbal stops only set ``tumbled`` (the
 spin axis is not dragged by the stop), and ``tumbled`` is not latched. ``<prefix>/cage`` = 1
@@ -82,17 +88,19 @@ def system_xml(params: HorizonParams | None = None, prefix: str = "instrumentati
     )
     a(f'<system name="gyro-horizon">\n  <property value="0">{prefix}/cage</property>\n')
     a('  <channel name="gyro horizon">\n')
-    # the previous frame's attitude and heading rate (read the stored value, then store the current)
+    # the inputs of the previous frame, the one whose forces the system sees: the attitude (set by
+    # Propagate, which has already run in this frame) is delayed a frame (read the stored value,
+    # then store the current); the heading rate is FGAuxiliary's, which runs after the systems, so it
+    # still holds the previous frame's value and is read as it is
     delayed = (
         ("attitude/phi-rad", "phi"),
         ("attitude/theta-rad", "theta"),
-        ("velocities/psidot-rad_sec", "psidot"),
     )
     for _src, dst in delayed:
         a(fn(f"{i}/{dst}", P_(f"{i}/{dst}-stored")))
     for src, dst in delayed:
         a(fn(f"{i}/{dst}-stored", P_(src)))
-    phi, th, w = P_(f"{i}/phi"), P_(f"{i}/theta"), P_(f"{i}/psidot")
+    phi, th, w = P_(f"{i}/phi"), P_(f"{i}/theta"), P_("velocities/psidot-rad_sec")
     cphi, sphi, cth, sth = f"<cos>{phi}</cos>", f"<sin>{phi}</sin>", f"<cos>{th}</cos>", f"<sin>{th}</sin>"
     m = P_("inertia/mass-slugs")
     fx, fy, fz = (f"<quotient>{P_(f'forces/fb{ax}-total-lbs')}{m}</quotient>" for ax in ("x", "y", "z"))
@@ -112,9 +120,21 @@ def system_xml(params: HorizonParams | None = None, prefix: str = "instrumentati
     )
     a(fn(f"{i}/av-x", f"<atan2>{v1}{up}</atan2>"))
     a(fn(f"{i}/av-y", f"<atan2>{hf}{up}</atan2>"))
-    # the spin axis s = (sx, sy, 1 + sz-int); ds/dt = Omega x s, Omega = (-ry, rx, psi-dot)
-    sx, sy = P_(f"{i}/int-sx"), P_(f"{i}/int-sy")
-    sz = f"<sum>{_v(1.0)}{P_(f'{i}/int-sz')}</sum>"
+    # the spin axis s = (sx, sy, 1 + sz-int); ds/dt = Omega x s, Omega = (-ry, rx, psi-dot). The
+    # integrators hold s at the instant before the inputs' (their output lags their input by a
+    # frame), so the rate is evaluated at s carried one frame ahead with the rate of the previous
+    # frame (read before it is recomputed below): a predictor, without which the feedback lags a
+    # frame and the orbit's phase drifts by dt * psi-dot per turn radian
+    dt_ = P_("simulation/dt")
+    for ax in ("x", "y", "z"):
+        a(
+            fn(
+                f"{i}/pred-s{ax}",
+                f"<sum>{P_(f'{i}/int-s{ax}')}<product>{dt_}{P_(f'{i}/ds{ax}')}</product></sum>",
+            )
+        )
+    sx, sy = P_(f"{i}/pred-sx"), P_(f"{i}/pred-sy")
+    sz = f"<sum>{_v(1.0)}{P_(f'{i}/pred-sz')}</sum>"
     erect = P_(f"{i}/erect")
     avx, avy = P_(f"{i}/av-x"), P_(f"{i}/av-y")
     dx = f"<difference>{avx}<atan2>{sx}{sz}</atan2></difference>"
@@ -135,7 +155,9 @@ def system_xml(params: HorizonParams | None = None, prefix: str = "instrumentati
             f'    <integrator name="{i}/int-s{ax}">\n      <input>{i}/ds{ax}</input>\n      <c1>1.0</c1>\n'
             f"      <trigger>{prefix}/cage</trigger>\n    </integrator>\n"
         )
-    # the indication: the aircraft's attitude measured from the (normalized) spin axis
+    # the indication: the aircraft's attitude measured from the (normalized) integrated spin axis
+    sx, sy = P_(f"{i}/int-sx"), P_(f"{i}/int-sy")
+    sz = f"<sum>{_v(1.0)}{P_(f'{i}/int-sz')}</sum>"
     a(fn(f"{i}/inv-norm", f"<pow><sum>{sq(sx)}{sq(sy)}{sq(sz)}</sum>{_v(-0.5)}</pow>"))
     n = P_(f"{i}/inv-norm")
     a(

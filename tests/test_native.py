@@ -14,12 +14,17 @@ from helpers import SCRIPTS
 from horizon_plugin import cosim, mcaplog
 from horizon_plugin.native import system_xml
 
-#: The agreement bound, rad. JSBSim's integrators are trapezoidal with the state fed back from the
-#: previous frame (second order, a half-frame lag on the feedback); the Python instrument is RK4 with
-#: interpolated inputs. On tilts of up to 0.15 rad growing at up to eps*alpha = 4.4 mrad/s, the
-#: schemes differ by O(dt * rate) ~ 1e-5..5e-5 rad (measured); 1e-4 rad = 0.006 deg leaves margin
-#: and is 80 times finer than the half degree a pilot reads on the instrument.
-AGREEMENT_RAD = 1e-4
+#: The agreement bound, rad (issue #13: 2e-5). Measured after issue #13 over every scenario: at most
+#: 3.0e-7 rad (turn_360_25deg, at its roll-out; 3e-8 to 2.9e-7 on the others, largest at the
+#: roll-in start). Both implementations now step the same frame's state, forces
+#: and heading rate; the remainder is the integration schemes': JSBSim's trapezoidal integrators
+#: with a one-frame predictor (second order, stepping over the kink of the saturation when a vane
+#: port opens or closes) against RK4 split at the regime switch, O(eps dt^2 * d(theta - x)/dt) at
+#: each switch. Before issue #13 it was 2.5e-5 to 9.1e-5 rad: the Python side paired the previous
+#: frame's attitude with the new forces, and the native side lagged its heading rate (FGAuxiliary's)
+#: and its erection feedback by a frame. 2e-5 rad is 70 times the measured remainder and 400 times
+#: finer than the half degree a pilot reads.
+AGREEMENT_RAD = 2e-5
 
 
 @pytest.mark.parametrize("script", [p.name for p in cosim.scenario_scripts(SCRIPTS)])
