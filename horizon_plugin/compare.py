@@ -16,18 +16,23 @@ from typing import Any
 import numpy as np
 
 from .errors import UserInputError
-from .matching import METHOD_BANK_1S, METHOD_LSQ, MatchedRamp, run_matched
+from .instrument import GyroHorizon, HorizonParams
+from .matching import METHOD_BANK_1S, METHOD_LSQ, MatchedRamp, match, run_matched
 from .mcaplog import read_log
 from .metrics import (
     ANALYSIS_TOPICS,
+    LimitCycle,
     RunMetrics,
     Series,
     differences,
+    limit_cycle,
     rollout_index,
     run_metrics,
     series,
+    series_from_steps,
     steady_bank_rad,
 )
+from .ramp import RampSpec
 
 
 @dataclass(frozen=True)
@@ -44,6 +49,12 @@ class SteadyTurn:
     orbit_centre_y_rad: float | None
     orbit_periods: int
     max_tilt_rad: float
+    regime_iii_exists: bool = True
+    limit_cycle_radius_rad: float = math.nan
+    orbit_centre_offset_rad: float | None = None
+    steady_start_s: float = math.nan
+    steady_end_s: float = math.nan
+    limit_cycle: LimitCycle | None = None
     rollout_t_s: float | None = None
     rollout_roll_error_deg: float | None = None
     rollout_pitch_error_deg: float | None = None
@@ -103,6 +114,16 @@ def steady_turn(s: Series) -> SteadyTurn | None:
         sol, *_ = np.linalg.lstsq(a_mat, x * x + y * y, rcond=None)
         cx, cy = float(sol[0] / 2), float(sol[1] / 2)
         n_per = int((s.t_s[in3][-1] - s.t_s[in3][0]) // period)
+    # the steady turn: from the bank first within 0.5 deg of its steady value to the turn's end
+    reach = np.flatnonzero((tau >= 0) & (np.abs(s.roll_rad) >= theta - math.radians(0.5)))
+    t_steady = float(s.t_s[reach[0]]) if reach.size else math.nan
+    t_steady_end = t_end - 2.0 if k_out is not None else t_end
+    lc = (
+        limit_cycle(s, t_steady, t_steady_end, omega, eps, alpha)
+        if omega > 0 and math.isfinite(t_steady) and t_steady_end > t_steady
+        else None
+    )
+    offset = math.hypot(cx - fp, (cy or 0.0) - fp) if cx is not None else None
     out: dict[str, Any] = {}
     pattern: dict[str, Any] = {}
     if k_out is not None:
@@ -144,9 +165,75 @@ def steady_turn(s: Series) -> SteadyTurn | None:
         cy,
         n_per,
         float(np.max(s.tilt_rad)),
+        regime_iii_exists=omega < eps,
+        limit_cycle_radius_rad=fp - alpha,
+        orbit_centre_offset_rad=offset,
+        steady_start_s=t_steady,
+        steady_end_s=t_steady_end,
+        limit_cycle=lc,
         pattern=pattern,
         **out,
     )
+
+
+#: The long steady turn of the study's limit-cycle section: length, s, and step, s. At 20 Hz the
+#: instrument's RK4 step (split at regime switches) gives the 120 Hz run's limit cycle to 1e-6 deg
+#: (radius per revolution, centre, last revolution's tilt range; measured) at a sixth of the cost.
+LONG_TURN_S = 1500.0
+LONG_TURN_DT_S = 0.05
+
+
+@dataclass(frozen=True)
+class LongTurn:
+    """A flight's matched ramp held at its steady bank for many turn periods, and its limit cycle."""
+
+    matched_to: str
+    spec: RampSpec
+    series: Series
+    limit_cycle: LimitCycle
+
+
+def long_turn(
+    s: Series,
+    duration_s: float = LONG_TURN_S,
+    dt_s: float = LONG_TURN_DT_S,
+    params: HorizonParams | None = None,
+) -> LongTurn:
+    """The flight's matched ramp (least-squares c, its steady bank, speed and case) flown for
+    ``duration_s`` at step ``dt_s`` in memory, and the limit cycle of its steady turn.
+
+    Parameters
+    ----------
+    s
+        The flight (a JSBSim run).
+    duration_s, dt_s
+        Length and step of the ramp, s.
+    params
+        Instrument parameters (default: the flight's logged ones).
+
+    Returns
+    -------
+    LongTurn
+        The ramp's spec and series and :func:`metrics.limit_cycle` over its steady turn (from the
+        end of the roll-in).
+    """
+    from dataclasses import replace
+
+    from .ramp import run_description, samples
+    from .runner import Collector, drive
+
+    inst = s.run.get("instrument")
+    p = params if params is not None else (HorizonParams.from_dict(inst) if inst else HorizonParams())
+    m = match(s, METHOD_LSQ, duration_s=duration_s)
+    spec = replace(m.spec, dt_s=dt_s)
+    col = Collector(keep_all=True)
+    drive(samples(spec), GyroHorizon(p), dt_s, [col])
+    run = {**run_description(spec, p), **m.description(), "matched_to": s.name}
+    rs = series_from_steps(f"{s.name} long ramp", "ramp", col.fdm, col.out, spec.lead_in_s, dt_s, run)
+    start = spec.lead_in_s + spec.roll_in_time_s
+    omega = float(np.mean(np.abs(rs.turn_rate_rad_s[rs.t_s >= start])))
+    lc = limit_cycle(rs, start, float(rs.t_s[-1]), omega, p.eps_per_s, p.alpha_rad)
+    return LongTurn(s.name, spec, rs, lc)
 
 
 def pattern_verdict(st: SteadyTurn) -> list[tuple[str, str]]:

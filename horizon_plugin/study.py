@@ -19,13 +19,13 @@ import numpy as np
 import orjson
 
 from . import plots
-from .compare import Comparison, compare
+from .compare import Comparison, LongTurn, Pair, compare, long_turn
 from .errors import HorizonError
 from .instrument import HorizonParams
 from .mcaplog import read_log
 from .metrics import ANALYSIS_TOPICS, run_metrics, series
 from .replay import run_instrument
-from .report import VISIBLE_DEG, comparison_markdown, summary_markdown, summary_rows
+from .report import VISIBLE_DEG, comparison_markdown, long_turn_section, summary_markdown, summary_rows
 
 #: Instrument parameter sets of the sensitivity study (the paper's calibration in the middle).
 PARAM_SETS: dict[str, HorizonParams] = {
@@ -57,6 +57,24 @@ class StudyResult:
     summary: list[dict[str, Any]]
     sensitivity: list[dict[str, Any]]
     failures: list[tuple[str, str]] = field(default_factory=list)
+    long_turn: LongTurn | None = None
+
+
+#: The scenario whose matched ramp the limit-cycle section holds at its steady bank for
+#: ``compare.LONG_TURN_S`` (else the first steady turn without a roll-out).
+LONG_TURN_SCENARIO = "turn_entry_25deg_1s_case_b"
+
+
+def _long_turn(pairs: list[Pair]) -> LongTurn | None:
+    """The limit-cycle section's long ramp (a ramp: half a second, where JSBSim would take seconds)."""
+    cands = [p for p in pairs if p.steady is not None and p.steady.rollout_t_s is None]
+    cands.sort(key=lambda p: p.real.name != LONG_TURN_SCENARIO)
+    for p in cands:
+        try:
+            return long_turn(p.real)
+        except HorizonError:
+            continue
+    return None
 
 
 def _clean(out: Path) -> None:
@@ -200,14 +218,17 @@ def run_study(
         plots.sensitivity_figure(sens, out_dir / "sensitivity.png")
     _write_csv(out_dir / "summary.csv", rows)
     _write_csv(out_dir / "sensitivity.csv", sens)
-    (out_dir / "report.md").write_text(study_markdown(cmp if pairs else None, rows, sens, figures, failures))
+    lt = _long_turn(pairs)
+    (out_dir / "report.md").write_text(
+        study_markdown(cmp if pairs else None, rows, sens, figures, failures, lt)
+    )
     (out_dir / "study.json").write_bytes(
         orjson.dumps(
             {"summary": rows, "sensitivity": sens, "failures": failures},
             option=orjson.OPT_INDENT_2 | orjson.OPT_SERIALIZE_NUMPY,
         )
     )
-    return StudyResult(out_dir, cmp if pairs else None, rows, sens, failures)
+    return StudyResult(out_dir, cmp if pairs else None, rows, sens, failures, lt)
 
 
 def _answer(cmp: Comparison | None, rows: list[dict[str, Any]], sens: list[dict[str, Any]]) -> list[str]:
@@ -267,6 +288,7 @@ def study_markdown(
     sens: list[dict[str, Any]],
     figures: dict[str, list[str]],
     failures: list[tuple[str, str]],
+    long: LongTurn | None = None,
 ) -> str:
     parts = [
         "# horizon_plugin study: the Sperry horizon's error in realistic roll-ins and in the paper's ramp",
@@ -316,6 +338,13 @@ def study_markdown(
                 else f"| {r['scenario']} | {r['param_set']} | {r['E_1s_rad'] * 1e3:.3f} | - | "
                 f"{math.degrees(r['max_tilt_rad']):.2f} |"
             )
+    if long is not None:
+        parts += [
+            "",
+            "## The limit cycle of the steady turn (a long matched ramp)",
+            "",
+            long_turn_section(long),
+        ]
     if cmp is not None:
         parts += ["", "## Scenario by scenario", "", comparison_markdown(cmp, figures).split("\n", 2)[2]]
     return "\n".join(parts) + "\n"

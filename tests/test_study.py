@@ -14,8 +14,9 @@ import numpy as np
 import pytest
 from helpers import SCRIPTS
 
-from horizon_plugin import compare, matching, mcaplog, metrics, ramp
-from horizon_plugin.instrument import HorizonParams
+from horizon_plugin import compare, matching, mcaplog, metrics, ramp, report
+from horizon_plugin.instrument import GyroHorizon, HorizonParams
+from horizon_plugin.runner import Collector, drive
 
 
 def horizon(*args: str, timeout: float = 600) -> subprocess.CompletedProcess[str]:
@@ -61,6 +62,36 @@ def test_steady_turn_analysis_of_a_long_ramp(tmp_path):
     assert st.orbit_centre_x_rad == pytest.approx(st.fixed_point_saturated_rad, rel=0.03)
     assert st.orbit_centre_y_rad == pytest.approx(st.fixed_point_saturated_rad, rel=0.03)
     assert st.period_s == pytest.approx(2 * math.pi / st.turn_rate_rad_s)
+
+
+def test_long_steady_turn_settles_on_the_limit_cycle():
+    # Issue #13's acceptance: a 1500 s steady 25 deg turn at 300 km/h; its last revolution spans
+    # 4.9-8.0 deg of tilt within 0.15 deg. Analytic (metrics.LimitCycle's docstring): V = 1/2
+    # |(x, y) - fixed point|^2 decreases in regime IV, so the orbit shrinks onto the circle of radius
+    # eps alpha / Omega - alpha (1.56 deg) about x0 = y0 = eps alpha / Omega (4.56 deg); the tilt on
+    # it spans sqrt(2) x0 -+ that radius = 4.89-8.02 deg. Tolerances: 0.15 deg on the span (the
+    # issue's); 0.02 deg on the last radius and centre (the 3-D model against the small-angle
+    # equations: measured 0.005 and 0.009 deg after 13 revolutions).
+    spec = ramp.RampSpec(0.05, "b", 25.0, duration_s=1500.0, dt_s=0.05, v_m_s=300 / 3.6, g_m_s2=9.8)
+    p = HorizonParams()
+    col = Collector(keep_all=True)
+    drive(ramp.samples(spec), GyroHorizon(p), spec.dt_s, [col])
+    s = metrics.series_from_steps("long", "ramp", col.fdm, col.out, spec.lead_in_s, spec.dt_s, {})
+    start = spec.lead_in_s + spec.roll_in_time_s
+    omega = 9.8 * math.tan(math.radians(25.0)) / (300 / 3.6)
+    lc = metrics.limit_cycle(s, start, float(s.t_s[-1]), omega, p.eps_per_s, p.alpha_rad)
+    assert lc.regime_iii_exists and lc.revolutions == 13
+    lo, hi = math.degrees(lc.last_tilt_min_rad), math.degrees(lc.last_tilt_max_rad)
+    assert (lo, hi) == (pytest.approx(4.9, abs=0.15), pytest.approx(8.0, abs=0.15)), (lo, hi)
+    assert lo == pytest.approx(math.degrees(lc.tilt_min_analytic_rad), abs=0.15)
+    assert hi == pytest.approx(math.degrees(lc.tilt_max_analytic_rad), abs=0.15)
+    assert math.degrees(lc.radius_analytic_rad) == pytest.approx(1.56, abs=0.005)
+    assert np.all(np.diff(lc.radius_rad) < 0), "the orbit shrinks every revolution"
+    assert math.degrees(lc.radius_rad[-1] - lc.radius_analytic_rad) == pytest.approx(0.0, abs=0.02)
+    for c in (lc.centre_x_rad[-1], lc.centre_y_rad[-1]):
+        assert math.degrees(c - lc.fixed_point_rad) == pytest.approx(0.0, abs=0.02)
+    text = report._limit_cycle_lines(lc)
+    assert any("the orbit has settled on the limit cycle" in line for line in text), text
 
 
 @pytest.fixture(scope="module")
@@ -163,3 +194,11 @@ def test_sensitivity_replays_differ_by_parameter(short_study):
     assert (
         e["30 deg in 2 min, alpha 5"] > e["30 deg in 2 min, alpha 3 (paper)"] > e["30 deg in 2 min, alpha 2"]
     )
+
+
+def test_study_report_has_the_limit_cycle_section(short_study):
+    # issue #13: the study reports the long steady turn's limit cycle, every statement computed
+    text = (short_study / "report.md").read_text()
+    assert "## The limit cycle of the steady turn" in text
+    assert "the orbit has settled on the limit cycle" in text
+    assert "does not decay" not in text
