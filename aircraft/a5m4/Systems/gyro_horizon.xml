@@ -17,17 +17,11 @@
     <fcs_function name="instrumentation/gyro-horizon/internal/theta">
       <function><property>instrumentation/gyro-horizon/internal/theta-stored</property></function>
     </fcs_function>
-    <fcs_function name="instrumentation/gyro-horizon/internal/psidot">
-      <function><property>instrumentation/gyro-horizon/internal/psidot-stored</property></function>
-    </fcs_function>
     <fcs_function name="instrumentation/gyro-horizon/internal/phi-stored">
       <function><property>attitude/phi-rad</property></function>
     </fcs_function>
     <fcs_function name="instrumentation/gyro-horizon/internal/theta-stored">
       <function><property>attitude/theta-rad</property></function>
-    </fcs_function>
-    <fcs_function name="instrumentation/gyro-horizon/internal/psidot-stored">
-      <function><property>velocities/psidot-rad_sec</property></function>
     </fcs_function>
     <fcs_function name="instrumentation/gyro-horizon/internal/v1">
       <function><difference><product><cos><property>instrumentation/gyro-horizon/internal/phi</property></cos><quotient><property>forces/fby-total-lbs</property><property>inertia/mass-slugs</property></quotient></product><product><sin><property>instrumentation/gyro-horizon/internal/phi</property></sin><quotient><property>forces/fbz-total-lbs</property><property>inertia/mass-slugs</property></quotient></product></difference></function>
@@ -50,20 +44,29 @@
     <fcs_function name="instrumentation/gyro-horizon/internal/av-y">
       <function><atan2><property>instrumentation/gyro-horizon/internal/h-fwd</property><property>instrumentation/gyro-horizon/internal/up</property></atan2></function>
     </fcs_function>
+    <fcs_function name="instrumentation/gyro-horizon/internal/pred-sx">
+      <function><sum><property>instrumentation/gyro-horizon/internal/int-sx</property><product><property>simulation/dt</property><property>instrumentation/gyro-horizon/internal/dsx</property></product></sum></function>
+    </fcs_function>
+    <fcs_function name="instrumentation/gyro-horizon/internal/pred-sy">
+      <function><sum><property>instrumentation/gyro-horizon/internal/int-sy</property><product><property>simulation/dt</property><property>instrumentation/gyro-horizon/internal/dsy</property></product></sum></function>
+    </fcs_function>
+    <fcs_function name="instrumentation/gyro-horizon/internal/pred-sz">
+      <function><sum><property>instrumentation/gyro-horizon/internal/int-sz</property><product><property>simulation/dt</property><property>instrumentation/gyro-horizon/internal/dsz</property></product></sum></function>
+    </fcs_function>
     <fcs_function name="instrumentation/gyro-horizon/internal/rx">
-      <function><product><value>0.08333333333333333</value><property>instrumentation/gyro-horizon/internal/erect</property><max><value>-0.05235987755982989</value><min><value>0.05235987755982989</value><difference><fmod><sum><difference><property>instrumentation/gyro-horizon/internal/av-x</property><atan2><property>instrumentation/gyro-horizon/internal/int-sx</property><sum><value>1.0</value><property>instrumentation/gyro-horizon/internal/int-sz</property></sum></atan2></difference><value>9.42477796076938</value></sum><value>6.283185307179586</value></fmod><value>3.141592653589793</value></difference></min></max></product></function>
+      <function><product><value>0.08333333333333333</value><property>instrumentation/gyro-horizon/internal/erect</property><max><value>-0.05235987755982989</value><min><value>0.05235987755982989</value><difference><fmod><sum><difference><property>instrumentation/gyro-horizon/internal/av-x</property><atan2><property>instrumentation/gyro-horizon/internal/pred-sx</property><sum><value>1.0</value><property>instrumentation/gyro-horizon/internal/pred-sz</property></sum></atan2></difference><value>9.42477796076938</value></sum><value>6.283185307179586</value></fmod><value>3.141592653589793</value></difference></min></max></product></function>
     </fcs_function>
     <fcs_function name="instrumentation/gyro-horizon/internal/ry">
-      <function><product><value>0.08333333333333333</value><property>instrumentation/gyro-horizon/internal/erect</property><max><value>-0.05235987755982989</value><min><value>0.05235987755982989</value><difference><fmod><sum><difference><property>instrumentation/gyro-horizon/internal/av-y</property><atan2><property>instrumentation/gyro-horizon/internal/int-sy</property><sum><value>1.0</value><property>instrumentation/gyro-horizon/internal/int-sz</property></sum></atan2></difference><value>9.42477796076938</value></sum><value>6.283185307179586</value></fmod><value>3.141592653589793</value></difference></min></max></product></function>
+      <function><product><value>0.08333333333333333</value><property>instrumentation/gyro-horizon/internal/erect</property><max><value>-0.05235987755982989</value><min><value>0.05235987755982989</value><difference><fmod><sum><difference><property>instrumentation/gyro-horizon/internal/av-y</property><atan2><property>instrumentation/gyro-horizon/internal/pred-sy</property><sum><value>1.0</value><property>instrumentation/gyro-horizon/internal/pred-sz</property></sum></atan2></difference><value>9.42477796076938</value></sum><value>6.283185307179586</value></fmod><value>3.141592653589793</value></difference></min></max></product></function>
     </fcs_function>
     <fcs_function name="instrumentation/gyro-horizon/internal/dsx">
-      <function><difference><product><property>instrumentation/gyro-horizon/internal/rx</property><sum><value>1.0</value><property>instrumentation/gyro-horizon/internal/int-sz</property></sum></product><product><property>instrumentation/gyro-horizon/internal/psidot</property><property>instrumentation/gyro-horizon/internal/int-sy</property></product></difference></function>
+      <function><difference><product><property>instrumentation/gyro-horizon/internal/rx</property><sum><value>1.0</value><property>instrumentation/gyro-horizon/internal/pred-sz</property></sum></product><product><property>velocities/psidot-rad_sec</property><property>instrumentation/gyro-horizon/internal/pred-sy</property></product></difference></function>
     </fcs_function>
     <fcs_function name="instrumentation/gyro-horizon/internal/dsy">
-      <function><sum><product><property>instrumentation/gyro-horizon/internal/psidot</property><property>instrumentation/gyro-horizon/internal/int-sx</property></product><product><property>instrumentation/gyro-horizon/internal/ry</property><sum><value>1.0</value><property>instrumentation/gyro-horizon/internal/int-sz</property></sum></product></sum></function>
+      <function><sum><product><property>velocities/psidot-rad_sec</property><property>instrumentation/gyro-horizon/internal/pred-sx</property></product><product><property>instrumentation/gyro-horizon/internal/ry</property><sum><value>1.0</value><property>instrumentation/gyro-horizon/internal/pred-sz</property></sum></product></sum></function>
     </fcs_function>
     <fcs_function name="instrumentation/gyro-horizon/internal/dsz">
-      <function><difference><product><value>-1.0</value><property>instrumentation/gyro-horizon/internal/ry</property><property>instrumentation/gyro-horizon/internal/int-sy</property></product><product><property>instrumentation/gyro-horizon/internal/rx</property><property>instrumentation/gyro-horizon/internal/int-sx</property></product></difference></function>
+      <function><difference><product><value>-1.0</value><property>instrumentation/gyro-horizon/internal/ry</property><property>instrumentation/gyro-horizon/internal/pred-sy</property></product><product><property>instrumentation/gyro-horizon/internal/rx</property><property>instrumentation/gyro-horizon/internal/pred-sx</property></product></difference></function>
     </fcs_function>
     <integrator name="instrumentation/gyro-horizon/internal/int-sx">
       <input>instrumentation/gyro-horizon/internal/dsx</input>
