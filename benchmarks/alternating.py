@@ -7,25 +7,26 @@ import tempfile
 import time
 from pathlib import Path
 
-from horizon_plugin import bench, cosim
+from horizon_plugin import bench, flight
 
 
 def main(repeats: int = 6, duration_s: float = 120.0) -> None:
     work = Path(tempfile.mkdtemp(prefix="horizon-alt-"))
-    script = bench._script_120s(work)
+    script = bench.script_120s(work)
     steps = int(round(duration_s * 120))
     times: dict[str, list[float]] = {"bare": [], "coupled": [], "native": []}
     for _ in range(repeats):
         for variant in times:
-            with cosim.Cosim(script, duration_s=duration_s, native=variant == "native") as c:
+            with flight.Cosim(script, duration_s=duration_s, native=variant == "native") as c:
                 if variant == "coupled":
                     c.load()
                     t0 = time.perf_counter()
                     c.run(None)
                     times[variant].append(time.perf_counter() - t0)
                     continue
-                fdm = bench._plain_fdm(c)
-                with cosim.captured_output(True):
+                c.load_plain()
+                fdm = c.fdm
+                with flight.captured_output(True):
                     t0 = time.perf_counter()
                     for _ in range(steps):
                         fdm.run()

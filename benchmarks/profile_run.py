@@ -8,13 +8,13 @@ import sys
 import tempfile
 from pathlib import Path
 
-from horizon_plugin import cosim
-from horizon_plugin.cosim import PROJECT_SCRIPTS_DIR
+from horizon_plugin import flight
+from horizon_plugin.flight import PROJECT_SCRIPTS_DIR
 
 
 def main() -> None:
     log = Path(tempfile.mkdtemp()) / "profile.mcap" if "--log" in sys.argv else None
-    with cosim.Cosim(PROJECT_SCRIPTS_DIR / "turn_entry_25deg_1s_case_b.xml", duration_s=60.0) as c:
+    with flight.Cosim(PROJECT_SCRIPTS_DIR / "turn_entry_25deg_1s_case_b.xml", duration_s=60.0) as c:
         c.load()
         prof = cProfile.Profile()
         prof.enable()

@@ -65,12 +65,9 @@ def machine() -> dict[str, Any]:
         "numpy": np.__version__,
         "horizon_plugin": __version__,
     }
-    try:
-        import jsbsim
+    from .flight import JSBSIM_VERSION
 
-        info["jsbsim"] = jsbsim.__version__
-    except ImportError:  # pragma: no cover
-        pass
+    info["jsbsim"] = JSBSIM_VERSION
     try:
         with open("/proc/cpuinfo") as fh:
             for line in fh:
@@ -94,8 +91,8 @@ def _stats(samples: list[float], steps: int) -> dict[str, float]:
     }
 
 
-def _script_120s(work: Path) -> Path:
-    from .cosim import PROJECT_SCRIPTS_DIR
+def script_120s(work: Path) -> Path:
+    from .flight import PROJECT_SCRIPTS_DIR
 
     src = PROJECT_SCRIPTS_DIR / "turn_entry_25deg_1s_case_b.xml"
     text = src.read_text().replace('end="70.0"', 'end="125.0"')
@@ -114,35 +111,6 @@ def _csv_script(script: Path, work: Path) -> Path:
     return path
 
 
-def _plain_fdm(c: Any) -> Any:
-    """A script loaded the plain way (no trim), its autopilot engaged at the initial condition."""
-    from . import properties as P
-    from .cosim import (
-        TrimResult,
-        _initial_speed_altitude,
-        _prepared_script,
-        captured_output,
-        engage_autopilot,
-    )
-
-    c._aircraft_copy()  # the aircraft as flown: with the native system only for --native
-    script = _prepared_script(c.scenario, c.aircraft, c.aircraft_base, c.work, c.init_file)
-    tas, alt, _psi = _initial_speed_altitude(c.init_file)
-    with captured_output(True) as console:
-        fdm = c._new_fdm(console)
-        pm = fdm.get_property_manager()
-        pm.get_node(P.AP_ARMED.name, True).set_double_value(1.0)
-        # the bench engages the autopilot itself (below): the scripts' plain-JSBSim settle stays out
-        pm.get_node(P.AP_PLUGIN_TRIM.name, True).set_double_value(1.0)
-        pm.get_node(P.NATIVE_CAGE, True)
-        fdm.load_script(str(script))
-        fdm.run_ic()
-        fdm[P.MIXTURE_CMD.name] = 1.0
-        fdm[P.SET_RUNNING.name] = -1
-        engage_autopilot(fdm, TrimResult(tas, alt, 0.0, 0.0, 0.0, 0.85, 0.0, 0.0, 0.0, 0))
-    return fdm
-
-
 def run_bench(
     repeats: int = 5,
     duration_s: float = 120.0,
@@ -152,7 +120,7 @@ def run_bench(
 ) -> dict[str, Any]:
     """All variants; returns the JSON-ready result (steps/s, ratios, machine)."""
     from .batch import prepare, replay_batch
-    from .cosim import Cosim, captured_output
+    from .flight import Cosim, captured_output
     from .instrument import HorizonParams
     from .mcaplog import iter_fdm_samples, read_log
     from .ramp import RampSpec, run_ramp
@@ -165,7 +133,7 @@ def run_bench(
     res: dict[str, Any] = {"machine": machine(), "duration_s": duration_s, "variants": {}}
     with tempfile.TemporaryDirectory(prefix="horizon-bench-") as tmp:
         work = Path(tmp)
-        script = _script_120s(work)
+        script = script_120s(work)
         csv_script = _csv_script(script, work)
         times: dict[str, list[float]] = {
             "a_bare": [],
@@ -184,7 +152,8 @@ def run_bench(
                         # bare JSBSim as a user runs a script: load, initialize, step (the autopilot
                         # engaged at the initial condition's speed and altitude; the project's trim
                         # re-initializes JSBSim's outputs, so it is left out of the bare variants)
-                        fdm = _plain_fdm(c)
+                        c.load_plain()
+                        fdm = c.fdm
                     else:
                         c.load()
                         fdm = c.fdm

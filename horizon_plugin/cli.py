@@ -146,11 +146,11 @@ def _summary_text(obj: dict[str, Any]) -> str:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    from . import cosim
+    from . import flight
 
     params = _params(args)
     out = _log_out(args.out) if args.out else None
-    res = cosim.run_script(
+    res = flight.run_script(
         args.script,
         out,
         aircraft=args.aircraft,
@@ -203,7 +203,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
 
 
 def cmd_study(args: argparse.Namespace) -> int:
-    from .cosim import check_root, scenario_scripts
+    from .flight import check_root, scenario_scripts
     from .report import summary_text
     from .study import run_study
 

@@ -220,14 +220,14 @@ def long_turn(
     from dataclasses import replace
 
     from .ramp import run_description, samples
-    from .runner import Collector, drive
+    from .runner import Collector, drive, instrument_step
 
     inst = s.run.get("instrument")
     p = params if params is not None else (HorizonParams.from_dict(inst) if inst else HorizonParams())
     m = match(s, METHOD_LSQ, duration_s=duration_s)
     spec = replace(m.spec, dt_s=dt_s)
     col = Collector(keep_all=True)
-    drive(samples(spec), GyroHorizon(p), dt_s, [col])
+    drive(samples(spec), instrument_step(GyroHorizon(p)), dt_s, [col])
     run = {**run_description(spec, p), **m.description(), "matched_to": s.name}
     rs = series_from_steps(f"{s.name} long ramp", "ramp", col.fdm, col.out, spec.lead_in_s, dt_s, run)
     start = spec.lead_in_s + spec.roll_in_time_s

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .cosim import PROJECT_SCRIPTS_DIR, Cosim, captured_output
+from .flight import PROJECT_SCRIPTS_DIR, Cosim, captured_output
 
 BASE_SCRIPT = PROJECT_SCRIPTS_DIR / "turn_entry_25deg_1s_case_b.xml"
 

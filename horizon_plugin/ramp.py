@@ -20,7 +20,7 @@ from . import paper
 from .errors import UserInputError
 from .instrument import GyroHorizon, HorizonParams
 from .interrupts import check as check_interrupt
-from .runner import Collector, RollInSummary, drive, step_instrument
+from .runner import Collector, RollInSummary, drive, instrument_step, step_instrument
 from .samples import FdmSample
 
 #: Default step, s (JSBSim's default rate, 120 Hz).
@@ -200,7 +200,7 @@ def run_ramp(
     gh = GyroHorizon(params)
     col = Collector()
     if log_path is None:
-        drive(samples(spec), gh, spec.dt_s, [col])
+        drive(samples(spec), instrument_step(gh), spec.dt_s, [col])
         return col.summary(spec.dt_s, spec.lead_in_s)
     with LogWriter(log_path, {**run_description(spec, params), **(extra or {})}) as log:
         for k, s in enumerate(samples(spec)):

@@ -3,14 +3,18 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
 
 from .instrument import GyroHorizon, HorizonOutput
+from .interrupts import check as check_interrupt
 from .samples import FdmSample
+
+#: One instrument step of the loop: ``(k, dt_s, sample) -> output``.
+InstrumentStep = Callable[[int, float, FdmSample], HorizonOutput]
 
 
 class StepSink(Protocol):
@@ -130,15 +134,54 @@ def step_instrument(instrument: GyroHorizon, step: int, dt_s: float, s: FdmSampl
         raise ValueError(f"step {step} (t = {s.t_s:.6f} s): {exc}") from None
 
 
+def instrument_step(instrument: GyroHorizon) -> InstrumentStep:
+    """The loop's step function for a (Python or compiled) instrument object."""
+
+    def step(k: int, dt_s: float, s: FdmSample) -> HorizonOutput:
+        return step_instrument(instrument, k, dt_s, s)
+
+    return step
+
+
 def drive(
-    samples: Iterable[FdmSample], instrument: GyroHorizon, dt_s: float, sinks: Iterable[StepSink] = ()
+    samples: Iterable[FdmSample],
+    step: InstrumentStep,
+    dt_s: float,
+    sinks: Iterable[StepSink] = (),
+    progress: Callable[[float], None] | None = None,
 ) -> int:
-    """Run the instrument over the samples, handing each step to every sink; returns the step count."""
-    sink_list = list(sinks)
+    """The one loop: step the instrument on each sample and hand (sample, output) to every sink.
+
+    Producers (the JSBSim co-simulation, the ramp, replay) yield the samples; sinks are the log
+    writer, the property tree and the collector. An interrupt (Ctrl-C, SIGTERM) is honoured
+    between steps, so every sink holds whole steps.
+
+    Parameters
+    ----------
+    samples
+        One :class:`FdmSample` per step, in order.
+    step
+        ``step(k, dt_s, sample)`` returns the instrument's output for step ``k``.
+    dt_s
+        The step, s.
+    sinks
+        Each gets ``write_step(k, sample, output)``.
+    progress
+        Called with the sample's time every 600 steps.
+
+    Returns
+    -------
+    int
+        The number of steps run.
+    """
+    writers = tuple(sink.write_step for sink in sinks)
     n = 0
     for k, s in enumerate(samples):
-        out = step_instrument(instrument, k, dt_s, s)
-        for sink in sink_list:
-            sink.write_step(k, s, out)
+        check_interrupt()
+        out = step(k, dt_s, s)
+        for write in writers:
+            write(k, s, out)
+        if progress is not None and k % 600 == 0:
+            progress(s.t_s)
         n = k + 1
     return n

@@ -144,11 +144,11 @@ def _scenario_task(
 
     Runs in a worker process; returns plain, picklable results (or the failure).
     """
-    from . import cosim
+    from . import flight
 
     log = out_dir / "logs" / f"{script.stem}.mcap"
     try:
-        cosim.run_script(script, log, aircraft=aircraft, root=root)
+        flight.run_script(script, log, aircraft=aircraft, root=root)
     except HorizonError as exc:
         return {"name": script.stem, "failure": str(exc)}
     except Exception as exc:  # a bug must not lose the other scenarios; it is reported
@@ -182,9 +182,9 @@ def run_study(
 
     from tqdm import tqdm
 
-    from . import cosim
+    from . import flight
 
-    scripts = scripts if scripts is not None else cosim.scenario_scripts()
+    scripts = scripts if scripts is not None else flight.scenario_scripts()
     if not scripts:
         raise UserInputError("no scenario scripts to fly (expected *.xml JSBSim scripts)")
     out_dir = Path(out)

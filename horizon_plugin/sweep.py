@@ -193,7 +193,7 @@ def _script_path(base: Path, name: str, root: Path | None = None) -> Path:
 
 def _scenario_copy(params: dict[str, Any], work: Path, root: Path | None = None) -> Path:
     """The point's script: its roll-in command, ramp time, mode and speed rewritten."""
-    from .cosim import initialization_file_for, read_script_tree
+    from .flight import initialization_file_for, read_script_tree
 
     src = Path(params["script"])
     tree = read_script_tree(src)
@@ -259,7 +259,7 @@ def run_point(params: dict[str, Any], log_dir: str | None = None, root: str | No
                 )
                 run_ramp(spec, inst, log)
             else:
-                from .cosim import run_script
+                from .flight import run_script
 
                 root_dir = Path(root) if root is not None else None
                 script = _scenario_copy(params, work, root_dir)
@@ -315,7 +315,7 @@ def run_sweep(
 
     from tqdm import tqdm
 
-    from .cosim import check_root
+    from .flight import check_root
 
     root_dir = check_root(root)
     root_str = str(root_dir) if root_dir is not None else None

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from helpers import INIT_FILE, REPO, SCRIPTS, horizon
 
-from horizon_plugin import cosim, mcaplog
+from horizon_plugin import flight, mcaplog
 from horizon_plugin import properties as P
 from horizon_plugin.errors import RunFailedError, UserInputError
 from horizon_plugin.instrument import HorizonParams
@@ -23,7 +23,7 @@ G = 9.80665
 class Flight:
     """A run's columns as arrays (t from the run start)."""
 
-    def __init__(self, res: cosim.CosimResult) -> None:
+    def __init__(self, res: flight.CosimResult) -> None:
         c = res.collector
         assert c is not None
         self.res = res
@@ -46,8 +46,8 @@ class Flight:
 def flights() -> dict[str, Flight]:
     """Every scenario of scripts/, flown once with the default aircraft (about 10 s in all)."""
     out = {}
-    for script in cosim.scenario_scripts(SCRIPTS):
-        out[script.stem] = Flight(cosim.run_script(script, keep_all=True))
+    for script in flight.scenario_scripts(SCRIPTS):
+        out[script.stem] = Flight(flight.run_script(script, keep_all=True))
     return out
 
 
@@ -63,7 +63,7 @@ TURN_ENTRIES = {
 
 
 def test_every_required_scenario_exists():
-    names = {p.stem for p in cosim.scenario_scripts(SCRIPTS)}
+    names = {p.stem for p in flight.scenario_scripts(SCRIPTS)}
     assert set(TURN_ENTRIES) | {"turn_360_25deg"} <= names
 
 
@@ -85,7 +85,7 @@ def test_aircraft_trims_straight_and_level_at_300_kmh(altitude_m, tmp_path):
         .read_text()
         .replace('initialize="init_300kmh_2000m"', 'initialize="init"')
     )
-    with cosim.Cosim(script) as c:
+    with flight.Cosim(script) as c:
         c.load()
         t = c.trim
         assert t is not None
@@ -146,7 +146,7 @@ def test_level_lead_in_specific_force_is_minus_g(flights):
 def test_perfect_gyro_reproduces_jsbsim_attitude():
     # issue #4: an instrument with eps = 0 reproduces JSBSim's own roll and pitch to 1e-9 rad.
     params = HorizonParams(eps_per_s=0.0, pitch_limit_rad=math.pi / 2, roll_limit_rad=math.pi)
-    res = cosim.run_script(
+    res = flight.run_script(
         SCRIPTS / "turn_entry_25deg_1s_case_b.xml", params=params, keep_all=True, duration_s=15.0
     )
     c = res.collector
@@ -176,7 +176,7 @@ def test_script_event_reads_the_published_indication(tmp_path):
         )
     )
     shutil.copy(INIT_FILE, tmp_path)
-    with cosim.Cosim(script, duration_s=8.0) as c:
+    with flight.Cosim(script, duration_s=8.0) as c:
         c.run()
         assert c.fdm["test/indicated-bank-seen"] == 1.0
         assert c.fdm["instrumentation/gyro-horizon/indicated-roll-deg"] > 10.0
@@ -186,7 +186,7 @@ def test_script_event_reads_the_published_indication(tmp_path):
 def test_same_script_twice_gives_identical_logs(tmp_path):
     paths = [tmp_path / "a.mcap", tmp_path / "b.mcap"]
     for p in paths:
-        cosim.run_script(SCRIPTS / "turn_entry_25deg_1s_case_b.xml", p, duration_s=12.0)
+        flight.run_script(SCRIPTS / "turn_entry_25deg_1s_case_b.xml", p, duration_s=12.0)
     a, b = (mcaplog.scan(p) for p in paths)
     topic = {cid: ch.topic for cid, ch in a.channels.items()}
     for name in ("/fdm", "/horizon"):
@@ -197,7 +197,7 @@ def test_same_script_twice_gives_identical_logs(tmp_path):
 
 def test_stock_t6texan2_flies_a_scenario(tmp_path):
     out = tmp_path / "t6.mcap"
-    res = cosim.run_script(
+    res = flight.run_script(
         SCRIPTS / "turn_entry_25deg_1s_pilot.xml", out, aircraft="t6texan2", duration_s=20.0
     )
     assert res.aircraft == "t6texan2" and res.status == "complete"
@@ -299,9 +299,7 @@ def test_aircraft_that_needs_flightgear_properties(tmp_path):
 def test_failed_trim(tmp_path):
     # 60 km/h is below the stall: no level flight there
     shutil.copy(SCRIPTS / "turn_entry_25deg_1s_case_b.xml", tmp_path / "s.xml")
-    (tmp_path / "init_300kmh_2000m.xml").write_text(
-        (INIT_FILE).read_text().replace("273.403325", "54.68")
-    )
+    (tmp_path / "init_300kmh_2000m.xml").write_text((INIT_FILE).read_text().replace("273.403325", "54.68"))
     p = horizon("run", str(tmp_path / "s.xml"), "--out", str(tmp_path / "x.mcap"))
     _one_line_error(p, 1, "trim failed")
     assert not (tmp_path / "x.mcap").exists()
@@ -332,10 +330,10 @@ def test_run_into_the_ground_is_reported_and_the_log_marked_incomplete(tmp_path)
 
 def test_parse_script_errors_are_user_errors(tmp_path):
     with pytest.raises(UserInputError):
-        cosim.parse_script(tmp_path / "missing.xml")
+        flight.parse_script(tmp_path / "missing.xml")
     (tmp_path / "x.xml").write_text("<notascript/>")
     with pytest.raises(UserInputError, match="not a JSBSim script"):
-        cosim.parse_script(tmp_path / "x.xml")
+        flight.parse_script(tmp_path / "x.xml")
     assert issubclass(RunFailedError, Exception)
 
 
@@ -386,11 +384,11 @@ def test_specific_force_is_paired_with_the_state_of_its_own_frame():
     # the roll-in), so the bound 1e-3 m/s^2 fails for the wrong pairing by a factor of ~90.
     script = SCRIPTS / "turn_entry_25deg_1s_case_b.xml"
     n = 1800  # 15 s: the lead-in, the roll-in at 5 s and the first 9 s of the turn
-    res = cosim.run_script(script, keep_all=True, duration_s=n / 120.0)
+    res = flight.run_script(script, keep_all=True, duration_s=n / 120.0)
     c = res.collector
     assert c is not None and len(c.fdm) == n
     # JSBSim alone, the same trim (deterministic), frame k = the state after k run()s
-    with cosim.Cosim(script) as bare:
+    with flight.Cosim(script) as bare:
         bare.load()
         fdm = bare.fdm
         rows = []

@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 
 from horizon_plugin import instrument, paper, ramp
 from horizon_plugin.instrument import GyroHorizon, HorizonParams, indicated_attitude
-from horizon_plugin.runner import Collector, drive
+from horizon_plugin.runner import Collector, drive, instrument_step
 
 G = paper.G_PAPER_M_S2
 V = paper.V_PAPER_M_S
@@ -21,7 +21,7 @@ V = paper.V_PAPER_M_S
 
 def run_ramp(spec: ramp.RampSpec, params: HorizonParams | None = None) -> Collector:
     col = Collector(keep_all=True)
-    drive(ramp.samples(spec), GyroHorizon(params), spec.dt_s, [col])
+    drive(ramp.samples(spec), instrument_step(GyroHorizon(params)), spec.dt_s, [col])
     return col
 
 

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from helpers import SCRIPTS
 
-from horizon_plugin import cosim, mcaplog
+from horizon_plugin import flight, mcaplog
 from horizon_plugin.native import system_xml
 
 #: The agreement bound, rad (issue #13: 2e-5). Measured after issue #13 over every scenario: at most
@@ -27,11 +27,11 @@ from horizon_plugin.native import system_xml
 AGREEMENT_RAD = 2e-5
 
 
-@pytest.mark.parametrize("script", [p.name for p in cosim.scenario_scripts(SCRIPTS)])
+@pytest.mark.parametrize("script", [p.name for p in flight.scenario_scripts(SCRIPTS)])
 def test_native_agrees_with_python_instrument(script):
     path = SCRIPTS / script
-    a = cosim.run_script(path, keep_all=True)
-    b = cosim.run_script(path, keep_all=True, native=True)
+    a = flight.run_script(path, keep_all=True)
+    b = flight.run_script(path, keep_all=True, native=True)
     ca, cb = a.collector, b.collector
     assert ca is not None and cb is not None
     n = min(len(ca.out), len(cb.out))
@@ -50,7 +50,7 @@ def test_stock_aircraft_carries_the_exported_system_and_shows_turn_error(tmp_pat
     # t6texan2 from the jsbsim package, its folder copied with <system file="gyro_horizon"/> added
     # and nothing else changed, flies the pilot-style turn entry; the native horizon reads wrong
     out = tmp_path / "t6_native.mcap"
-    res = cosim.run_script(
+    res = flight.run_script(
         SCRIPTS / "turn_entry_25deg_1s_pilot.xml",
         out,
         aircraft="t6texan2",

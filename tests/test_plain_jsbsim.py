@@ -19,7 +19,7 @@ import pytest
 from helpers import INIT_FILE, REPO, SCRIPTS
 
 from horizon_plugin import native
-from horizon_plugin.cosim import run_script
+from horizon_plugin.flight import run_script
 from horizon_plugin.instrument import HorizonParams
 
 JSBSIM_CLI = Path(sys.executable).parent / "jsbsim"

@@ -24,11 +24,11 @@ def _imports(path: Path) -> set[str]:
     return mods
 
 
-def test_only_cosim_imports_jsbsim():
-    users = sorted(p.name for p in PKG.glob("*.py") if any(m.split(".")[0] == "jsbsim" for m in _imports(p)))
-    # bench.py reads jsbsim.__version__ for the machine description only
-    assert set(users) <= {"cosim.py", "bench.py"}, users
-    assert "cosim.py" in users
+def test_only_the_flight_layer_imports_jsbsim():
+    users = sorted(
+        str(p.relative_to(PKG)) for p in PKG.rglob("*.py") if any(m.split(".")[0] == "jsbsim" for m in _imports(p))
+    )
+    assert users == ["flight/jsbsim_env.py"], users
 
 
 def test_pure_modules_import_no_io():

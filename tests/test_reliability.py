@@ -283,9 +283,7 @@ def test_study_reports_failed_scenarios_and_finishes_the_others(tmp_path):
         .replace('end="70.0"', 'end="15.0"')
         .replace('initialize="init_300kmh_2000m"', 'initialize="slow"')
     )
-    (scripts / "slow.xml").write_text(
-        (INIT_FILE).read_text().replace("273.403325", "60.0")
-    )
+    (scripts / "slow.xml").write_text((INIT_FILE).read_text().replace("273.403325", "60.0"))
     p = horizon("study", "--scripts", str(scripts), "--out", str(tmp_path / "out"))
     assert p.returncode == 1
     assert "ok" in p.stdout and "scenario stall failed" in p.stderr and "trim failed" in p.stderr

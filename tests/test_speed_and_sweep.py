@@ -22,10 +22,10 @@ from horizon_plugin.sweep import load_config, run_sweep
 
 @pytest.fixture(scope="module")
 def flight_log(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    from horizon_plugin import cosim
+    from horizon_plugin import flight
 
     path = tmp_path_factory.mktemp("flight") / "flight.mcap"
-    cosim.run_script(SCRIPTS / "turn_entry_25deg_1s_uncoordinated.xml", path, duration_s=20.0)
+    flight.run_script(SCRIPTS / "turn_entry_25deg_1s_uncoordinated.xml", path, duration_s=20.0)
     return path
 
 

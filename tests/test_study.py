@@ -16,7 +16,7 @@ from helpers import INIT_FILE, SCRIPTS
 
 from horizon_plugin import compare, matching, mcaplog, metrics, ramp, report
 from horizon_plugin.instrument import GyroHorizon, HorizonParams
-from horizon_plugin.runner import Collector, drive
+from horizon_plugin.runner import Collector, drive, instrument_step
 
 
 def horizon(*args: str, timeout: float = 600) -> subprocess.CompletedProcess[str]:
@@ -75,7 +75,7 @@ def test_long_steady_turn_settles_on_the_limit_cycle():
     spec = ramp.RampSpec(0.05, "b", 25.0, duration_s=1500.0, dt_s=0.05, v_m_s=300 / 3.6, g_m_s2=9.8)
     p = HorizonParams()
     col = Collector(keep_all=True)
-    drive(ramp.samples(spec), GyroHorizon(p), spec.dt_s, [col])
+    drive(ramp.samples(spec), instrument_step(GyroHorizon(p)), spec.dt_s, [col])
     s = metrics.series_from_steps("long", "ramp", col.fdm, col.out, spec.lead_in_s, spec.dt_s, {})
     start = spec.lead_in_s + spec.roll_in_time_s
     omega = 9.8 * math.tan(math.radians(25.0)) / (300 / 3.6)

@@ -19,7 +19,7 @@ import sys
 from pathlib import Path
 
 from horizon_plugin import properties as P
-from horizon_plugin.cosim import Cosim
+from horizon_plugin.flight import Cosim
 
 REPO = Path(__file__).resolve().parent.parent
 INIT = REPO / "aircraft" / "a5m4" / "init_300kmh_2000m.xml"

@@ -1,0 +1,53 @@
+"""The flight layer: JSBSim flies a scenario and yields one sample per step.
+
+The only code of the project that imports ``jsbsim``. By job:
+
+- :mod:`.scenario`: scenario scripts, initialization files, aircraft and JSBSim roots;
+- :mod:`.trim`: trim, settle and the roll-in autopilot's engagement;
+- :mod:`.tree`: the property tree (the state read through cached nodes, the indication published);
+- :mod:`.cosim`: the FDM run, the producer of the loop;
+- :mod:`.console`: JSBSim's C++ console output, captured;
+- :mod:`.jsbsim_env`: the ``jsbsim`` import and its stock root.
+"""
+
+from __future__ import annotations
+
+from .console import captured_output
+from .cosim import NATIVE_SYSTEM, Cosim, CosimResult, run_script
+from .jsbsim_env import JSBSIM_ROOT, JSBSIM_VERSION
+from .scenario import (
+    DEFAULT_AIRCRAFT,
+    PROJECT_AIRCRAFT_DIR,
+    PROJECT_SCRIPTS_DIR,
+    Scenario,
+    check_root,
+    initialization_file_for,
+    parse_script,
+    read_script_tree,
+    resolve_aircraft,
+    resolve_script,
+    scenario_scripts,
+)
+from .trim import TrimResult
+
+__all__ = [
+    "DEFAULT_AIRCRAFT",
+    "JSBSIM_ROOT",
+    "JSBSIM_VERSION",
+    "NATIVE_SYSTEM",
+    "PROJECT_AIRCRAFT_DIR",
+    "PROJECT_SCRIPTS_DIR",
+    "Cosim",
+    "CosimResult",
+    "Scenario",
+    "TrimResult",
+    "captured_output",
+    "check_root",
+    "initialization_file_for",
+    "parse_script",
+    "read_script_tree",
+    "resolve_aircraft",
+    "resolve_script",
+    "run_script",
+    "scenario_scripts",
+]

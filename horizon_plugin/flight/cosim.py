@@ -1,0 +1,525 @@
+"""The JSBSim co-simulation run: one FDM, the instrument coupled every step, sinks fed.
+
+JSBSim flies a script; every step the gyro horizon consumes the true heading rate, the specific
+force and the attitude, and publishes its indication into the property tree under
+``instrumentation/gyro-horizon/`` (so scripts and systems can use it) and into the log.
+
+Which specific force the instrument sees
+-----------------------------------------
+JSBSim's ``FGFDMExec::Run`` executes Propagate first: one ``run()`` integrates the state from
+t_(k-1) to t_k with the accelerations of frame k-1, then runs the systems (FCS, scripts, the
+native gyro horizon), the propulsion and the aerodynamics on the new state and sums the total
+forces ``forces/f*-total-lbs`` *from the state at t_k*. After ``run()`` the state and the total
+forces therefore belong to the same instant, t_k (``accelerations/[uvw]dot`` too; the
+``accelerations/N*`` load factors, computed by FGAuxiliary before the forces, still hold
+frame k-1's). The instrument consumes that pair: frame k is JSBSim's attitude, rates and heading
+rate after k ``run()`` calls together with the specific force at the CG ``f = F_total / m``
+(aerodynamic, propulsive and ground forces, no gravity) read at the same moment; frame 0 is the
+trimmed state before the first ``run()`` (the trim's last ``run()`` left its forces). The test
+``test_specific_force_is_paired_with_the_state_of_its_own_frame`` holds this against JSBSim's own
+body-velocity derivative of the frame. Pairing the previous frame's state with these forces
+instead (the code before issue #13) misplaces the apparent vertical by ``p * dt`` during the
+roll-in.
+
+Which frame the published outputs belong to: the Python instrument steps on frame k right after
+the k-th ``run()`` and publishes into ``instrumentation/gyro-horizon/*`` at once, so after
+``run()`` the published indication refers to the state JSBSim holds (t_k); JSBSim's scripts and
+systems read it during the next ``run()``, i.e. one frame behind the state they see there (as
+they see the forces). The native system (``--native``, :mod:`horizon_plugin.native`) runs inside
+``run()`` before the forces are summed, so it can only use frame k-1's forces: it pairs them with
+frame k-1's attitude and, after ``run()``, its outputs refer to t_(k-1). The co-simulation reads
+them after the ``run()`` that follows frame k, so the log pairs every frame's truth with the
+indication of that same frame in both implementations (``t_s`` is that frame's time).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import shutil
+import tempfile
+import time
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .. import properties as P
+from ..errors import RunFailedError, UserInputError
+from ..instrument import GyroHorizon, HorizonOutput, HorizonParams
+from ..runner import Collector, RollInSummary, StepSink, drive, roll_in_missing, step_instrument
+from ..samples import FdmSample
+from .console import captured_output, last_jsbsim_message
+from .jsbsim_env import JSBSIM_ROOT, jsbsim
+from .scenario import (
+    Scenario,
+    aircraft_search_path,
+    check_root,
+    initial_speed_altitude,
+    initialization_file,
+    parse_script,
+    prepared_script,
+    resolve_aircraft,
+    resolve_script,
+    script_ap_properties,
+)
+from .tree import NativeOutputs, PropertyTreeSink, StateNodes, create_output_properties
+from .trim import SETTLE_S, TrimResult, engage_autopilot, jsbsim_trim, settle, trim_level
+
+__all__ = ["NATIVE_SYSTEM", "Cosim", "CosimResult", "run_script"]
+
+#: The file name (stem) of the exported gyro-horizon system the project's aircraft carries.
+NATIVE_SYSTEM = "gyro_horizon"
+_NATIVE_LINE = re.compile(r'[ \t]*<system\s+file="gyro_horizon"\s*/>[ \t]*\n?')
+
+
+@dataclass(frozen=True)
+class CosimResult:
+    """What a co-simulation run produced."""
+
+    summary: RollInSummary
+    scenario: Scenario
+    aircraft: str
+    trim: TrimResult | None
+    status: str
+    reason: str | None
+    log: str | None
+    wall_s: float
+    collector: Collector | None = field(default=None, repr=False)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "log": self.log,
+            **self.summary.to_dict(),
+            "script": str(self.scenario.path),
+            "scenario": self.scenario.name,
+            "aircraft": self.aircraft,
+            "status": self.status,
+            "reason": self.reason,
+            "wall_s": self.wall_s,
+            "trim": self.trim.to_dict() if self.trim else None,
+        }
+
+
+class Cosim:
+    """One co-simulation: a script, an aircraft, an instrument, optionally a log.
+
+    Parameters
+    ----------
+    script
+        The scenario script.
+    aircraft
+        Override the script's aircraft (any JSBSim aircraft, e.g. the package's ``t6texan2``).
+    params
+        Instrument parameters.
+    verbose
+        Show JSBSim's console output.
+    duration_s
+        Stop after this much simulated time (default: the script's end).
+    native
+        Fly the exported JSBSim ``<system>`` (:mod:`horizon_plugin.native`) instead of the Python
+        instrument; the log records which.
+    root
+        A JSBSim root (``aircraft/``, ``engine/``, ``systems/``, ``scripts/``) searched before the
+        project's data and JSBSim's stock aircraft.
+    """
+
+    def __init__(
+        self,
+        script: str | Path,
+        aircraft: str | None = None,
+        params: HorizonParams | None = None,
+        verbose: bool = False,
+        duration_s: float | None = None,
+        native: bool = False,
+        root: str | Path | None = None,
+    ) -> None:
+        self.root = check_root(root)
+        self.scenario = parse_script(resolve_script(script, self.root))
+        self.aircraft, self.aircraft_base = resolve_aircraft(aircraft or self.scenario.aircraft, self.root)
+        #: the aircraft's own folder, as found (the attachments come from here, not from a copy)
+        self.aircraft_source = self.aircraft_base / self.aircraft
+        self.init_file = initialization_file(self.scenario, aircraft_search_path(self.root))
+        #: the aircraft carries the project's roll-in autopilot (the scenarios' ap/* properties act)
+        self.has_autopilot = 'file="horizon_autopilot"' in (
+            self.aircraft_source / f"{self.aircraft}.xml"
+        ).read_text(errors="replace")
+        self.params = params if params is not None else HorizonParams()
+        self.verbose = verbose
+        self.duration_s = duration_s
+        self.native = native
+        self._work = tempfile.TemporaryDirectory(prefix="horizon-jsbsim-")
+        self.work = Path(self._work.name)
+        self.fdm: Any = None
+        self.trim: TrimResult | None = None
+        self.autopilot = False
+
+    def close(self) -> None:
+        self.fdm = None
+        self._work.cleanup()
+
+    def __enter__(self) -> Cosim:
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
+
+    def attachments(self) -> list[tuple[str, str, bytes]]:
+        """The script, its initialization file and the aircraft's files, for the log."""
+        out = [(f"script/{self.scenario.path.name}", "application/xml", self.scenario.path.read_bytes())]
+        init = self.init_file
+        out.append((f"script/{init.name}", "application/xml", init.read_bytes()))
+        src = self.aircraft_source
+        ac = src / f"{self.aircraft}.xml"
+        out.append((f"aircraft/{ac.name}", "application/xml", ac.read_bytes()))
+        if src.parent != JSBSIM_ROOT / "aircraft":  # a stock aircraft is named by its JSBSim version
+            for sub in ("Systems", "Engines"):
+                d = src / sub
+                if d.is_dir():
+                    for f in sorted(d.glob("*.xml")):
+                        out.append((f"aircraft/{sub}/{f.name}", "application/xml", f.read_bytes()))
+        return out
+
+    def prepare_aircraft(self) -> None:
+        """The aircraft as this run flies it, in the work folder when it must differ from the source.
+
+        ``--native``: a copy carrying the exported gyro-horizon system with this run's parameters
+        (added with one ``<system file="gyro_horizon"/>`` line if the aircraft lacks it). Python
+        instrument: an aircraft that carries the native system (the project's A5M4 does, for plain
+        JSBSim) is flown as a copy without it, so that only the Python instrument publishes.
+        """
+
+        from ..native import write_system
+
+        src = self.aircraft_source
+        xml_text = (src / f"{self.aircraft}.xml").read_text()
+        has_native = _NATIVE_LINE.search(xml_text) is not None
+        if not self.native and not has_native:
+            return
+        base = self.work / "aircraft"
+        dst = base / self.aircraft
+        if not dst.exists():
+            shutil.copytree(src, dst)
+            xml = dst / f"{self.aircraft}.xml"
+            if self.native:
+                (dst / "Systems").mkdir(exist_ok=True)
+                write_system(dst / "Systems" / f"{NATIVE_SYSTEM}.xml", self.params)
+                if not has_native:
+                    if "</fdm_config>" not in xml_text:
+                        raise UserInputError(f"{src}: no </fdm_config> to add the gyro-horizon system to")
+                    xml_text = xml_text.replace(
+                        "</fdm_config>", f'  <system file="{NATIVE_SYSTEM}"/>\n</fdm_config>', 1
+                    )
+            else:
+                xml_text = _NATIVE_LINE.sub("", xml_text)
+            xml.write_text(xml_text)
+        self.aircraft_base = base
+
+    def load(self) -> None:
+        """Create the FDM, load the script (and aircraft), trim, engage the autopilot."""
+        self.prepare_aircraft()
+        script = prepared_script(self.scenario, self.aircraft, self.aircraft_base, self.work, self.init_file)
+        tas, alt, psi = initial_speed_altitude(self.init_file)
+        with captured_output(not self.verbose) as console:
+            fdm = self.new_fdm(console)
+            if not self.has_autopilot:
+                # another aircraft has no roll-in autopilot: create the ap/* properties the script
+                # sets or tests, so that it loads (they act on nothing there)
+                pm0 = fdm.get_property_manager()
+                for name in script_ap_properties(self.scenario.path):
+                    pm0.get_node(name, True)
+            try:
+                ok = fdm.load_script(str(script))
+            except Exception as exc:  # JSBSim raises plain RuntimeError/BaseException types
+                msg = last_jsbsim_message(console()) or str(exc)
+                raise UserInputError(
+                    f"{self.scenario.path} with aircraft {self.aircraft}: JSBSim could not load it: {msg}"
+                ) from None
+            if not ok:
+                msg = last_jsbsim_message(console())
+                raise UserInputError(
+                    f"{self.scenario.path} with aircraft {self.aircraft}: JSBSim could not load it"
+                    + (f": {msg}" if msg else "")
+                )
+            # The trim steps this FDM (each evaluation calls run(), which also runs the script): the
+            # project's scenario events are gated on ap/armed, which stays 0 until the trim is done.
+            pm = fdm.get_property_manager()
+            pm.get_node(P.AP_ARMED.name, True).set_double_value(0.0)
+            pm.get_node(P.AP_PLUGIN_TRIM.name, True).set_double_value(1.0)
+            pm.get_node(P.NATIVE_CAGE, True)  # the scripts' plain-JSBSim events name it
+            if self.native:
+                fdm[P.NATIVE_CAGE] = 1.0  # the native gyro is caged (held erect) while trimming
+            pm.get_node(P.AP_ENGAGED.name, True).set_double_value(0.0)
+            try:
+                fdm.run_ic()
+                if self.has_autopilot:
+                    # the project's aircraft: static trim, then flown level by its autopilot
+                    self.trim = trim_level(fdm, tas, alt, psi)
+                    self.autopilot = engage_autopilot(fdm, self.trim, self.scenario.mode_case)
+                    self.trim = settle(fdm, self.trim, SETTLE_S)
+                else:
+                    # any other aircraft: JSBSim's own trim where it works, else the static one
+                    self.trim = jsbsim_trim(fdm, tas, alt, psi) or trim_level(fdm, tas, alt, psi)
+                    fdm[P.AP_ENGAGED.name] = 1.0
+            except (UserInputError, RunFailedError):
+                raise
+            except Exception as exc:
+                raise self._jsbsim_error(exc, "trim failed") from None
+            fdm.set_sim_time(self.scenario.flown_from_s)
+            fdm[P.AP_ARMED.name] = 1.0
+            if self.native:
+                fdm[P.NATIVE_CAGE] = 0.0  # release the native gyro, erect, at the scenario's start
+        self.fdm = fdm
+
+    def load_plain(self) -> None:
+        """Load the script as a plain JSBSim user runs it: no trim, the autopilot engaged at the
+        initial condition's speed and altitude (the bench's bare-JSBSim variants)."""
+        self.prepare_aircraft()
+        script = prepared_script(self.scenario, self.aircraft, self.aircraft_base, self.work, self.init_file)
+        tas, alt, _psi = initial_speed_altitude(self.init_file)
+        with captured_output(not self.verbose) as console:
+            fdm = self.new_fdm(console)
+            pm = fdm.get_property_manager()
+            pm.get_node(P.AP_ARMED.name, True).set_double_value(1.0)
+            # the autopilot is engaged below: the scripts' plain-JSBSim settle stays out
+            pm.get_node(P.AP_PLUGIN_TRIM.name, True).set_double_value(1.0)
+            pm.get_node(P.NATIVE_CAGE, True)
+            fdm.load_script(str(script))
+            fdm.run_ic()
+            fdm[P.MIXTURE_CMD.name] = 1.0
+            fdm[P.SET_RUNNING.name] = -1
+            engage_autopilot(fdm, TrimResult(tas, alt, 0.0, 0.0, 0.0, 0.85, 0.0, 0.0, 0.0, 0))
+        self.fdm = fdm
+
+    def _check_roll_in(self, col: Collector) -> None:
+        """Fail a scenario whose roll-in never happened (e.g. its autopilot acts on nothing here)."""
+        why = roll_in_missing(np.asarray(col.t_s), np.asarray(col.roll_rad), self.scenario.roll_in_start_s)
+        if why is not None:
+            hint = (
+                " (this aircraft has no horizon_autopilot system, so the script's ap/* commands act on "
+                "nothing: fly a scenario that moves the controls itself, e.g. turn_entry_25deg_1s_pilot.xml, "
+                "or give the aircraft the project's Systems/horizon_autopilot.xml)"
+                if not self.has_autopilot
+                else ""
+            )
+            raise RunFailedError(f"{self.scenario.path.name} on aircraft {self.aircraft}: {why}{hint}")
+
+    def _jsbsim_error(self, exc: BaseException, what: str) -> Exception:
+        """One line for a JSBSim exception: a missing property is the aircraft's (or script's) fault."""
+        msg = " ".join(str(exc).split())
+        if "does not exist" in msg or "No property" in msg:
+            return UserInputError(
+                f"{self.scenario.path} with aircraft {self.aircraft}: JSBSim could not load it: {msg} (a property "
+                "that JSBSim alone does not provide, e.g. one FlightGear sets)"
+            )
+        return RunFailedError(f"{self.scenario.path}: {what}: {msg}")
+
+    def new_fdm(self, console: Callable[[], str]) -> Any:
+        try:
+            fdm = jsbsim.FGFDMExec(str(JSBSIM_ROOT))
+            fdm.set_debug_level(1 if self.verbose else 0)
+            fdm.set_output_path(str(self.work))
+            fdm.set_aircraft_path(str(self.aircraft_base))
+            r = self.root
+            fdm.set_engine_path(
+                str(r / "engine" if r is not None and (r / "engine").is_dir() else JSBSIM_ROOT / "engine")
+            )
+            fdm.set_systems_path(
+                str(r / "systems" if r is not None and (r / "systems").is_dir() else JSBSIM_ROOT / "systems")
+            )
+            create_output_properties(fdm)
+        except Exception as exc:
+            raise RunFailedError(f"JSBSim could not start: {last_jsbsim_message(console()) or exc}") from None
+        return fdm
+
+    def run_description(self) -> dict[str, Any]:
+        assert self.fdm is not None
+        return {
+            "source": "jsbsim",
+            "instrument_implementation": "native JSBSim system (horizon export-system)"
+            if self.native
+            else "python",
+            "aircraft": self.aircraft,
+            "script": self.scenario.path.name,
+            "scenario": self.scenario.name,
+            "dt_s": float(self.fdm.get_delta_t()),
+            "roll_in_start_s": self.scenario.roll_in_start_s,
+            "instrument": self.params.to_dict(),
+            "case": self.scenario.mode_case,
+            "description": self.scenario.description,
+            "trim": self.trim.to_dict() if self.trim else None,
+            "autopilot": self.autopilot,
+            "jsbsim_version": jsbsim.__version__,
+            "specific_force": "CG, (aero + propulsion + ground forces) / mass (forces/f*-total-lbs), paired "
+            "with the state they were computed from: both read after the same run() (frame k = JSBSim's "
+            "state after k run() calls and that frame's forces; frame 0 = the trimmed state)",
+            "published_outputs": "instrumentation/gyro-horizon/*: python, the indication of the state "
+            "JSBSim holds after run() (frame k); native, of the frame before it (the system runs inside "
+            "run() before the forces are summed); every log message pairs a frame's truth with its own "
+            "indication",
+        }
+
+    def run(
+        self,
+        log_path: str | Path | None = None,
+        keep_all: bool = False,
+        progress: Callable[[float], None] | None = None,
+    ) -> CosimResult:
+        """Fly the script with the instrument coupled every step.
+
+        Step k pairs JSBSim's state after k ``run()`` calls with the total forces of that same
+        ``run()`` (frame 0: the trimmed state before the first ``run()``); see the module docstring
+        for the frame order and for which frame the published properties belong to.
+
+        Parameters
+        ----------
+        log_path
+            Write the MCAP log here (none if ``None``).
+        keep_all
+            Keep every sample and output in the result's collector.
+        progress
+            Called with the simulated time every 600 steps.
+
+        Returns
+        -------
+        CosimResult
+            The summary, the scenario, the trim, the status and (``keep_all``) the collector.
+        """
+        from ..mcaplog import LogWriter
+
+        wall0 = time.perf_counter()
+        if self.fdm is None:
+            self.load()
+        fdm = self.fdm
+        nodes = StateNodes(fdm)
+        dt = float(fdm.get_delta_t())
+        col = Collector(keep_all=keep_all)
+        log = (
+            LogWriter(log_path, self.run_description(), self.attachments()) if log_path is not None else None
+        )
+        if self.native:
+            native = _NativeStep(self, NativeOutputs(fdm))
+            step: Callable[[int, float, FdmSample], HorizonOutput] = native
+            sinks: list[StepSink] = []
+        else:
+            native = None
+            gh = GyroHorizon(self.params)
+
+            def step(k: int, dt_s: float, s: FdmSample) -> HorizonOutput:
+                return step_instrument(gh, k, dt_s, s)
+
+            sinks = [PropertyTreeSink(nodes)]
+        if log is not None:
+            sinks.append(log)
+        sinks.append(col)
+        status, reason = "complete", None
+        try:
+            with captured_output(not self.verbose):
+                drive(self.samples(nodes, native), step, dt, sinks, progress)
+            self._check_roll_in(col)
+        except BaseException as exc:
+            status = "incomplete"
+            reason = "interrupted" if isinstance(exc, KeyboardInterrupt) else str(exc)
+            if log is not None:
+                if log.steps_written > 0:
+                    log.close("incomplete", reason=reason)
+                else:
+                    log.abort()
+            raise
+        if log is not None:
+            log.close("complete")
+        summary = col.summary(dt, self.scenario.roll_in_start_s)
+        return CosimResult(
+            summary,
+            self.scenario,
+            self.aircraft,
+            self.trim,
+            status,
+            reason,
+            str(log_path) if log_path is not None else None,
+            time.perf_counter() - wall0,
+            col if keep_all else None,
+        )
+
+    def n_steps(self) -> int:
+        """The steps this run flies: from the scenario's start to its end or ``duration_s``."""
+        assert self.fdm is not None
+        dt = float(self.fdm.get_delta_t())
+        start = self.scenario.flown_from_s
+        end_s = (
+            self.scenario.end_s
+            if self.duration_s is None
+            else min(self.scenario.end_s, start + self.duration_s)
+        )
+        return int(round((end_s - start) / dt))
+
+    def run_frame(self, k: int) -> bool:
+        """One JSBSim ``run()``; False once the script has ended (an error becomes one line)."""
+        assert self.fdm is not None
+        try:
+            return bool(self.fdm.run())
+        except Exception as exc:
+            dt = float(self.fdm.get_delta_t())
+            raise self._jsbsim_error(exc, f"JSBSim failed at t = {k * dt:.3f} s") from None
+
+    def samples(self, nodes: StateNodes, native: _NativeStep | None = None) -> Iterator[FdmSample]:
+        """The producer: frame k's state and forces as one sample per step.
+
+        Frame k is JSBSim's state after k ``run()`` calls with the forces computed from that state
+        in the same ``run()`` (frame 0: the trim's last run()), i.e. one instant t_k. With the
+        native instrument, the next frame is run by the instrument's step (the system runs inside
+        it, on this frame's state and forces), so the producer does not run it again.
+        """
+        assert self.fdm is not None
+        dt = float(self.fdm.get_delta_t())
+        where = self.scenario.path
+        alive = True
+        for k in range(self.n_steps()):
+            if k > 0 and native is None:
+                alive = self.run_frame(k)
+            s = nodes.sample(k * dt)
+            if not math.isfinite(sum(s[1:8]) + sum(s[9:14])):  # any NaN or infinity makes the sum one
+                raise RunFailedError(f"{where}: the flight diverged (NaN state) at t = {k * dt:.3f} s")
+            if nodes.altitude_agl_m() < 0.0:
+                raise RunFailedError(f"{where}: the aircraft hit the ground at t = {k * dt:.3f} s")
+            yield s
+            if native is not None:
+                alive = native.alive
+            if not alive:
+                return
+
+
+class _NativeStep:
+    """The instrument step of a ``--native`` run: JSBSim's next frame runs the exported system on
+    this frame's state and forces, and its outputs are read after it."""
+
+    def __init__(self, cosim: Cosim, outputs: NativeOutputs) -> None:
+        self.cosim = cosim
+        self.outputs = outputs
+        self.alive = True
+
+    def __call__(self, k: int, dt_s: float, s: FdmSample) -> HorizonOutput:
+        self.alive = self.cosim.run_frame(k + 1)
+        return self.outputs.read()
+
+
+def run_script(
+    script: str | Path,
+    log_path: str | Path | None = None,
+    aircraft: str | None = None,
+    params: HorizonParams | None = None,
+    verbose: bool = False,
+    keep_all: bool = False,
+    duration_s: float | None = None,
+    native: bool = False,
+    root: str | Path | None = None,
+) -> CosimResult:
+    """Load, trim and fly one script with the instrument coupled; log it if ``log_path`` is given.
+
+    ``native``: fly the exported JSBSim system (``horizon export-system``) instead of the Python
+    instrument, and log its outputs in the same format. ``root``: a user's JSBSim root.
+    """
+    with Cosim(script, aircraft, params, verbose, duration_s, native, root) as c:
+        return c.run(log_path, keep_all=keep_all)

@@ -1,0 +1,318 @@
+"""Scenarios and where their files are: scripts, initialization files, aircraft, JSBSim roots.
+
+A scenario is a JSBSim script (``<runscript>``) naming an aircraft and an initialization file and
+stating its roll-in start (``ap/roll-in-start-s``). Aircraft are looked up along a search path
+(a user's ``--root``, the project's shipped aircraft, JSBSim's stock ones); a script's
+initialization file beside the script first, then in the aircraft's folder, where JSBSim itself
+looks.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .. import layout
+from .. import properties as P
+from ..errors import UserInputError
+from .jsbsim_env import JSBSIM_ROOT
+
+__all__ = [
+    "DEFAULT_AIRCRAFT",
+    "PROJECT_AIRCRAFT_DIR",
+    "PROJECT_SCRIPTS_DIR",
+    "Scenario",
+    "aircraft_search_path",
+    "check_root",
+    "find_aircraft_dir",
+    "initial_speed_altitude",
+    "initialization_file",
+    "initialization_file_for",
+    "parse_script",
+    "prepared_script",
+    "read_script_tree",
+    "resolve_aircraft",
+    "resolve_script",
+    "scenario_scripts",
+    "script_ap_properties",
+]
+
+PROJECT_AIRCRAFT_DIR = layout.AIRCRAFT_DIR
+PROJECT_SCRIPTS_DIR = layout.SCRIPTS_DIR
+DEFAULT_AIRCRAFT = "a5m4"
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A JSBSim script as the plugin reads it."""
+
+    path: Path
+    name: str
+    aircraft: str
+    initialize: str
+    start_s: float
+    end_s: float
+    dt_s: float
+    roll_in_start_s: float
+    description: str
+    properties: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def flown_from_s(self) -> float:
+        """Where the plugin's run starts, s: the script's start, or 0 when the script starts earlier.
+
+        A script's time before 0 is its plain-JSBSim settle (the autopilot flying the shipped trim
+        until the engine and speed loop are steady); the plugin's own trim replaces it.
+        """
+        return max(self.start_s, 0.0)
+
+    @property
+    def mode_case(self) -> str:
+        """``"a"`` (constant angle of attack) or ``"b"`` (constant speed), from ap/mode-case-a."""
+        return "a" if self.properties.get("ap/mode-case-a", 0.0) == 1.0 else "b"
+
+
+def read_script_tree(path: str | Path) -> ET.ElementTree[ET.Element]:
+    """A script file's XML, or a one-line error naming the file (missing, or malformed)."""
+    p = Path(path)
+    if not p.is_file():
+        raise UserInputError(f"{p}: no such script file")
+    try:
+        return ET.parse(p)
+    except ET.ParseError as exc:
+        raise UserInputError(f"{p}: malformed script XML ({exc})") from None
+
+
+def parse_script(path: str | Path) -> Scenario:
+    """Read a scenario script: its aircraft, initialization, run window, and roll-in start."""
+    p = Path(path)
+    root = read_script_tree(p).getroot()
+    if root.tag != "runscript":
+        raise UserInputError(f"{p}: not a JSBSim script (root element <{root.tag}>, expected <runscript>)")
+    use = root.find("use")
+    if use is None or not use.get("aircraft") or not use.get("initialize"):
+        raise UserInputError(f"{p}: no <use aircraft=... initialize=...> element")
+    run = root.find("run")
+    if run is None:
+        raise UserInputError(f"{p}: no <run> element")
+
+    def num(el: ET.Element, attr: str, default: float | None = None) -> float:
+        raw = el.get(attr)
+        if raw is None:
+            if default is None:
+                raise UserInputError(f"{p}: <run> has no {attr} attribute")
+            return default
+        try:
+            v = float(raw)
+        except ValueError:
+            raise UserInputError(f"{p}: <run {attr}={raw!r}> is not a number") from None
+        if not math.isfinite(v):
+            raise UserInputError(f"{p}: <run {attr}={raw!r}> is not finite")
+        return v
+
+    start, end, dt = num(run, "start", 0.0), num(run, "end"), num(run, "dt")
+    if not (dt > 0 and end > start):
+        raise UserInputError(
+            f"{p}: <run> needs dt > 0 and end > start (got dt={dt}, start={start}, end={end})"
+        )
+    props: dict[str, float] = {}
+    for el in run.findall("property"):
+        name = (el.text or "").strip()
+        try:
+            props[name] = float(el.get("value", "0"))
+        except ValueError:
+            raise UserInputError(
+                f"{p}: property {name} has a non-numeric value {el.get('value')!r}"
+            ) from None
+    for ev in run.iter("event"):
+        for s in ev.findall("set"):
+            name = s.get("name", "")
+            if name.startswith("ap/mode-case-a") and s.get("value") is not None:
+                with contextlib.suppress(ValueError):
+                    props[name] = float(s.get("value", "0"))
+    if "ap/roll-in-start-s" not in props:
+        raise UserInputError(
+            f'{p}: no roll-in start time (expected <property value="...">ap/roll-in-start-s'
+            "</property> in <run>)"
+        )
+    desc = " ".join((root.findtext("description") or "").split())
+    return Scenario(
+        p,
+        root.get("name", p.stem),
+        use.get("aircraft", ""),
+        use.get("initialize", ""),
+        start,
+        end,
+        dt,
+        props["ap/roll-in-start-s"],
+        desc,
+        props,
+    )
+
+
+def script_ap_properties(path: Path) -> list[str]:
+    """The ``ap/*`` properties a script sets or tests (the project's roll-in autopilot's)."""
+    root = ET.parse(path).getroot()
+    names = set()
+    for el in root.iter():
+        if el.tag == "set" and el.get("name", "").startswith("ap/"):
+            names.add(el.get("name", ""))
+        if el.tag in ("condition", "property") and el.text:
+            names.update(tok for tok in el.text.split() if tok.startswith("ap/"))
+    return sorted(names)
+
+
+def check_root(root: str | Path | None) -> Path | None:
+    """A user's JSBSim root (``--root``): a folder with ``aircraft/`` (and optionally ``engine/``,
+    ``systems/``, ``scripts/``), or a one-line error."""
+    if root is None:
+        return None
+    r = Path(root)
+    if not r.is_dir():
+        raise UserInputError(f"--root {root}: no such folder (expected a JSBSim root with aircraft/)")
+    if not (r / "aircraft").is_dir() and not (r / "scripts").is_dir():
+        raise UserInputError(
+            f"--root {root}: neither aircraft/ nor scripts/ in it (expected a JSBSim root: aircraft/, "
+            "engine/, systems/, scripts/)"
+        )
+    return r.resolve()
+
+
+def aircraft_search_path(root: Path | None = None) -> list[Path]:
+    """Where aircraft are looked up, in order: a user's root, the project's, JSBSim's stock ones."""
+    bases = [root / "aircraft"] if root is not None and (root / "aircraft").is_dir() else []
+    return [*bases, PROJECT_AIRCRAFT_DIR, JSBSIM_ROOT / "aircraft"]
+
+
+def resolve_aircraft(name: str, root: Path | None = None) -> tuple[str, Path]:
+    """An aircraft's name and the folder that holds its folder.
+
+    ``name`` is a name (looked up in ``root/aircraft`` first, then the project's aircraft, then
+    JSBSim's) or the path of an aircraft folder (``some/dir/myplane`` holding ``myplane.xml``).
+    """
+    p = Path(name)
+    if p.is_dir():
+        if not (p / f"{p.name}.xml").is_file():
+            raise UserInputError(f"aircraft folder {p}: no {p.name}.xml in it")
+        return p.name, p.resolve().parent
+    if "/" in name or os.sep in name:
+        raise UserInputError(f"aircraft {name!r}: no such aircraft folder")
+    return name, find_aircraft_dir(name, root)
+
+
+def find_aircraft_dir(name: str, root: Path | None = None) -> Path:
+    """The folder holding aircraft ``name``, along :func:`aircraft_search_path`."""
+    bases = aircraft_search_path(root)
+    for base in bases:
+        if (base / name / f"{name}.xml").is_file():
+            return base
+    raise UserInputError(
+        f"aircraft {name!r}: not found in " + ", ".join(str(b) for b in bases) + f" (no {name}/{name}.xml)"
+    )
+
+
+def resolve_script(name: str | Path, root: Path | None = None) -> Path:
+    """A scenario script as a user names it: a path, or a name in ``root/scripts`` or the package's.
+
+    ``scripts/turn_entry_25deg_1s_case_b.xml`` works from any working directory (the package's
+    own scenarios); a path that exists is taken as it is.
+    """
+    found = layout.find_shipped(name, *([root] if root is not None else []))
+    if found is None or not found.is_file():
+        where = f" (nor in {root / 'scripts'})" if root is not None else ""
+        raise UserInputError(
+            f"{name}: no such script file{where}; the project's scenarios are in {PROJECT_SCRIPTS_DIR}"
+        )
+    return found
+
+
+def initialization_file(scenario: Scenario, aircraft_bases: list[Path] | None = None) -> Path:
+    """The script's initialization file: beside the script, else in the aircraft's folder.
+
+    JSBSim itself looks in the aircraft's folder (where the project's scenarios keep theirs, so
+    that plain JSBSim flies them); a file of that name beside the script is taken first, so that
+    a copied and edited script-and-initialization pair flies as edited.
+    """
+    name = scenario.initialize if scenario.initialize.endswith(".xml") else scenario.initialize + ".xml"
+    cands = [scenario.path.parent / name]
+    cands += [b / scenario.aircraft / name for b in (aircraft_bases or [PROJECT_AIRCRAFT_DIR])]
+    for cand in cands:
+        if cand.is_file():
+            return cand
+    raise UserInputError(
+        f"{scenario.path}: initialization file {name} not found in the folder of aircraft "
+        f"{scenario.aircraft} (where JSBSim looks) nor beside the script"
+    )
+
+
+def initialization_file_for(script: str | Path, root: Path | None = None) -> Path | None:
+    """The initialization file a script names, found where :class:`Cosim` finds it (or ``None``)."""
+    try:
+        sc = parse_script(script)
+        return initialization_file(sc, aircraft_search_path(root))
+    except UserInputError:
+        return None
+
+
+def prepared_script(
+    scenario: Scenario, aircraft: str, aircraft_base: Path, work: Path, init: Path | None = None
+) -> Path:
+    """A copy of the script naming the chosen aircraft, its initialization file made reachable.
+
+    JSBSim looks for a script's initialization file in the aircraft's folder; when another
+    aircraft (or a copy of the aircraft) flies the script, the copy points at the file by a path
+    relative to that folder.
+    """
+    tree = ET.parse(scenario.path)
+    use = tree.getroot().find("use")
+    assert use is not None
+    init = init if init is not None else initialization_file(scenario)
+    rel = os.path.relpath(init.with_suffix(""), aircraft_base / aircraft)
+    use.set("aircraft", aircraft)
+    use.set("initialize", rel)
+    out = work / scenario.path.name
+    tree.write(out)
+    return out
+
+
+def initial_speed_altitude(init: Path) -> tuple[float, float, float]:
+    """TAS (m/s), altitude (m) and heading (rad) of an initialization file, for the trim."""
+    try:
+        root = ET.parse(init).getroot()
+    except ET.ParseError as exc:
+        raise UserInputError(f"{init}: malformed initialization XML ({exc})") from None
+
+    def val(tag: str, conv: dict[str, float], default: float | None = None) -> float:
+        el = root.find(tag)
+        if el is None or el.text is None:
+            if default is None:
+                raise UserInputError(f"{init}: no <{tag}> (needed for the trim)")
+            return default
+        unit = el.get("unit", next(iter(conv)))
+        if unit not in conv:
+            raise UserInputError(
+                f"{init}: <{tag} unit={unit!r}> not understood (expected one of {sorted(conv)})"
+            )
+        try:
+            return float(el.text) * conv[unit]
+        except ValueError:
+            raise UserInputError(f"{init}: <{tag}> value {el.text.strip()!r} is not a number") from None
+
+    vt = val("vt", {"FT/SEC": P.FT_TO_M, "KTS": 0.514444, "M/SEC": 1.0})
+    alt = val("altitude", {"FT": P.FT_TO_M, "M": 1.0})
+    psi = val("psi", {"DEG": P.DEG_TO_RAD, "RAD": 1.0}, 0.0)
+    return vt, alt, psi
+
+
+def scenario_scripts(folder: str | Path = PROJECT_SCRIPTS_DIR) -> list[Path]:
+    """The scenario scripts of a folder (every ``*.xml`` with a ``<runscript>`` root), sorted."""
+    out = []
+    for f in sorted(Path(folder).glob("*.xml")):
+        with contextlib.suppress(ET.ParseError, OSError):
+            if ET.parse(f).getroot().tag == "runscript":
+                out.append(f)
+    return out

@@ -1,0 +1,184 @@
+"""The property tree as the co-simulation uses it: cached nodes for the state it reads, the
+indication it publishes (a sink of the loop), and the native system's outputs."""
+
+from __future__ import annotations
+
+import math
+from typing import Any, ClassVar
+
+from .. import properties as P
+from ..errors import RunFailedError
+from ..instrument import HorizonOutput
+from ..samples import FdmSample
+
+__all__ = ["NativeOutputs", "PropertyTreeSink", "StateNodes", "create_output_properties"]
+
+
+class StateNodes:
+    """The state, forces and controls the instrument and the log need, read through cached nodes.
+
+    Every read goes through a :class:`~horizon_plugin.properties.Prop` of the one table, and its
+    ``to_si`` factor turns it into SI (the factors are bound once, outside the hot loop).
+    """
+
+    #: The truth read each step, in :class:`FdmSample` order (heading wrapped to [0, 2 pi)).
+    STATE = (
+        P.ROLL,
+        P.PITCH,
+        P.HEADING,
+        P.P,
+        P.Q,
+        P.R,
+        P.PSI_DOT,
+        P.TAS,
+        P.ALTITUDE,
+        P.ALPHA,
+        P.BETA,
+        P.LOAD_FACTOR,
+    )
+
+    def __init__(self, fdm: Any) -> None:
+        pm = fdm.get_property_manager()
+
+        def node(name: str, create: bool = False) -> Any:
+            n = pm.get_node(name, create)
+            if n is None:
+                raise RunFailedError(f"JSBSim property {name} does not exist for this aircraft")
+            return n
+
+        self._state = tuple(node(p.name).get_double_value for p in self.STATE)
+        self._to_si = tuple(p.to_si for p in self.STATE)
+        self._forces = tuple(node(p.name).get_double_value for p in (P.FX_TOTAL, P.FY_TOTAL, P.FZ_TOTAL))
+        self._force_to_si = P.FX_TOTAL.to_si
+        self._mass = node(P.MASS.name).get_double_value
+        self._mass_to_si = P.MASS.to_si
+        # normalized control positions where the aircraft defines them, else the commands
+        self._controls = tuple(
+            (node(pos.name) if pm.hasNode(pos.name) else node(cmd.name)).get_double_value
+            for pos, cmd in (
+                (P.AILERON_POS, P.AILERON_CMD),
+                (P.ELEVATOR_POS, P.ELEVATOR_CMD),
+                (P.RUDDER_POS, P.RUDDER_CMD),
+                (P.THROTTLE_POS, P.THROTTLE_CMD),
+            )
+        )
+        self._agl = node(P.ALTITUDE_AGL.name).get_double_value
+        self.out = [node(name, True) for name in P.OUT_PROPERTIES]
+
+    def sample(self, t_s: float) -> FdmSample:
+        """The state JSBSim holds now, with the forces of the same frame, as an SI sample at ``t_s``."""
+        roll, pitch, hdg, p, q, r, psidot, vt, h, a, b, nz = (
+            g() * c for g, c in zip(self._state, self._to_si)
+        )
+        m_kg = self._mass() * self._mass_to_si
+        inv_m = self._force_to_si / m_kg if m_kg > 0 else math.nan
+        fx, fy, fz = (g() * inv_m for g in self._forces)
+        c = self._controls
+        return FdmSample(
+            t_s,
+            roll,
+            pitch,
+            hdg % _TWO_PI,
+            p,
+            q,
+            r,
+            psidot,
+            (fx, fy, fz),
+            vt,
+            h,
+            a,
+            b,
+            nz,
+            (c[0](), c[1](), c[2](), c[3]()),
+        )
+
+    def altitude_agl_m(self) -> float:
+        """Height above the ground, m."""
+        return self._agl() * P.ALTITUDE_AGL.to_si
+
+
+_TWO_PI = 2.0 * math.pi
+
+
+class NativeOutputs:
+    """Reads the exported system's outputs as a :class:`HorizonOutput` (``horizon run --native``)."""
+
+    REGIMES: ClassVar[dict[int, str]] = {1: "I", 2: "II", 3: "III", 4: "IV"}
+
+    def __init__(self, fdm: Any) -> None:
+        pm = fdm.get_property_manager()
+        pre = P.OUT_PREFIX
+        names = [
+            "indicated-roll-rad",
+            "indicated-pitch-rad",
+            "roll-error-rad",
+            "pitch-error-rad",
+            "tilt-rad",
+            "tilt-x-rad",
+            "tilt-y-rad",
+            "apparent-vertical-tilt-rad",
+            "regime",
+            "tumbled",
+            "internal/int-sx",
+            "internal/int-sy",
+            "internal/int-sz",
+        ]
+        self.nodes = []
+        for n in names:
+            node = pm.get_node(f"{pre}/{n}", False)
+            if node is None:
+                raise RunFailedError(f"the native gyro-horizon system publishes no {pre}/{n}")
+            self.nodes.append(node)
+
+    def read(self) -> HorizonOutput:
+        v = [n.get_double_value() for n in self.nodes]
+        sx, sy, sz = v[10], v[11], 1.0 + v[12]
+        norm = math.sqrt(sx * sx + sy * sy + sz * sz) or 1.0
+        return HorizonOutput(
+            v[0],
+            v[1],
+            v[2],
+            v[3],
+            v[4],
+            v[5],
+            v[6],
+            v[7],
+            self.REGIMES.get(int(round(v[8])), "I"),
+            v[9] > 0.5,
+            (sx / norm, sy / norm, sz / norm),
+        )
+
+
+def create_output_properties(fdm: Any) -> None:
+    """Create the instrument's output properties (before a script is loaded, so its events can read them)."""
+    pm = fdm.get_property_manager()
+    for name in P.OUT_PROPERTIES:
+        pm.get_node(name, True).set_double_value(0.0)
+
+
+class PropertyTreeSink:
+    """A sink of the loop: writes each step's indication into ``instrumentation/gyro-horizon/*``."""
+
+    def __init__(self, nodes: StateNodes) -> None:
+        self._set = tuple(n.set_double_value for n in nodes.out)
+
+    def write_step(self, step: int, fdm: FdmSample, out: HorizonOutput) -> None:
+        """Publish ``out`` (degrees and radians, the regime as 1-4, tumbled and serviceable)."""
+        s = self._set
+        deg = _RAD_TO_DEG
+        s[0](out.indicated_roll_rad * deg)
+        s[1](out.indicated_pitch_rad * deg)
+        s[2](out.indicated_roll_rad)
+        s[3](out.indicated_pitch_rad)
+        s[4](out.roll_error_rad * deg)
+        s[5](out.pitch_error_rad * deg)
+        s[6](out.tilt_rad)
+        s[7](out.tilt_rad * deg)
+        s[8](out.tilt_x_rad)
+        s[9](out.tilt_y_rad)
+        s[10](P.REGIME_NUMBER[out.regime])
+        s[11](1.0 if out.tumbled else 0.0)
+        s[12](0.0 if out.tumbled else 1.0)
+
+
+_RAD_TO_DEG = 1.0 / P.DEG_TO_RAD
