@@ -26,29 +26,33 @@ from pathlib import Path
 from typing import Any
 
 from . import __version__
+from . import properties as P
 
 #: the /fdm signals JSBSim's own CSV output writes in variant (d)
-CSV_SIGNALS = (
-    "attitude/phi-rad",
-    "attitude/theta-rad",
-    "attitude/psi-rad",
-    "velocities/p-rad_sec",
-    "velocities/q-rad_sec",
-    "velocities/r-rad_sec",
-    "velocities/psidot-rad_sec",
-    "forces/fbx-total-lbs",
-    "forces/fby-total-lbs",
-    "forces/fbz-total-lbs",
-    "inertia/mass-slugs",
-    "velocities/vt-fps",
-    "position/h-sl-ft",
-    "aero/alpha-rad",
-    "aero/beta-rad",
-    "accelerations/Nz",
-    "fcs/aileron-pos-norm",
-    "fcs/elevator-pos-norm",
-    "fcs/rudder-pos-norm",
-    "fcs/throttle-pos-norm",
+CSV_SIGNALS = tuple(
+    p.name
+    for p in (
+        P.ROLL,
+        P.PITCH,
+        P.HEADING,
+        P.P,
+        P.Q,
+        P.R,
+        P.PSI_DOT,
+        P.FX_TOTAL,
+        P.FY_TOTAL,
+        P.FZ_TOTAL,
+        P.MASS,
+        P.TAS,
+        P.ALTITUDE,
+        P.ALPHA,
+        P.BETA,
+        P.LOAD_FACTOR,
+        P.AILERON_POS,
+        P.ELEVATOR_POS,
+        P.RUDDER_POS,
+        P.THROTTLE_POS,
+    )
 )
 
 

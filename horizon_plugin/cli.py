@@ -13,6 +13,7 @@ import orjson
 
 from . import __version__
 from .errors import HorizonError, UserInputError
+from .properties import OUT_PREFIX
 
 
 def _print_json(obj: Any) -> None:
@@ -431,7 +432,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--out", required=True, metavar="FILE", help="the <system> XML file to write")
     sp.add_argument(
         "--prefix",
-        default="instrumentation/gyro-horizon",
+        default=OUT_PREFIX,
         metavar="PATH",
         help="property prefix of its inputs and outputs (default instrumentation/gyro-horizon)",
     )

@@ -34,6 +34,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+from . import properties as P
 from .instrument import HorizonParams
 
 FT_PER_M = 1.0 / 0.3048
@@ -47,7 +48,7 @@ def _v(x: float) -> str:
     return f"<value>{x!r}</value>"
 
 
-def system_xml(params: HorizonParams | None = None, prefix: str = "instrumentation/gyro-horizon") -> str:
+def system_xml(params: HorizonParams | None = None, prefix: str = P.OUT_PREFIX) -> str:
     """The ``<system>`` XML text for the given instrument parameters.
 
     Written with few components (each costs JSBSim a call per frame): sub-expressions are inlined,
@@ -93,17 +94,18 @@ def system_xml(params: HorizonParams | None = None, prefix: str = "instrumentati
     # then store the current); the heading rate is FGAuxiliary's, which runs after the systems, so it
     # still holds the previous frame's value and is read as it is
     delayed = (
-        ("attitude/phi-rad", "phi"),
-        ("attitude/theta-rad", "theta"),
+        (P.ROLL.name, "phi"),
+        (P.PITCH.name, "theta"),
     )
     for _src, dst in delayed:
         a(fn(f"{i}/{dst}", P_(f"{i}/{dst}-stored")))
     for src, dst in delayed:
         a(fn(f"{i}/{dst}-stored", P_(src)))
-    phi, th, w = P_(f"{i}/phi"), P_(f"{i}/theta"), P_("velocities/psidot-rad_sec")
+    phi, th, w = P_(f"{i}/phi"), P_(f"{i}/theta"), P_(P.PSI_DOT.name)
     cphi, sphi, cth, sth = f"<cos>{phi}</cos>", f"<sin>{phi}</sin>", f"<cos>{th}</cos>", f"<sin>{th}</sin>"
-    m = P_("inertia/mass-slugs")
-    fx, fy, fz = (f"<quotient>{P_(f'forces/fb{ax}-total-lbs')}{m}</quotient>" for ax in ("x", "y", "z"))
+    # lbf / slug = ft/s^2: the system works in JSBSim's units; the tilts it computes are ratios
+    m = P_(P.MASS.name)
+    fx, fy, fz = (f"<quotient>{P_(f.name)}{m}</quotient>" for f in (P.FX_TOTAL, P.FY_TOTAL, P.FZ_TOTAL))
     # the specific force in the level frame: v1 (right), h-fwd (forward), up (instrument.apparent_vertical)
     a(fn(f"{i}/v1", f"<difference><product>{cphi}{fy}</product><product>{sphi}{fz}</product></difference>"))
     a(fn(f"{i}/v2", f"<sum><product>{sphi}{fy}</product><product>{cphi}{fz}</product></sum>"))
@@ -125,7 +127,7 @@ def system_xml(params: HorizonParams | None = None, prefix: str = "instrumentati
     # frame), so the rate is evaluated at s carried one frame ahead with the rate of the previous
     # frame (read before it is recomputed below): a predictor, without which the feedback lags a
     # frame and the orbit's phase drifts by dt * psi-dot per turn radian
-    dt_ = P_("simulation/dt")
+    dt_ = P_(P.DT.name)
     for ax in ("x", "y", "z"):
         a(
             fn(
@@ -220,9 +222,7 @@ def system_xml(params: HorizonParams | None = None, prefix: str = "instrumentati
     return "".join(out)
 
 
-def write_system(
-    path: str | Path, params: HorizonParams | None = None, prefix: str = "instrumentation/gyro-horizon"
-) -> Path:
+def write_system(path: str | Path, params: HorizonParams | None = None, prefix: str = P.OUT_PREFIX) -> Path:
     """Write :func:`system_xml` to ``path`` (the file an aircraft includes from its Systems/ folder)."""
     p = Path(path)
     p.write_text(system_xml(params, prefix))

@@ -7,6 +7,7 @@ every read goes through a :class:`Prop` here so the conversion is in one place.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 FT_TO_M = 0.3048
 LBF_TO_N = 4.4482216152605
@@ -21,6 +22,16 @@ class Prop:
     name: str
     unit: str
     to_si: float = 1.0
+
+
+def si(fdm: Any, prop: Prop) -> float:
+    """``prop``'s value in SI, read from an FDM (anything indexable by property name)."""
+    return float(fdm[prop.name]) * prop.to_si
+
+
+def set_si(fdm: Any, prop: Prop, value_si: float) -> None:
+    """Set ``prop`` from an SI value (converted to the property's own unit)."""
+    fdm[prop.name] = value_si / prop.to_si
 
 
 # -- truth: attitude and rates ------------------------------------------------------------
@@ -48,6 +59,14 @@ FX_TOTAL = Prop("forces/fbx-total-lbs", "lbf", LBF_TO_N)
 FY_TOTAL = Prop("forces/fby-total-lbs", "lbf", LBF_TO_N)
 FZ_TOTAL = Prop("forces/fbz-total-lbs", "lbf", LBF_TO_N)
 MASS = Prop("inertia/mass-slugs", "slug", SLUG_TO_KG)
+WEIGHT = Prop("inertia/weight-lbs", "lbf", LBF_TO_N)
+#: aerodynamic and propulsive body forces (lbf) and moments (lbf ft), per axis, for the trim
+FORCE_AERO = {ax: Prop(f"forces/fb{ax}-aero-lbs", "lbf", LBF_TO_N) for ax in "xyz"}
+FORCE_PROP = {ax: Prop(f"forces/fb{ax}-prop-lbs", "lbf", LBF_TO_N) for ax in "xyz"}
+MOMENT_AERO = {ax: Prop(f"moments/{ax}-aero-lbsft", "lbf ft", LBF_TO_N * FT_TO_M) for ax in "lmn"}
+MOMENT_PROP = {ax: Prop(f"moments/{ax}-prop-lbsft", "lbf ft", LBF_TO_N * FT_TO_M) for ax in "lmn"}
+DYNAMIC_PRESSURE = Prop("aero/qbar-psf", "lbf/ft^2", LBF_TO_N / FT_TO_M**2)
+WING_AREA = Prop("metrics/Sw-sqft", "ft^2", FT_TO_M**2)
 UDOT = Prop("accelerations/udot-ft_sec2", "ft/s^2", FT_TO_M)
 VDOT = Prop("accelerations/vdot-ft_sec2", "ft/s^2", FT_TO_M)
 WDOT = Prop("accelerations/wdot-ft_sec2", "ft/s^2", FT_TO_M)
@@ -81,6 +100,8 @@ IC_Q = Prop("ic/q-rad_sec", "rad/s")
 IC_R = Prop("ic/r-rad_sec", "rad/s")
 
 # -- the project's roll-in autopilot (aircraft/a5m4/Systems/horizon_autopilot.xml) ----------
+#: the namespace of the roll-in autopilot's properties
+AP_PREFIX = "ap/"
 AP_ENGAGED = Prop("ap/engaged", "1")
 #: Scenario events are gated on this: 0 while the plugin trims, 1 from the scenario's start.
 AP_ARMED = Prop("ap/armed", "1")
@@ -95,6 +116,10 @@ AP_THROTTLE_TRIM = Prop("ap/throttle-trim-norm", "1")
 AP_BANK_CMD = Prop("ap/bank-cmd-deg", "deg", DEG_TO_RAD)
 AP_BANK_HOLD = Prop("ap/bank-hold", "1")
 AP_COORDINATION = Prop("ap/coordination", "1")
+#: the autopilot's outputs, added to the pilot's commands in the FCS
+AP_AILERON_OUT = Prop("ap/aileron-cmd-norm", "1")
+AP_ELEVATOR_OUT = Prop("ap/elevator-cmd-norm", "1")
+AP_RUDDER_OUT = Prop("ap/rudder-cmd-norm", "1")
 
 # -- what the plugin publishes: instrumentation/gyro-horizon/ --------------------------------
 OUT_PREFIX = "instrumentation/gyro-horizon"

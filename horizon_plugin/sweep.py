@@ -47,6 +47,7 @@ from typing import Any
 
 import orjson
 
+from . import properties as P
 from .errors import HorizonError, UserInputError
 
 KINDS = ("jsbsim", "ramp")
@@ -200,11 +201,11 @@ def _scenario_copy(params: dict[str, Any], work: Path, root: Path | None = None)
     sign = -1.0 if params["left"] else 1.0
     for s in tree.getroot().iter("set"):
         name = s.get("name")
-        if name == "ap/bank-cmd-deg" and s.get("value") not in (None, "0"):
+        if name == P.AP_BANK_CMD.name and s.get("value") not in (None, "0"):
             s.set("value", repr(sign * float(params["bank_deg"])))
             if s.get("action") == "FG_RAMP":
                 s.set("tc", repr(0.5 * float(params["roll_in_time_s"])))
-        if name == "ap/mode-case-a":
+        if name == P.AP_MODE_CASE_A.name:
             s.set("value", "1" if params["case"] == "a" else "0")
     use = tree.getroot().find("use")
     init_src = initialization_file_for(src, root)

@@ -7,6 +7,7 @@ import json
 import subprocess
 import sys
 from pathlib import Path
+from types import ModuleType
 
 from mcap.writer import Writer
 
@@ -17,6 +18,18 @@ REPO = Path(__file__).resolve().parent.parent
 SCRIPTS = REPO / "scripts"
 #: the scenarios' initialization file, in the aircraft's folder (where JSBSim looks for it)
 INIT_FILE = REPO / "aircraft" / "a5m4" / "init_300kmh_2000m.xml"
+
+
+def tool(name: str) -> ModuleType:
+    """A developer tool of ``tools/`` (not part of the package), imported by its file name."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(f"tools_{name}", REPO / "tools" / f"{name}.py")
+    assert spec is not None and spec.loader is not None
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = mod  # dataclasses look their module up there
+    spec.loader.exec_module(mod)
+    return mod
 
 
 def horizon(*args: str, timeout: float = 300) -> subprocess.CompletedProcess[str]:

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from horizon_plugin import handling
+from helpers import tool
+
+handling = tool("handling")
 
 
 def test_roll_rate_like_a_1930s_fighter():

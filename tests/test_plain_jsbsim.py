@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import INIT_FILE, REPO, SCRIPTS
+from helpers import INIT_FILE, REPO, SCRIPTS, tool
 
 from horizon_plugin import native
 from horizon_plugin.flight import run_script
@@ -104,11 +104,7 @@ def test_shipped_native_system_is_the_exported_one():
 def test_shipped_trim_matches_a_fresh_trim():
     # tools/write_trim.py wrote the plugin's trim into the initialization file and the scripts'
     # engage events; a fresh trim must give the same values to their printed precision
-    sys.path.insert(0, str(REPO / "tools"))
-    try:
-        import write_trim
-    finally:
-        sys.path.pop(0)
+    write_trim = tool("write_trim")
     init, sets = write_trim.trimmed_values()
     text = INIT_FILE.read_text()
     for tag, value in init.items():

@@ -26,7 +26,9 @@ def _imports(path: Path) -> set[str]:
 
 def test_only_the_flight_layer_imports_jsbsim():
     users = sorted(
-        str(p.relative_to(PKG)) for p in PKG.rglob("*.py") if any(m.split(".")[0] == "jsbsim" for m in _imports(p))
+        str(p.relative_to(PKG))
+        for p in PKG.rglob("*.py")
+        if any(m.split(".")[0] == "jsbsim" for m in _imports(p))
     )
     assert users == ["flight/jsbsim_env.py"], users
 

@@ -69,12 +69,12 @@ def trimmed_values() -> tuple[dict[str, float], dict[str, float]]:
         sets = {
             # the pilot's commands: the autopilot's integrators start at zero in a plain run, so the
             # whole trimmed deflection goes to the pilot's command
-            "fcs/elevator-cmd-norm": f["fcs/elevator-cmd-norm"] + f["ap/elevator-cmd-norm"],
-            "fcs/aileron-cmd-norm": f["fcs/aileron-cmd-norm"] + f["ap/aileron-cmd-norm"],
-            "fcs/rudder-cmd-norm": f["fcs/rudder-cmd-norm"] + f["ap/rudder-cmd-norm"],
-            "ap/throttle-trim-norm": f["fcs/throttle-cmd-norm"],
-            "ap/altitude-setpoint-ft": f[P.AP_ALT_SETPOINT.name],
-            "ap/speed-setpoint-fps": f[P.AP_SPEED_SETPOINT.name],
+            P.ELEVATOR_CMD.name: f[P.ELEVATOR_CMD.name] + f[P.AP_ELEVATOR_OUT.name],
+            P.AILERON_CMD.name: f[P.AILERON_CMD.name] + f[P.AP_AILERON_OUT.name],
+            P.RUDDER_CMD.name: f[P.RUDDER_CMD.name] + f[P.AP_RUDDER_OUT.name],
+            P.AP_THROTTLE_TRIM.name: f[P.THROTTLE_CMD.name],
+            P.AP_ALT_SETPOINT.name: f[P.AP_ALT_SETPOINT.name],
+            P.AP_SPEED_SETPOINT.name: f[P.AP_SPEED_SETPOINT.name],
         }
     return init, sets
 

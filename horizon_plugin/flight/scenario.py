@@ -73,7 +73,7 @@ class Scenario:
     @property
     def mode_case(self) -> str:
         """``"a"`` (constant angle of attack) or ``"b"`` (constant speed), from ap/mode-case-a."""
-        return "a" if self.properties.get("ap/mode-case-a", 0.0) == 1.0 else "b"
+        return "a" if self.properties.get(P.AP_MODE_CASE_A.name, 0.0) == 1.0 else "b"
 
 
 def read_script_tree(path: str | Path) -> ET.ElementTree[ET.Element]:
@@ -131,10 +131,10 @@ def parse_script(path: str | Path) -> Scenario:
     for ev in run.iter("event"):
         for s in ev.findall("set"):
             name = s.get("name", "")
-            if name.startswith("ap/mode-case-a") and s.get("value") is not None:
+            if name == P.AP_MODE_CASE_A.name and s.get("value") is not None:
                 with contextlib.suppress(ValueError):
                     props[name] = float(s.get("value", "0"))
-    if "ap/roll-in-start-s" not in props:
+    if P.AP_ROLL_IN_START.name not in props:
         raise UserInputError(
             f'{p}: no roll-in start time (expected <property value="...">ap/roll-in-start-s'
             "</property> in <run>)"
@@ -148,7 +148,7 @@ def parse_script(path: str | Path) -> Scenario:
         start,
         end,
         dt,
-        props["ap/roll-in-start-s"],
+        props[P.AP_ROLL_IN_START.name],
         desc,
         props,
     )
@@ -159,10 +159,10 @@ def script_ap_properties(path: Path) -> list[str]:
     root = ET.parse(path).getroot()
     names = set()
     for el in root.iter():
-        if el.tag == "set" and el.get("name", "").startswith("ap/"):
+        if el.tag == "set" and el.get("name", "").startswith(P.AP_PREFIX):
             names.add(el.get("name", ""))
         if el.tag in ("condition", "property") and el.text:
-            names.update(tok for tok in el.text.split() if tok.startswith("ap/"))
+            names.update(tok for tok in el.text.split() if tok.startswith(P.AP_PREFIX))
     return sorted(names)
 
 

@@ -64,14 +64,15 @@ def _equilibrium_residual(fdm: Any) -> list[float]:
     Summed from the components rather than read from ``accelerations/*``: after
     ``GetSteadyState`` and ``run_ic`` JSBSim's total force still holds the previous thrust.
     """
-    w = fdm["inertia/weight-lbs"]
+    # a ratio of forces (and of moments to weight x 1 ft): read in JSBSim's own units
+    w = fdm[P.WEIGHT.name]
     th, ph = fdm[P.PITCH.name], fdm[P.ROLL.name]
     gx, gy, gz = -w * math.sin(th), w * math.cos(th) * math.sin(ph), w * math.cos(th) * math.cos(ph)
     out = []
     for axis, grav in (("x", gx), ("y", gy), ("z", gz)):
-        out.append((fdm[f"forces/fb{axis}-aero-lbs"] + fdm[f"forces/fb{axis}-prop-lbs"] + grav) / w)
+        out.append((fdm[P.FORCE_AERO[axis].name] + fdm[P.FORCE_PROP[axis].name] + grav) / w)
     for axis in ("l", "m", "n"):
-        out.append((fdm[f"moments/{axis}-aero-lbsft"] + fdm[f"moments/{axis}-prop-lbsft"]) / w)
+        out.append((fdm[P.MOMENT_AERO[axis].name] + fdm[P.MOMENT_PROP[axis].name]) / w)
     return out
 
 
@@ -224,7 +225,7 @@ def settle(fdm: Any, trim: TrimResult, duration_s: float) -> TrimResult:
         fdm[P.ALPHA.name],
         fdm[P.BETA.name],
         fdm[P.ELEVATOR_POS.name],
-        fdm["fcs/throttle-pos-norm"],
+        fdm[P.THROTTLE_POS.name],
         fdm[P.AILERON_POS.name],
         fdm[P.RUDDER_POS.name],
         worst,

@@ -1,7 +1,9 @@
-"""Handling checks of an aircraft flown by the co-simulation: roll rate, stall, Dutch roll.
+"""Handling checks of an aircraft flown by the co-simulation: roll rate, stall, Dutch roll (developer tool).
 
 Each check starts from the trimmed level flight of a scenario script (its lead-in) and flies an
-open-loop manoeuvre, so the numbers describe the airframe, not the autopilot.
+open-loop manoeuvre, so the numbers describe the airframe, not the autopilot. The numbers of
+aircraft/README.md's validation table: ``python tools/handling.py``; tests/test_handling.py holds
+them to the class of the aircraft.
 """
 
 from __future__ import annotations
@@ -12,7 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .flight import PROJECT_SCRIPTS_DIR, Cosim, captured_output
+from horizon_plugin import properties as P
+from horizon_plugin.flight import PROJECT_SCRIPTS_DIR, Cosim, captured_output
 
 BASE_SCRIPT = PROJECT_SCRIPTS_DIR / "turn_entry_25deg_1s_case_b.xml"
 
@@ -29,14 +32,15 @@ class Handling:
     dutch_roll_damping_ratio: float
 
 
-def _fly(c: Cosim, seconds: float, record: list[str]) -> np.ndarray:
+def _fly(c: Cosim, seconds: float, record: list[P.Prop]) -> np.ndarray:
+    """Fly ``seconds`` open-loop; rows of (time, each recorded property in SI)."""
     fdm = c.fdm
     dt = float(fdm.get_delta_t())
     rows = []
     with captured_output(not c.verbose):
         for _ in range(int(round(seconds / dt))):
             fdm.run()
-            rows.append([fdm.get_sim_time()] + [fdm[name] for name in record])
+            rows.append([fdm.get_sim_time()] + [P.si(fdm, prop) for prop in record])
     return np.array(rows)
 
 
@@ -45,9 +49,9 @@ def roll_rate(script: Path = BASE_SCRIPT) -> tuple[float, float]:
     with Cosim(script) as c:
         c.load()
         fdm = c.fdm
-        fdm["ap/engaged"] = 0.0
-        fdm["fcs/aileron-cmd-norm"] = 1.0
-        rec = _fly(c, 2.0, ["velocities/p-rad_sec", "attitude/phi-rad"])
+        fdm[P.AP_ENGAGED.name] = 0.0
+        fdm[P.AILERON_CMD.name] = 1.0
+        rec = _fly(c, 2.0, [P.P, P.ROLL])
     t = rec[:, 0] - rec[0, 0]
     k30 = int(np.argmax(np.degrees(rec[:, 2]) >= 30.0))
     return math.degrees(float(rec[:, 1].max())), float(t[k30])
@@ -58,25 +62,18 @@ def stall(script: Path = BASE_SCRIPT) -> tuple[float, float]:
     with Cosim(script) as c:
         c.load()
         fdm = c.fdm
-        fdm["ap/speed-setpoint-fps"] = 30.0  # the autothrottle closes the throttle
+        P.set_si(fdm, P.AP_SPEED_SETPOINT, 30.0 * P.FT_TO_M)  # 30 ft/s: the autothrottle closes the throttle
         rec = _fly(
             c,
             90.0,
-            [
-                "velocities/vt-fps",
-                "aero/qbar-psf",
-                "metrics/Sw-sqft",
-                "forces/fbz-aero-lbs",
-                "forces/fbx-aero-lbs",
-                "aero/alpha-rad",
-            ],
+            [P.TAS, P.DYNAMIC_PRESSURE, P.WING_AREA, P.FORCE_AERO["z"], P.FORCE_AERO["x"], P.ALPHA],
         )
     qs = rec[:, 2] * rec[:, 3]
     a = rec[:, 6]
     lift = -(rec[:, 4] * np.cos(a) - rec[:, 5] * np.sin(a))  # body z/x aero forces -> lift
     cl = lift / np.where(qs > 1, qs, np.nan)
     k = int(np.nanargmax(cl))
-    return float(rec[k, 1] * 0.3048 * 3.6), float(cl[k])
+    return float(rec[k, 1] * 3.6), float(cl[k])
 
 
 def dutch_roll(script: Path = BASE_SCRIPT) -> tuple[float, float]:
@@ -84,12 +81,12 @@ def dutch_roll(script: Path = BASE_SCRIPT) -> tuple[float, float]:
     with Cosim(script) as c:
         c.load()
         fdm = c.fdm
-        fdm["ap/engaged"] = 0.0
-        r0 = fdm["fcs/rudder-cmd-norm"]
-        fdm["fcs/rudder-cmd-norm"] = r0 + 0.3
+        fdm[P.AP_ENGAGED.name] = 0.0
+        r0 = fdm[P.RUDDER_CMD.name]
+        fdm[P.RUDDER_CMD.name] = r0 + 0.3
         _fly(c, 0.3, [])
-        fdm["fcs/rudder-cmd-norm"] = r0
-        rec = _fly(c, 12.0, ["aero/beta-rad"])
+        fdm[P.RUDDER_CMD.name] = r0
+        rec = _fly(c, 12.0, [P.BETA])
     t, b = rec[:, 0], rec[:, 1]
     b = b - np.mean(b[-240:])
     peaks = [i for i in range(1, len(b) - 1) if b[i] > b[i - 1] and b[i] >= b[i + 1] and b[i] > 0]
