@@ -42,7 +42,6 @@ from typing import NamedTuple
 __all__ = [
     "REGIMES",
     "GyroHorizon",
-    "HorizonInputs",
     "HorizonOutput",
     "HorizonParams",
     "apparent_vertical",
@@ -135,17 +134,6 @@ class HorizonParams:
         if unknown:
             raise ValueError(f"HorizonParams: unknown field(s) {unknown}, expected some of {sorted(known)}")
         return cls(**data)  # type: ignore[arg-type]
-
-
-class HorizonInputs(NamedTuple):
-    """What the instrument consumes each step (SI units, body axes FRD)."""
-
-    turn_rate_rad_s: float
-    specific_force_x_m_s2: float
-    specific_force_y_m_s2: float
-    specific_force_z_m_s2: float
-    roll_rad: float
-    pitch_rad: float
 
 
 class HorizonOutput(NamedTuple):

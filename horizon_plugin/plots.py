@@ -60,9 +60,12 @@ def paper_figure(rep: PaperReproduction, path: Path) -> Path:
         ax_y.legend(fontsize=7, loc="upper left")
     axes[0, 0].set_ylabel("lateral tilt x, mrad")
     axes[1, 0].set_ylabel("fore-aft tilt y, \u00b5rad")
+    from .instrument import HorizonParams
+
+    paper_params = HorizonParams()  # the paper's calibration is the instrument's default
     fig.suptitle(
         "Gyro tilt at the beginning of a turn: model vs the paper's Tables 2-4 "
-        f"(eps = 1/12 1/s, alpha = {math.degrees(0.05235987755982989):.0f} deg)"
+        f"(eps = 1/{1.0 / paper_params.eps_per_s:.0f} 1/s, alpha = {math.degrees(paper_params.alpha_rad):.0f} deg)"
     )
     return _save(plt, fig, path, dpi=110)
 
@@ -119,10 +122,8 @@ def comparison_figure(pair: Any, path: Path, window_s: tuple[float, float] | Non
         pts = _paper_points(pair.real_metrics.steady_bank_deg, str(st.run.get("case", "b")))
         if pts is not None:
             table, t, x = pts
-            sign = -1.0 if pair.real_metrics.steady_bank_deg < 0 else 1.0
             axes.flat[4].plot(t, np.degrees(x), "ko", mfc="none", label=f"paper, Table {table}")
             axes.flat[8].plot(t, np.degrees(x), "ko", mfc="none", label=f"paper, Table {table} (x)")
-            del sign
     for ax in axes[-1]:
         ax.set_xlabel("time from roll-in start, s")
     axes.flat[0].legend(fontsize=8, loc="best")
