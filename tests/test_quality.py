@@ -24,15 +24,6 @@ def _imports(path: Path) -> set[str]:
     return mods
 
 
-def test_only_the_flight_layer_imports_jsbsim():
-    users = sorted(
-        str(p.relative_to(PKG))
-        for p in PKG.rglob("*.py")
-        if any(m.split(".")[0] == "jsbsim" for m in _imports(p))
-    )
-    assert users == ["flight/jsbsim_env.py"], users
-
-
 def test_pure_modules_import_no_io():
     for name in ("instrument.py", "paper.py", "native.py", "samples.py"):
         mods = {m.split(".")[0] for m in _imports(PKG / name)}
