@@ -19,8 +19,7 @@ from pathlib import Path
 from . import paper
 from .errors import UserInputError
 from .instrument import GyroHorizon, HorizonParams
-from .interrupts import check as check_interrupt
-from .runner import Collector, RollInSummary, drive, instrument_step, step_instrument
+from .runner import Collector, RollInSummary, drive, instrument_step
 from .samples import FdmSample
 
 #: Default step, s (JSBSim's default rate, 120 Hz).
@@ -187,27 +186,37 @@ def run_ramp(
     spec: RampSpec,
     params: HorizonParams | None = None,
     log_path: str | Path | None = None,
-    progress: Callable[[int], None] | None = None,
+    progress: Callable[[float], None] | None = None,
     extra: dict[str, object] | None = None,
 ) -> RollInSummary:
-    """Fly the ramp through the instrument, logging every step to ``log_path`` (if given).
+    """Fly the ramp through the instrument (the one loop), logging every step to ``log_path`` (if given).
 
-    ``extra`` adds fields to the log's run description (e.g. how a matched ramp's c was chosen).
+    Parameters
+    ----------
+    spec
+        The ramp.
+    params
+        Instrument parameters (default: the paper's).
+    log_path
+        Write the MCAP log here (none if ``None``).
+    progress
+        Called with the simulated time every 600 steps.
+    extra
+        Fields added to the log's run description (e.g. how a matched ramp's c was chosen).
+
+    Returns
+    -------
+    RollInSummary
+        Bank and tilt one second after the roll-in start, and the largest tilt.
     """
     from .mcaplog import LogWriter
 
     params = params if params is not None else HorizonParams()
-    gh = GyroHorizon(params)
+    step = instrument_step(GyroHorizon(params))
     col = Collector()
     if log_path is None:
-        drive(samples(spec), instrument_step(gh), spec.dt_s, [col])
-        return col.summary(spec.dt_s, spec.lead_in_s)
-    with LogWriter(log_path, {**run_description(spec, params), **(extra or {})}) as log:
-        for k, s in enumerate(samples(spec)):
-            check_interrupt()
-            out = step_instrument(gh, k, spec.dt_s, s)
-            log.write_step(k, s, out)
-            col.write_step(k, s, out)
-            if progress is not None and k % 1200 == 0:
-                progress(k)
+        drive(samples(spec), step, spec.dt_s, [col], progress)
+    else:
+        with LogWriter(log_path, {**run_description(spec, params), **(extra or {})}) as log:
+            drive(samples(spec), step, spec.dt_s, [log, col], progress)
     return col.summary(spec.dt_s, spec.lead_in_s)

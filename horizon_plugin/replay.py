@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import hashlib
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -12,7 +13,6 @@ import numpy as np
 
 from .errors import UserInputError
 from .instrument import GyroHorizon, HorizonOutput, HorizonParams
-from .interrupts import check as check_interrupt
 from .mcaplog import (
     HORIZON_FLOAT_FIELDS,
     TOPIC_FDM,
@@ -22,7 +22,7 @@ from .mcaplog import (
     iter_fdm_samples,
     read_log,
 )
-from .runner import RollInSummary, step_instrument, summarize
+from .runner import Collector, RollInSummary, StepSink, drive, instrument_step, summarize
 
 
 @dataclass(frozen=True)
@@ -81,11 +81,28 @@ def params_with(
         ) from None
 
 
-def run_instrument(log: LogData, params: HorizonParams) -> list[HorizonOutput]:
-    """The instrument's outputs on the log's /fdm inputs, step by step as the run made them."""
-    gh = GyroHorizon(params)
-    dt = log.dt_s
-    return [step_instrument(gh, k, dt, s) for k, s in enumerate(iter_fdm_samples(log))]
+def run_instrument(
+    log: LogData, params: HorizonParams, sinks: Sequence[StepSink] = ()
+) -> list[HorizonOutput]:
+    """The instrument's outputs on the log's /fdm inputs, step by step as the run made them.
+
+    Parameters
+    ----------
+    log
+        A log read with its /fdm topic.
+    params
+        Instrument parameters.
+    sinks
+        Further sinks of the loop (e.g. a log writer), after the collector.
+
+    Returns
+    -------
+    list of HorizonOutput
+        One output per /fdm message.
+    """
+    col = Collector(keep_all=True)
+    drive(iter_fdm_samples(log), instrument_step(GyroHorizon(params)), log.dt_s, [col, *sinks])
+    return col.out
 
 
 def sha256(path: Path) -> str:
@@ -109,27 +126,15 @@ def replay(
     log = read_log(src, topics=(TOPIC_FDM, TOPIC_HORIZON))
     base = logged_params(log)
     params = params_with(base, eps_per_s, alpha_deg)
-    outs = run_instrument(log, params)
     hor = log.topic(TOPIC_HORIZON)
     fdm = log.topic(TOPIC_FDM)
-    n = len(outs)
-    if len(hor["t_s"]) != n:
-        if log.status == "complete" or abs(len(hor["t_s"]) - n) > 1:
-            raise UserInputError(f"{src}: /horizon has {len(hor['t_s'])} messages but /fdm has {n}")
-        # an interrupted log may end inside its last step: compare the whole steps
-        n = min(n, len(hor["t_s"]))
-        outs = outs[:n]
-        hor = {k: v[:n] for k, v in hor.items()}
-    diffs: dict[str, float] = {}
-    for i, name in enumerate(HORIZON_FLOAT_FIELDS):
-        new = np.fromiter((o[i] for o in outs), dtype=float, count=n)
-        diffs[name] = float(np.max(np.abs(new - hor[name]))) if n else 0.0
-    regimes = np.array([o.regime for o in outs])
-    mismatches = int(np.count_nonzero(regimes != hor["regime"])) if n else 0
-    tilt = np.fromiter((o.tilt_rad for o in outs), dtype=float, count=n)
-    summary = summarize(fdm["t_s"][:n], fdm["roll_rad"][:n], tilt, log.dt_s, log.roll_in_start_s)
-    written = None
-    if out_path is not None:
+    n_fdm, n_hor = len(fdm["t_s"]), len(hor["t_s"])
+    if n_hor != n_fdm and (log.status == "complete" or abs(n_hor - n_fdm) > 1):
+        raise UserInputError(f"{src}: /horizon has {n_hor} messages but /fdm has {n_fdm}")
+    if out_path is None:
+        outs = run_instrument(log, params)
+        written = None
+    else:
         run = {k: v for k, v in log.run.items() if k != "schema_version"}
         run.update(
             source="replay",
@@ -153,10 +158,20 @@ def replay(
             if name != "run.json"
         ]
         with LogWriter(out_path, run, atts) as w:
-            for k, (s, o) in enumerate(zip(iter_fdm_samples(log), outs)):
-                check_interrupt()
-                w.write_step(k, s, o)
+            outs = run_instrument(log, params, [w])
         written = str(out_path)
+    # an interrupted log may end inside its last step: compare the whole steps
+    n = min(len(outs), n_hor)
+    outs_n = outs[:n]
+    hor = {k: v[:n] for k, v in hor.items()}
+    diffs: dict[str, float] = {}
+    for i, name in enumerate(HORIZON_FLOAT_FIELDS):
+        new = np.fromiter((o[i] for o in outs_n), dtype=float, count=n)
+        diffs[name] = float(np.max(np.abs(new - hor[name]))) if n else 0.0
+    regimes = np.array([o.regime for o in outs_n])
+    mismatches = int(np.count_nonzero(regimes != hor["regime"])) if n else 0
+    tilt = np.fromiter((o.tilt_rad for o in outs_n), dtype=float, count=n)
+    summary = summarize(fdm["t_s"][:n], fdm["roll_rad"][:n], tilt, log.dt_s, log.roll_in_start_s)
     return ReplayResult(
         summary,
         params,
