@@ -88,6 +88,11 @@ HAS_PREV = 6  #: 1.0 once a step was taken (the previous inputs are valid)
 PREV_W, PREV_AX, PREV_AY, PREV_ERECT = 7, 8, 9, 10  #: previous heading rate, apparent vertical, erect
 STATE_SIZE = 11
 
+#: Margin of the batch's "certainly inside the gimbal stops" test (sine of pitch, relative tangent of roll).
+_STOP_MARGIN = 1e-6
+#: Margin of the batch's "certainly below the largest tilt" test (sine of the angle between them).
+_TILT_MARGIN = 1e-12
+
 # parameter layout (float64 array)
 P_EPS, P_ALPHA, P_FMIN, P_PLIM, P_RLIM = 0, 1, 2, 3, 4
 PARAMS_SIZE = 5
@@ -209,6 +214,138 @@ def _rk4(
 
 
 @_jit()
+def _integrate(
+    sx: float,
+    sy: float,
+    sz: float,
+    tx_rad: float,
+    ty_rad: float,
+    h_s: float,
+    w0_rad_s: float,
+    ax0_rad: float,
+    ay0_rad: float,
+    w1_rad_s: float,
+    ax1_rad: float,
+    ay1_rad: float,
+    erect: bool,
+    eps_per_s: float,
+    alpha_rad: float,
+) -> tuple[float, float, float, float, float]:
+    """RK4 over the step (``h_s > 0``), split where a vane port's saturation switches.
+
+    ``(w0, ax0, ay0)`` are the previous step's inputs (already reset by the caller when the
+    erection switched on or off), ``(w1, ax1, ay1)`` this step's. Returns the new spin axis and
+    its angles ``atan2(sx, sz)``, ``atan2(sy, sz)``.
+    """
+    nx, ny, nz = _rk4(
+        sx, sy, sz, tx_rad, ty_rad, h_s, w0_rad_s, ax0_rad, ay0_rad, w1_rad_s, ax1_rad, ay1_rad, erect,
+        eps_per_s, alpha_rad,
+    )  # fmt: skip
+    ntx = math.atan2(nx, nz)
+    nty = math.atan2(ny, nz)
+    if erect:
+        gx0 = abs(_wrap(ax0_rad - tx_rad)) - alpha_rad
+        gy0 = abs(_wrap(ay0_rad - ty_rad)) - alpha_rad
+        gx1 = abs(_wrap(ax1_rad - ntx)) - alpha_rad
+        gy1 = abs(_wrap(ay1_rad - nty)) - alpha_rad
+        frac = 2.0
+        if (gx0 >= 0.0) != (gx1 >= 0.0):
+            frac = gx0 / (gx0 - gx1)
+        if (gy0 >= 0.0) != (gy1 >= 0.0):
+            frac = min(frac, gy0 / (gy0 - gy1))
+        if 0.0 < frac < 1.0:
+            wf = w0_rad_s + frac * (w1_rad_s - w0_rad_s)
+            axf = ax0_rad + frac * _wrap(ax1_rad - ax0_rad)
+            ayf = ay0_rad + frac * _wrap(ay1_rad - ay0_rad)
+            mx, my, mz = _rk4(
+                sx, sy, sz, tx_rad, ty_rad, frac * h_s, w0_rad_s, ax0_rad, ay0_rad, wf, axf, ayf, erect,
+                eps_per_s, alpha_rad,
+            )  # fmt: skip
+            nx, ny, nz = _rk4(
+                mx, my, mz, math.atan2(mx, mz), math.atan2(my, mz), (1.0 - frac) * h_s, wf, axf, ayf,
+                w1_rad_s, ax1_rad, ay1_rad, erect, eps_per_s, alpha_rad,
+            )  # fmt: skip
+            ntx = math.atan2(nx, nz)
+            nty = math.atan2(ny, nz)
+    return nx, ny, nz, ntx, nty
+
+
+@_jit()
+def _stops(
+    sx: float,
+    sy: float,
+    sz: float,
+    tx_rad: float,
+    ty_rad: float,
+    cphi: float,
+    sphi: float,
+    cth: float,
+    sth: float,
+    pitch_limit_rad: float,
+    roll_limit_rad: float,
+) -> tuple[float, float, float, float, float, bool, float, float]:
+    """The indicated attitude and the gimbal stops.
+
+    ``cphi, sphi, cth, sth`` are the cosines and sines of the true roll and pitch. At a stop the
+    indication is clamped to it and the spin axis dragged with the case. Returns the spin axis,
+    its angles, whether a stop was hit, and the indicated roll and pitch.
+    """
+    # the indicated attitude (instrument.indicated_attitude)
+    w_x = cth * sy + sth * sz
+    w_z = sth * sy - cth * sz
+    u_y = cphi * sx + sphi * w_z
+    u_z = -sphi * sx + cphi * w_z
+    u_x = max(-1.0, min(1.0, w_x))
+    ind_roll = math.atan2(-u_y, -u_z)
+    ind_pitch = math.asin(u_x)
+
+    hit_stop = abs(ind_pitch) > pitch_limit_rad or abs(ind_roll) > roll_limit_rad
+    if hit_stop:
+        ind_pitch = max(-pitch_limit_rad, min(pitch_limit_rad, ind_pitch))
+        ind_roll = max(-roll_limit_rad, min(roll_limit_rad, ind_roll))
+        # instrument._spin_axis_from_gimbals
+        cg = math.cos(ind_pitch)
+        g_x = math.sin(ind_pitch)
+        g_y = -math.sin(ind_roll) * cg
+        g_z = -math.cos(ind_roll) * cg
+        v1 = cphi * g_y - sphi * g_z
+        v2 = sphi * g_y + cphi * g_z
+        h_fwd = cth * g_x + sth * v2
+        h_down = -sth * g_x + cth * v2
+        sx, sy, sz = v1, h_fwd, -h_down
+        tx_rad = math.atan2(sx, sz)
+        ty_rad = math.atan2(sy, sz)
+    return sx, sy, sz, tx_rad, ty_rad, hit_stop, ind_roll, ind_pitch
+
+
+@_jit()
+def _latch(
+    tumbled: bool,
+    hit_stop: bool,
+    erect: bool,
+    tx_rad: float,
+    ty_rad: float,
+    ax1_rad: float,
+    ay1_rad: float,
+    alpha_rad: float,
+) -> tuple[bool, bool, bool]:
+    """The saturation flags and the tumble latch: set at a stop, cleared once re-erected within alpha."""
+    if hit_stop:
+        tumbled = True
+    if erect:
+        ex = _wrap(ax1_rad - tx_rad)
+        ey = _wrap(ay1_rad - ty_rad)
+        x_sat = abs(ex) >= alpha_rad
+        y_sat = abs(ey) >= alpha_rad
+        if tumbled and not (hit_stop or x_sat or y_sat):
+            tumbled = False
+    else:
+        x_sat = False
+        y_sat = False
+    return tumbled, x_sat, y_sat
+
+
+@_jit()
 def _advance(
     sx: float,
     sy: float,
@@ -233,85 +370,20 @@ def _advance(
     pitch_limit_rad: float,
     roll_limit_rad: float,
 ) -> tuple[float, float, float, float, float, bool, float, float, bool, bool]:
-    """The step after its inputs: integrate, split at a switch, gimbal stops, the tumble latch.
+    """The whole step after its inputs: :func:`_integrate`, :func:`_stops`, :func:`_latch`.
 
-    ``(w0, ax0, ay0)`` are the previous step's inputs (already reset by the caller when the
-    erection switched on or off), ``(w1, ax1, ay1)`` this step's; ``cphi, sphi, cth, sth`` the
-    cosines and sines of the true roll and pitch. Returns the new spin axis, its angles
-    ``atan2(sx, sz)`` and ``atan2(sy, sz)``, the tumble flag, the indicated roll and pitch, and
-    the two saturation flags.
+    Returns the new spin axis, its angles ``atan2(sx, sz)`` and ``atan2(sy, sz)``, the tumble
+    flag, the indicated roll and pitch, and the two saturation flags.
     """
     if h_s > 0.0:
-        nx, ny, nz = _rk4(
+        sx, sy, sz, tx_rad, ty_rad = _integrate(
             sx, sy, sz, tx_rad, ty_rad, h_s, w0_rad_s, ax0_rad, ay0_rad, w1_rad_s, ax1_rad, ay1_rad, erect,
             eps_per_s, alpha_rad,
         )  # fmt: skip
-        ntx = math.atan2(nx, nz)
-        nty = math.atan2(ny, nz)
-        if erect:
-            gx0 = abs(_wrap(ax0_rad - tx_rad)) - alpha_rad
-            gy0 = abs(_wrap(ay0_rad - ty_rad)) - alpha_rad
-            gx1 = abs(_wrap(ax1_rad - ntx)) - alpha_rad
-            gy1 = abs(_wrap(ay1_rad - nty)) - alpha_rad
-            frac = 2.0
-            if (gx0 >= 0.0) != (gx1 >= 0.0):
-                frac = gx0 / (gx0 - gx1)
-            if (gy0 >= 0.0) != (gy1 >= 0.0):
-                frac = min(frac, gy0 / (gy0 - gy1))
-            if 0.0 < frac < 1.0:
-                wf = w0_rad_s + frac * (w1_rad_s - w0_rad_s)
-                axf = ax0_rad + frac * _wrap(ax1_rad - ax0_rad)
-                ayf = ay0_rad + frac * _wrap(ay1_rad - ay0_rad)
-                mx, my, mz = _rk4(
-                    sx, sy, sz, tx_rad, ty_rad, frac * h_s, w0_rad_s, ax0_rad, ay0_rad, wf, axf, ayf, erect,
-                    eps_per_s, alpha_rad,
-                )  # fmt: skip
-                nx, ny, nz = _rk4(
-                    mx, my, mz, math.atan2(mx, mz), math.atan2(my, mz), (1.0 - frac) * h_s, wf, axf, ayf,
-                    w1_rad_s, ax1_rad, ay1_rad, erect, eps_per_s, alpha_rad,
-                )  # fmt: skip
-                ntx = math.atan2(nx, nz)
-                nty = math.atan2(ny, nz)
-        sx, sy, sz, tx_rad, ty_rad = nx, ny, nz, ntx, nty
-
-    # the indicated attitude (instrument.indicated_attitude)
-    w_x = cth * sy + sth * sz
-    w_z = sth * sy - cth * sz
-    u_y = cphi * sx + sphi * w_z
-    u_z = -sphi * sx + cphi * w_z
-    u_x = max(-1.0, min(1.0, w_x))
-    ind_roll = math.atan2(-u_y, -u_z)
-    ind_pitch = math.asin(u_x)
-
-    # gimbal stops
-    hit_stop = abs(ind_pitch) > pitch_limit_rad or abs(ind_roll) > roll_limit_rad
-    if hit_stop:
-        tumbled = True
-        ind_pitch = max(-pitch_limit_rad, min(pitch_limit_rad, ind_pitch))
-        ind_roll = max(-roll_limit_rad, min(roll_limit_rad, ind_roll))
-        # instrument._spin_axis_from_gimbals
-        cg = math.cos(ind_pitch)
-        g_x = math.sin(ind_pitch)
-        g_y = -math.sin(ind_roll) * cg
-        g_z = -math.cos(ind_roll) * cg
-        v1 = cphi * g_y - sphi * g_z
-        v2 = sphi * g_y + cphi * g_z
-        h_fwd = cth * g_x + sth * v2
-        h_down = -sth * g_x + cth * v2
-        sx, sy, sz = v1, h_fwd, -h_down
-        tx_rad = math.atan2(sx, sz)
-        ty_rad = math.atan2(sy, sz)
-
-    if erect:
-        ex = _wrap(ax1_rad - tx_rad)
-        ey = _wrap(ay1_rad - ty_rad)
-        x_sat = abs(ex) >= alpha_rad
-        y_sat = abs(ey) >= alpha_rad
-        if tumbled and not (hit_stop or x_sat or y_sat):
-            tumbled = False
-    else:
-        x_sat = False
-        y_sat = False
+    sx, sy, sz, tx_rad, ty_rad, hit_stop, ind_roll, ind_pitch = _stops(
+        sx, sy, sz, tx_rad, ty_rad, cphi, sphi, cth, sth, pitch_limit_rad, roll_limit_rad
+    )
+    tumbled, x_sat, y_sat = _latch(tumbled, hit_stop, erect, tx_rad, ty_rad, ax1_rad, ay1_rad, alpha_rad)
     return sx, sy, sz, tx_rad, ty_rad, tumbled, ind_roll, ind_pitch, x_sat, y_sat
 
 
@@ -594,6 +666,18 @@ def batch_loop(
     """
     steps = turn_rate_rad_s.shape[0]
     n_sets = params.shape[0]
+    eps = np.ascontiguousarray(params[:, P_EPS])
+    alpha = np.ascontiguousarray(params[:, P_ALPHA])
+    plim = np.ascontiguousarray(params[:, P_PLIM])
+    rlim = np.ascontiguousarray(params[:, P_RLIM])
+    # conservative bounds for "certainly inside both gimbal stops" (see below)
+    sin_plim = np.empty(n_sets)
+    tan_rlim = np.empty(n_sets)
+    roll_mode = np.empty(n_sets, dtype=np.int64)
+    for i in range(n_sets):
+        sin_plim[i] = math.sin(plim[i]) - _STOP_MARGIN
+        tan_rlim[i] = math.tan(rlim[i]) * (1.0 - _STOP_MARGIN) if rlim[i] <= 1.5 else 0.0
+        roll_mode[i] = 1 if rlim[i] >= 0.5 * PI + _STOP_MARGIN else (2 if rlim[i] <= 1.5 else 0)
     cphi = np.empty(steps)
     sphi = np.empty(steps)
     cth = np.empty(steps)
@@ -604,15 +688,20 @@ def batch_loop(
         cth[k] = math.cos(pitch_rad[k])
         sth[k] = math.sin(pitch_rad[k])
     for i in range(n_sets):
-        eps = params[i, P_EPS]
-        alpha = params[i, P_ALPHA]
-        plim = params[i, P_PLIM]
-        rlim = params[i, P_RLIM]
-        sx, sy, sz = 0.0, 0.0, 1.0
-        tx = math.atan2(sx, sz)
-        ty = math.atan2(sy, sz)
-        tumbled = False
+        eps_i = eps[i]
+        alpha_i = alpha[i]
+        plim_i = plim[i]
+        rlim_i = rlim[i]
+        sin_plim_i = sin_plim[i]
+        tan_rlim_i = tan_rlim[i]
+        mode = roll_mode[i]
+        x, y, z = 0.0, 0.0, 1.0
+        ax_ = math.atan2(x, z)
+        ay_ = math.atan2(y, z)
+        tum = False
         max_tilt = 0.0
+        rho_at_max = 0.0  # sqrt(sx^2 + sy^2) and sz where the largest tilt so far was
+        sz_at_max = 1.0
         w0 = ax0 = ay0 = 0.0
         prev_erect = False
         for k in range(steps):
@@ -622,21 +711,51 @@ def batch_loop(
             e = erect[k]
             if k == 0 or prev_erect != e:
                 w0, ax0, ay0 = w1, ax1, ay1
-            h = 0.0 if k == 0 else dt_s
-            sx, sy, sz, tx, ty, tumbled, ind_roll, ind_pitch, _, _ = _advance(
-                sx, sy, sz, tx, ty, tumbled, h, w0, ax0, ay0, w1, ax1, ay1, e,
-                cphi[k], sphi[k], cth[k], sth[k], eps, alpha, plim, rlim,
-            )  # fmt: skip
+            if k > 0:
+                x, y, z, ax_, ay_ = _integrate(
+                    x, y, z, ax_, ay_, dt_s, w0, ax0, ay0, w1, ax1, ay1, e, eps_i, alpha_i
+                )
             w0, ax0, ay0, prev_erect = w1, ax1, ay1, e
-            tilt = math.atan2(math.sqrt(sx * sx + sy * sy), sz)
-            if tilt > max_tilt:
-                max_tilt = tilt
+            c_phi, s_phi, c_th, s_th = cphi[k], sphi[k], cth[k], sth[k]
+            # The indication is needed only to record it or to find a gimbal stop: a spin axis
+            # certainly inside both stops (by a margin far above rounding) skips the atan2 and
+            # asin, with the same result (no stop: the spin axis and the latch are unchanged).
+            inside = False
+            if not record:
+                w_x = c_th * y + s_th * z
+                if abs(w_x) < sin_plim_i:
+                    w_z = s_th * y - c_th * z
+                    u_y = c_phi * x + s_phi * w_z
+                    u_z = -s_phi * x + c_phi * w_z
+                    if mode == 1:
+                        inside = -u_z >= 0.0
+                    elif mode == 2:
+                        inside = -u_z > 0.0 and abs(u_y) < tan_rlim_i * -u_z
+            if inside:
+                ind_roll = ind_pitch = 0.0
+                hit = False
+            else:
+                x, y, z, ax_, ay_, hit, ind_roll, ind_pitch = _stops(
+                    x, y, z, ax_, ay_, c_phi, s_phi, c_th, s_th, plim_i, rlim_i
+                )
+            if tum or hit:
+                tum, _, _ = _latch(tum, hit, e, ax_, ay_, ax1, ay1, alpha_i)
+            # The tilt is needed to record it, at a chosen time, or when it may be a new largest:
+            # a tilt certainly below the largest (the sine of the angle between the two, by the
+            # cross product, below -1e-12) cannot change it and skips the atan2.
+            rho = math.sqrt(x * x + y * y)
             row = want_row[k]
-            if row >= 0:
-                tilt_at_rad[row, i] = tilt
-            if record:
-                rec_roll_rad[k, i] = ind_roll
-                rec_pitch_rad[k, i] = ind_pitch
-                rec_tilt_rad[k, i] = tilt
+            if record or row >= 0 or rho * sz_at_max - z * rho_at_max > -_TILT_MARGIN:
+                tilt = math.atan2(rho, z)
+                if tilt > max_tilt:
+                    max_tilt = tilt
+                    rho_at_max = rho
+                    sz_at_max = z
+                if row >= 0:
+                    tilt_at_rad[row, i] = tilt
+                if record:
+                    rec_roll_rad[k, i] = ind_roll
+                    rec_pitch_rad[k, i] = ind_pitch
+                    rec_tilt_rad[k, i] = tilt
         max_tilt_rad[i] = max_tilt
-        tumbled_out[i] = tumbled
+        tumbled_out[i] = tum
