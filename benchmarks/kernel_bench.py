@@ -17,12 +17,16 @@ import math
 import statistics
 import time
 
-from horizon_plugin import kernel
 from horizon_plugin.batch import prepare, replay_batch
 from horizon_plugin.instrument import GyroHorizon, HorizonParams
 from horizon_plugin.mcaplog import iter_fdm_samples, read_log
 from horizon_plugin.ramp import RampSpec, samples
 from horizon_plugin.samples import FdmSample
+
+t_import_start_s = time.perf_counter()
+from horizon_plugin import kernel  # noqa: E402  (numba is imported and the step loaded or compiled here)
+
+KERNEL_IMPORT_S = time.perf_counter() - t_import_start_s
 
 
 def _inputs(log_path: str | None, steps: int) -> tuple[list[FdmSample], float]:
@@ -59,7 +63,11 @@ def main() -> None:
         (0.0 if k == 0 else dt_s, s.turn_rate_rad_s, *s.specific_force_body_m_s2, s.roll_rad, s.pitch_rad)
         for k, s in enumerate(smp)
     ]
-    res: dict[str, object] = {"compiled": kernel.COMPILED, "steps": len(rows)}
+    res: dict[str, object] = {
+        "compiled": kernel.COMPILED,
+        "steps": len(rows),
+        "kernel_import_s": KERNEL_IMPORT_S,
+    }
     t0 = time.perf_counter()
     comp = kernel.CompiledGyroHorizon()
     comp.step(*rows[0])
@@ -68,7 +76,9 @@ def main() -> None:
     res["compiled_step_us"] = per_call_us(comp, rows)
 
     inputs = prepare(smp, dt_s, HorizonParams().min_specific_force_m_s2)
-    replay_batch(inputs, [HorizonParams()])  # load the batch loop outside the timings
+    t0 = time.perf_counter()
+    replay_batch(inputs, [HorizonParams()])  # load (or compile) the batch loop outside the timings
+    res["batch_first_call_s"] = time.perf_counter() - t0
     batch: dict[str, float] = {}
     for n in (int(v) for v in args.sizes.split(",")):
         sets = [

@@ -633,11 +633,7 @@ def make_instrument(
 # -- many parameter sets over one flight (batch.replay_batch) ---------------------------------
 
 
-@_jit(
-    "void(float64, float64[::1], float64[::1], float64[::1], boolean[::1], float64[::1], float64[::1],"
-    " float64[:, ::1], int64[::1], boolean, float64[:, ::1], float64[::1], boolean[::1],"
-    " float64[:, ::1], float64[:, ::1], float64[:, ::1])"
-)
+@_jit()  # compiled (or loaded from the cache) on its first call, not when the module loads
 def batch_loop(
     dt_s: float,
     turn_rate_rad_s: np.ndarray,
