@@ -97,7 +97,8 @@ def main() -> None:
         print(json.dumps(res))
         return
     print(
-        f"compiled kernel: {res['compiled']}; first compiled call (load or compile) {res['first_compiled_call_s']:.3f} s"
+        f"compiled kernel: {res['compiled']}; kernel import (numba, the step loaded or compiled)"
+        f" {KERNEL_IMPORT_S:.3f} s; batch loop's first call {res['batch_first_call_s']:.3f} s"
     )
     print(f"step per call, pure Python       {res['pure_step_us']:8.3f} us")
     print(f"step per call, compiled          {res['compiled_step_us']:8.3f} us")
