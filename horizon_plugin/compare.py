@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from .errors import UserInputError
-from .instrument import GyroHorizon, HorizonParams
+from .instrument import HorizonParams
 from .matching import METHOD_BANK_1S, METHOD_LSQ, MatchedRamp, match, run_matched
 from .mcaplog import read_log
 from .metrics import (
@@ -227,7 +227,9 @@ def long_turn(
     m = match(s, METHOD_LSQ, duration_s=duration_s)
     spec = replace(m.spec, dt_s=dt_s)
     col = Collector(keep_all=True)
-    drive(samples(spec), instrument_step(GyroHorizon(p)), dt_s, [col])
+    from .kernel import make_instrument
+
+    drive(samples(spec), instrument_step(make_instrument(p)), dt_s, [col])
     run = {**run_description(spec, p), **m.description(), "matched_to": s.name}
     rs = series_from_steps(f"{s.name} long ramp", "ramp", col.fdm, col.out, spec.lead_in_s, dt_s, run)
     start = spec.lead_in_s + spec.roll_in_time_s

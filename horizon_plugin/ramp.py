@@ -18,7 +18,7 @@ from pathlib import Path
 
 from . import paper
 from .errors import UserInputError
-from .instrument import GyroHorizon, HorizonParams
+from .instrument import HorizonParams
 from .runner import Collector, RollInSummary, drive, instrument_step
 from .samples import FdmSample
 
@@ -212,7 +212,9 @@ def run_ramp(
     from .mcaplog import LogWriter
 
     params = params if params is not None else HorizonParams()
-    step = instrument_step(GyroHorizon(params))
+    from .kernel import make_instrument
+
+    step = instrument_step(make_instrument(params))
     col = Collector()
     if log_path is None:
         drive(samples(spec), step, spec.dt_s, [col], progress)

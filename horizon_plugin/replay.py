@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from .errors import UserInputError
-from .instrument import GyroHorizon, HorizonOutput, HorizonParams
+from .instrument import HorizonOutput, HorizonParams
 from .mcaplog import (
     HORIZON_FLOAT_FIELDS,
     TOPIC_FDM,
@@ -101,7 +101,9 @@ def run_instrument(
         One output per /fdm message.
     """
     col = Collector(keep_all=True)
-    drive(iter_fdm_samples(log), instrument_step(GyroHorizon(params)), log.dt_s, [col, *sinks])
+    from .kernel import make_instrument
+
+    drive(iter_fdm_samples(log), instrument_step(make_instrument(params)), log.dt_s, [col, *sinks])
     return col.out
 
 

@@ -9,12 +9,27 @@ from typing import Protocol
 
 import numpy as np
 
-from .instrument import GyroHorizon, HorizonOutput
+from .instrument import HorizonOutput
 from .interrupts import check as check_interrupt
 from .samples import FdmSample
 
 #: One instrument step of the loop: ``(k, dt_s, sample) -> output``.
 InstrumentStep = Callable[[int, float, FdmSample], HorizonOutput]
+
+
+class Instrument(Protocol):
+    """A gyro horizon the loop can step: the pure-Python reference or the compiled one."""
+
+    def step(
+        self,
+        dt_s: float,
+        turn_rate_rad_s: float,
+        specific_force_x_m_s2: float,
+        specific_force_y_m_s2: float,
+        specific_force_z_m_s2: float,
+        roll_rad: float,
+        pitch_rad: float,
+    ) -> HorizonOutput: ...
 
 
 class StepSink(Protocol):
@@ -123,7 +138,7 @@ class Collector:
         )
 
 
-def step_instrument(instrument: GyroHorizon, step: int, dt_s: float, s: FdmSample) -> HorizonOutput:
+def step_instrument(instrument: Instrument, step: int, dt_s: float, s: FdmSample) -> HorizonOutput:
     """One instrument step on a sample; the first step (``step == 0``) only evaluates (dt = 0)."""
     f = s.specific_force_body_m_s2
     try:
@@ -134,7 +149,7 @@ def step_instrument(instrument: GyroHorizon, step: int, dt_s: float, s: FdmSampl
         raise ValueError(f"step {step} (t = {s.t_s:.6f} s): {exc}") from None
 
 
-def instrument_step(instrument: GyroHorizon) -> InstrumentStep:
+def instrument_step(instrument: Instrument) -> InstrumentStep:
     """The loop's step function for a (Python or compiled) instrument object."""
 
     def step(k: int, dt_s: float, s: FdmSample) -> HorizonOutput:

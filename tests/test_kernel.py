@@ -78,10 +78,10 @@ def run_both(params: HorizonParams, samples, dt_s: float) -> tuple[list[HorizonO
 
 @pytest.fixture(scope="module")
 def case_b_log(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    from horizon_plugin import cosim
+    from horizon_plugin import flight
 
     path = tmp_path_factory.mktemp("kernel") / "case_b.mcap"
-    cosim.run_script(SCRIPTS / "turn_entry_25deg_1s_case_b.xml", path)
+    flight.run_script(SCRIPTS / "turn_entry_25deg_1s_case_b.xml", path)
     return path
 
 

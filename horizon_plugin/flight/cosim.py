@@ -48,7 +48,7 @@ import numpy as np
 
 from .. import properties as P
 from ..errors import RunFailedError, UserInputError
-from ..instrument import GyroHorizon, HorizonOutput, HorizonParams
+from ..instrument import HorizonOutput, HorizonParams
 from ..runner import Collector, RollInSummary, StepSink, drive, roll_in_missing, step_instrument
 from ..samples import FdmSample
 from .console import captured_output, last_jsbsim_message
@@ -405,7 +405,9 @@ class Cosim:
             sinks: list[StepSink] = []
         else:
             native = None
-            gh = GyroHorizon(self.params)
+            from ..kernel import make_instrument
+
+            gh = make_instrument(self.params)
 
             def step(k: int, dt_s: float, s: FdmSample) -> HorizonOutput:
                 return step_instrument(gh, k, dt_s, s)
