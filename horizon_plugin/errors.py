@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+__all__ = ["HorizonError", "RunFailedError", "UserInputError"]
+
 
 class HorizonError(Exception):
     """Base class. ``exit_status`` is what ``horizon`` exits with."""

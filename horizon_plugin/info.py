@@ -11,9 +11,24 @@ import numpy as np
 from .mcaplog import NS_PER_S, TOPIC_FDM, TOPIC_HORIZON, read_log
 from .runner import summarize
 
+__all__ = ["describe", "to_text"]
+
 
 def describe(path: str | Path) -> dict[str, Any]:
-    """A JSON-ready description of a log (raises a one-line error for a damaged one)."""
+    """A JSON-ready description of a log (raises a one-line error for a damaged one).
+
+    Parameters
+    ----------
+    path
+        The MCAP log.
+
+    Returns
+    -------
+    dict
+        The log's size and status, its channels (messages, rate in Hz), duration and step in s,
+        attachments, metadata and the roll-in summary (bank and E at 1 s, max tilt, max roll and
+        pitch errors in deg, whether it tumbled, the regime history).
+    """
     log = read_log(path, topics=(TOPIC_FDM, TOPIC_HORIZON))
     fdm = log.topic(TOPIC_FDM)
     hor = log.topic(TOPIC_HORIZON)
@@ -54,6 +69,18 @@ def describe(path: str | Path) -> dict[str, Any]:
 
 
 def to_text(d: dict[str, Any]) -> str:
+    """The description of a log as text for a terminal.
+
+    Parameters
+    ----------
+    d
+        What :func:`describe` returned.
+
+    Returns
+    -------
+    str
+        Lines ending in a newline: the channels, attachments, metadata and the roll-in summary.
+    """
     s = d["summary"]
     lines = [
         f"{d['log']}: {d['source']} log, {d['status']}, {d['duration_s']:.3f} s at dt = {d['dt_s']:.6g} s, "

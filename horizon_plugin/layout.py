@@ -51,6 +51,11 @@ def find_shipped(name: str | Path, *roots: Path) -> Path | None:
         The path as the user typed it.
     *roots
         Folders to look in before the package's data.
+
+    Returns
+    -------
+    Path or None
+        The first existing candidate, or ``None``.
     """
     p = Path(name)
     if p.exists():

@@ -14,6 +14,8 @@ from .instrument import HorizonParams
 from .metrics import Series, steady_bank_rad, turn_end_s, value_at
 from .ramp import RampSpec, run_ramp
 
+__all__ = ["METHOD_BANK_1S", "METHOD_LSQ", "MatchedRamp", "fit_c_lsq", "match", "run_matched"]
+
 #: The ways of choosing c.
 METHOD_BANK_1S = "bank_at_1s"
 METHOD_LSQ = "lsq_turn_rate"
@@ -33,6 +35,14 @@ class MatchedRamp:
     g_m_s2: float
 
     def description(self) -> dict[str, object]:
+        """The fields a matched ramp adds to its log's run description (how c was chosen, from what).
+
+        Returns
+        -------
+        dict
+            The method, both c values (rad/s^2), the fit window (s), and the matched steady bank (deg),
+            speed (m/s) and gravity (m/s^2).
+        """
         return {
             "matched_c_method": self.method,
             "c_bank_1s_rad_s2": self.c_bank_1s_rad_s2,
@@ -45,7 +55,25 @@ class MatchedRamp:
 
 
 def fit_c_lsq(s: Series, window_s: float) -> float:
-    """Least-squares c of mu' = c tau over the roll-in window [0, window_s] (|turn rate|)."""
+    """Least-squares c of mu' = c tau over the roll-in window [0, window_s] (|turn rate|).
+
+    Parameters
+    ----------
+    s
+        The flight.
+    window_s
+        The end of the fit window, s from the roll-in start.
+
+    Returns
+    -------
+    float
+        c, rad/s^2.
+
+    Raises
+    ------
+    UserInputError
+        Fewer than three samples in the window.
+    """
     tau = s.tau_s
     sel = (tau >= 0) & (tau <= window_s)
     if np.count_nonzero(sel) < 3:
@@ -66,6 +94,25 @@ def match(s: Series, method: str = METHOD_LSQ, duration_s: float | None = None) 
       (eq. (4) or (6) solved for c), or
     * ``lsq_turn_rate``: by least squares on the flight's turn rate over the roll-in, from its start
       to the time the bank first reaches the steady bank (at least 1 s).
+
+    Parameters
+    ----------
+    s
+        The flight.
+    method
+        :data:`METHOD_LSQ` or :data:`METHOD_BANK_1S`.
+    duration_s
+        The ramp's total simulated time, s (default: the flight's).
+
+    Returns
+    -------
+    MatchedRamp
+        The ramp's spec, both values of c and what they were fitted to.
+
+    Raises
+    ------
+    UserInputError
+        An unknown ``method``, or too few samples to fit c.
     """
     case = str(s.run.get("case", "b"))
     if case not in ("a", "b"):
@@ -110,7 +157,26 @@ def run_matched(
     method: str = METHOD_LSQ,
     params: HorizonParams | None = None,
 ) -> MatchedRamp:
-    """Fly the matched ramp of a flight through the instrument, logging it to ``out``."""
+    """Fly the matched ramp of a flight through the instrument, logging it to ``out``.
+
+    The ramp ends where the flight's steady turn ends (before a roll-out).
+
+    Parameters
+    ----------
+    s
+        The flight.
+    out
+        The MCAP log to write.
+    method
+        How c is chosen (see :func:`match`).
+    params
+        Instrument parameters (default: the paper's).
+
+    Returns
+    -------
+    MatchedRamp
+        The ramp that was flown.
+    """
     end = turn_end_s(s)
     m = match(s, method, duration_s=end if end < s.t_s[-1] else None)
     run_ramp(m.spec, params, out, extra=dict(m.description(), matched_to=s.name))

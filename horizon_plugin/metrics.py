@@ -13,6 +13,26 @@ from .instrument import HorizonOutput
 from .mcaplog import LogData
 from .samples import FdmSample
 
+__all__ = [
+    "ANALYSIS_TOPICS",
+    "HEADING_MARKS_DEG",
+    "LimitCycle",
+    "RunMetrics",
+    "Series",
+    "differences",
+    "fit_circle",
+    "index_after_heading",
+    "limit_cycle",
+    "regime_history",
+    "rollout_index",
+    "run_metrics",
+    "series",
+    "series_from_steps",
+    "steady_bank_rad",
+    "turn_end_s",
+    "value_at",
+]
+
 #: the topics the analysis reads (skipping /tf halves the decoding)
 ANALYSIS_TOPICS = ("/fdm", "/horizon")
 
@@ -53,7 +73,20 @@ class Series:
 
 
 def series(log: LogData, name: str | None = None) -> Series:
-    """A log's columns as a :class:`Series`."""
+    """A log's columns as a :class:`Series`.
+
+    Parameters
+    ----------
+    log
+        A log read with its /fdm and /horizon topics.
+    name
+        The run's name (default: the log's file stem).
+
+    Returns
+    -------
+    Series
+        The columns, the heading change counted from the roll-in start.
+    """
     fdm, hor = log.topic("/fdm"), log.topic("/horizon")
     t = fdm["t_s"]
     hdg = np.unwrap(fdm["heading_rad"])
@@ -85,7 +118,22 @@ def series(log: LogData, name: str | None = None) -> Series:
 
 
 def value_at(s: Series, values: np.ndarray, tau_s: float) -> float:
-    """A column at a time after the roll-in start (linear interpolation; NaN past the end)."""
+    """A column at a time after the roll-in start (linear interpolation; NaN past the end).
+
+    Parameters
+    ----------
+    s
+        The run.
+    values
+        One of its columns (one value per step).
+    tau_s
+        Time from the roll-in start, s.
+
+    Returns
+    -------
+    float
+        The interpolated value, NaN outside the run.
+    """
     t = s.roll_in_start_s + tau_s
     if not (s.t_s[0] <= t <= s.t_s[-1]):
         return math.nan
@@ -93,13 +141,32 @@ def value_at(s: Series, values: np.ndarray, tau_s: float) -> float:
 
 
 def index_after_heading(s: Series, change_deg: float) -> int | None:
-    """First step at which the heading has changed by ``change_deg`` (either direction)."""
+    """First step at which the heading has changed by ``change_deg`` (either direction).
+
+    Parameters
+    ----------
+    s
+        The run.
+    change_deg
+        The heading change since the roll-in start, deg.
+
+    Returns
+    -------
+    int or None
+        The step's index, ``None`` if the heading never changes that much.
+    """
     hit = np.flatnonzero(np.abs(np.degrees(s.heading_change_rad)) >= change_deg)
     return int(hit[0]) if hit.size else None
 
 
 def regime_history(s: Series) -> list[tuple[str, float]]:
-    """(regime, start time from the roll-in start) for every change of regime."""
+    """(regime, start time from the roll-in start) for every change of regime.
+
+    Returns
+    -------
+    list of (str, float)
+        The regime's name and its start, s from the roll-in start; the first entry is the run's start.
+    """
     r = s.regime
     if r.size == 0:
         return []
@@ -109,19 +176,46 @@ def regime_history(s: Series) -> list[tuple[str, float]]:
 
 
 def rollout_index(s: Series) -> int | None:
-    """The first step, later than 5 s into the turn, with the bank back under 5 deg (a roll-out)."""
+    """The first step, later than 5 s into the turn, with the bank back under 5 deg (a roll-out).
+
+    Returns
+    -------
+    int or None
+        The step's index, ``None`` if the run has no roll-out.
+    """
     after = np.flatnonzero((s.tau_s > 5.0) & (np.abs(s.roll_rad) <= math.radians(5)))
     return int(after[0]) if after.size else None
 
 
 def turn_end_s(s: Series) -> float:
-    """The end of the steady turn: 2 s before the roll-out if there is one, else the end of the run."""
+    """The end of the steady turn: 2 s before the roll-out if there is one, else the end of the run.
+
+    Returns
+    -------
+    float
+        Time from the run start, s.
+    """
     k = rollout_index(s)
     return float(s.t_s[k] - 2.0) if k is not None else float(s.t_s[-1])
 
 
 def steady_bank_rad(s: Series, tail_s: float = 10.0, until_s: float | None = None) -> float:
-    """The mean bank over the last ``tail_s`` seconds (before ``until_s`` if given)."""
+    """The mean bank over the last ``tail_s`` seconds (before ``until_s`` if given).
+
+    Parameters
+    ----------
+    s
+        The run.
+    tail_s
+        Length of the averaging window, s.
+    until_s
+        End of the window, s from the run start (default: the end of the run).
+
+    Returns
+    -------
+    float
+        The mean roll, rad (signed).
+    """
     end = s.t_s[-1] if until_s is None else until_s
     sel = (s.t_s >= end - tail_s) & (s.t_s <= end)
     return float(np.mean(s.roll_rad[sel]))
@@ -153,11 +247,19 @@ class RunMetrics:
     matched_c_method: str | None = None
 
     def to_dict(self) -> dict[str, Any]:
+        """The metrics as a JSON-ready dict (field name to value)."""
         return asdict(self)
 
 
 def run_metrics(s: Series) -> RunMetrics:
-    """Every number of the study's table for one run."""
+    """Every number of the study's table for one run.
+
+    Returns
+    -------
+    RunMetrics
+        Bank, time to bank, sideslip, tilt and attitude errors at 1 s, 10 s and the heading marks,
+        the peaks, the regime history and (for a matched ramp) its c.
+    """
     tau = s.tau_s
     bank = steady_bank_rad(s, until_s=turn_end_s(s))
     absroll = np.abs(s.roll_rad)
@@ -199,7 +301,21 @@ def run_metrics(s: Series) -> RunMetrics:
 
 
 def differences(real: RunMetrics, ramp: RunMetrics) -> dict[str, dict[str, float]]:
-    """realistic - ramp for the scalar errors, absolute and relative (to the ramp)."""
+    """realistic - ramp for the scalar errors, absolute and relative (to the ramp).
+
+    Parameters
+    ----------
+    real
+        The realistic (JSBSim) run's metrics.
+    ramp
+        The matched ramp's metrics.
+
+    Returns
+    -------
+    dict
+        For each error's name, ``{"realistic", "ramp", "abs", "rel"}`` (``rel`` is NaN where the
+        ramp's value is zero or not finite); units as in the name.
+    """
     out: dict[str, dict[str, float]] = {}
     pairs = {
         "E_1s_rad": (real.E_1s_rad, ramp.E_1s_rad),
@@ -281,7 +397,18 @@ class LimitCycle:
 
 
 def fit_circle(x_rad: np.ndarray, y_rad: np.ndarray) -> tuple[float, float, float]:
-    """Least-squares (algebraic, Kasa) circle through points: centre x, centre y, radius (rad)."""
+    """Least-squares (algebraic, Kasa) circle through points: centre x, centre y, radius (rad).
+
+    Parameters
+    ----------
+    x_rad, y_rad
+        The points' coordinates, rad.
+
+    Returns
+    -------
+    tuple of float
+        Centre x, centre y and radius, rad.
+    """
     a_mat = np.column_stack([x_rad, y_rad, np.ones_like(x_rad)])
     sol, *_ = np.linalg.lstsq(a_mat, x_rad * x_rad + y_rad * y_rad, rcond=None)
     cx, cy = float(sol[0] / 2), float(sol[1] / 2)
@@ -353,7 +480,30 @@ def series_from_steps(
     dt_s: float,
     run: dict[str, Any],
 ) -> Series:
-    """A run held in memory (a collector's samples and outputs) as a :class:`Series`, no log needed."""
+    """A run held in memory (a collector's samples and outputs) as a :class:`Series`, no log needed.
+
+    Parameters
+    ----------
+    name
+        The run's name.
+    source
+        What produced it (``"jsbsim"``, ``"ramp"``, ``"replay"``).
+    fdm
+        The samples, one per step.
+    out
+        The instrument's outputs, one per sample.
+    roll_in_start_s
+        The roll-in start, s from the run start.
+    dt_s
+        The step, s.
+    run
+        The run description (as a log's ``run.json``).
+
+    Returns
+    -------
+    Series
+        The columns, the heading change counted from the roll-in start.
+    """
 
     def col(values: Iterable[float]) -> np.ndarray:
         return np.fromiter(values, float, len(fdm))

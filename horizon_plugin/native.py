@@ -37,6 +37,8 @@ from pathlib import Path
 from . import properties as P
 from .instrument import HorizonParams
 
+__all__ = ["FT_PER_M", "system_xml", "write_system"]
+
 FT_PER_M = 1.0 / 0.3048
 
 
@@ -53,6 +55,18 @@ def system_xml(params: HorizonParams | None = None, prefix: str = P.OUT_PREFIX) 
 
     Written with few components (each costs JSBSim a call per frame): sub-expressions are inlined,
     angle differences are wrapped with ``fmod(d + 3 pi, 2 pi) - pi`` (one evaluation of d).
+
+    Parameters
+    ----------
+    params
+        Instrument parameters (default: the paper's).
+    prefix
+        The property path the system publishes under (its outputs, ``internal/`` and ``cage``).
+
+    Returns
+    -------
+    str
+        The system file's text.
     """
     p = params if params is not None else HorizonParams()
     eps, alpha = p.eps_per_s, p.alpha_rad
@@ -223,7 +237,22 @@ def system_xml(params: HorizonParams | None = None, prefix: str = P.OUT_PREFIX) 
 
 
 def write_system(path: str | Path, params: HorizonParams | None = None, prefix: str = P.OUT_PREFIX) -> Path:
-    """Write :func:`system_xml` to ``path`` (the file an aircraft includes from its Systems/ folder)."""
+    """Write :func:`system_xml` to ``path`` (the file an aircraft includes from its Systems/ folder).
+
+    Parameters
+    ----------
+    path
+        The file to write.
+    params
+        Instrument parameters (default: the paper's).
+    prefix
+        The property path the system publishes under.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     p = Path(path)
     p.write_text(system_xml(params, prefix))
     return p

@@ -10,9 +10,18 @@ from typing import Any
 
 from .paper import TOL_E_REL, TOL_X_REL, TOL_Y_REL, PaperReproduction, arc
 
+__all__ = ["to_json_obj", "to_text", "write_csv", "write_summary_csv"]
+
 
 def to_json_obj(rep: PaperReproduction) -> dict[str, Any]:
-    """The DESIGN.md ``horizon paper --json`` object."""
+    """The DESIGN.md ``horizon paper --json`` object.
+
+    Returns
+    -------
+    dict
+        JSON-ready: the tolerances, the c values, and every case with its E at 1 s (rad) beside
+        the paper's, its regimes and its published rows beside the model (rad, relative errors).
+    """
     cases = []
     for c in rep.cases:
         cases.append(
@@ -60,7 +69,13 @@ def _pct(v: float) -> str:
 
 
 def to_text(rep: PaperReproduction) -> str:
-    """A human side-by-side table of every published row and the errors at 1 s."""
+    """A human side-by-side table of every published row and the errors at 1 s.
+
+    Returns
+    -------
+    str
+        The table, lines ending in a newline.
+    """
     out = io.StringIO()
     w = out.write
     w("Sasaki, Iwana & Miyasaka: error of the Sperry horizon at the beginning of a turn\n")
@@ -112,7 +127,15 @@ def to_text(rep: PaperReproduction) -> str:
 
 
 def write_csv(rep: PaperReproduction, path: Path) -> None:
-    """Every published row beside the model, one line a row."""
+    """Every published row beside the model, one line a row.
+
+    Parameters
+    ----------
+    rep
+        The reproduction.
+    path
+        The CSV file to write.
+    """
     with open(path, "w", newline="") as fh:
         wr = csv.writer(fh)
         wr.writerow(
@@ -156,7 +179,15 @@ def write_csv(rep: PaperReproduction, path: Path) -> None:
 
 
 def write_summary_csv(rep: PaperReproduction, path: Path) -> None:
-    """E at 1 s and the regime switch, one line a case."""
+    """E at 1 s and the regime switch, one line a case.
+
+    Parameters
+    ----------
+    rep
+        The reproduction.
+    path
+        The CSV file to write.
+    """
     with open(path, "w", newline="") as fh:
         wr = csv.writer(fh)
         wr.writerow(

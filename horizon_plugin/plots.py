@@ -8,6 +8,16 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+__all__ = [
+    "PAPER_TABLE_FOR",
+    "comparison_figure",
+    "paper_figure",
+    "scenario_figures",
+    "sensitivity_figure",
+    "steady_turn_figure",
+    "summary_figure",
+]
+
 if TYPE_CHECKING:
     from .paper import PaperReproduction
 
@@ -30,7 +40,20 @@ def _save(plt: Any, fig: Any, path: Path, dpi: int = 100) -> Path:
 
 
 def paper_figure(rep: PaperReproduction, path: Path) -> Path:
-    """x(t) and y(t) of the four cases over the first 1.1 s, the paper's points overlaid."""
+    """x(t) and y(t) of the four cases over the first 1.1 s, the paper's points overlaid.
+
+    Parameters
+    ----------
+    rep
+        The paper's reproduction.
+    path
+        The PNG file to write.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     plt = _pyplot()
     fig, axes = plt.subplots(2, 4, figsize=(15, 6.5), sharex=True)
     t = np.linspace(0.0, 1.05, 400)
@@ -98,7 +121,25 @@ def _paper_points(bank_deg: float, case: str) -> tuple[int, np.ndarray, np.ndarr
 
 
 def comparison_figure(pair: Any, path: Path, window_s: tuple[float, float] | None = (-0.2, 2.0)) -> Path:
-    """Realistic vs ramp(s): turn rate, bank, apparent vertical, sideslip, x, y, roll/pitch error, E."""
+    """Realistic vs ramp(s): turn rate, bank, apparent vertical, sideslip, x, y, roll/pitch error, E.
+
+    A left turn is drawn mirrored; in a window the paper's published points of the matching table
+    are overlaid.
+
+    Parameters
+    ----------
+    pair
+        A :class:`~horizon_plugin.compare.Pair`: the flight and its matched ramps.
+    path
+        The PNG file to write.
+    window_s
+        The span drawn, s from the roll-in start; ``None`` for the whole flight.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     plt = _pyplot()
     fig, axes = plt.subplots(3, 3, figsize=(15, 10), sharex=True)
     runs = [(pair.real, "JSBSim", "C0", "-")]
@@ -137,7 +178,20 @@ def comparison_figure(pair: Any, path: Path, window_s: tuple[float, float] | Non
 
 
 def scenario_figures(pair: Any, out: Path) -> list[str]:
-    """A compared flight's figures: the first 2 s, the whole flight, and the (x, y) tilt plane."""
+    """A compared flight's figures: the first 2 s, the whole flight, and the (x, y) tilt plane.
+
+    Parameters
+    ----------
+    pair
+        A :class:`~horizon_plugin.compare.Pair`; the tilt plane is drawn if it has a steady turn.
+    out
+        The folder to write the PNG files in (named after the flight).
+
+    Returns
+    -------
+    list of str
+        The files written.
+    """
     name = pair.real.name
     figs = [
         comparison_figure(pair, out / f"{name}_first2s.png", (-0.2, 2.0)),
@@ -149,7 +203,20 @@ def scenario_figures(pair: Any, out: Path) -> list[str]:
 
 
 def steady_turn_figure(pair: Any, path: Path) -> Path:
-    """The gyro's tilt in the (x, y) plane over the turn, with the fixed points of the paper's equations."""
+    """The gyro's tilt in the (x, y) plane over the turn, with the fixed points of the paper's equations.
+
+    Parameters
+    ----------
+    pair
+        A :class:`~horizon_plugin.compare.Pair` with a steady turn.
+    path
+        The PNG file to write.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(6.5, 6))
     s = pair.real
@@ -200,7 +267,20 @@ def steady_turn_figure(pair: Any, path: Path) -> Path:
 
 
 def summary_figure(rows: list[dict[str, Any]], path: Path) -> Path:
-    """E at 1 s (realistic vs ramp) and the tilt after 180 deg, one bar group per scenario."""
+    """E at 1 s (realistic vs ramp) and the tilt after 180 deg, one bar group per scenario.
+
+    Parameters
+    ----------
+    rows
+        The study's summary rows (:func:`horizon_plugin.report.summary_rows`).
+    path
+        The PNG file to write.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     plt = _pyplot()
     names = [r["scenario"].replace("turn_entry_", "").replace("turn_", "") for r in rows]
     x = np.arange(len(rows))
@@ -234,7 +314,20 @@ def summary_figure(rows: list[dict[str, Any]], path: Path) -> Path:
 
 
 def sensitivity_figure(table: list[dict[str, Any]], path: Path) -> Path:
-    """E at 1 s and max tilt for each instrument parameter set, by scenario."""
+    """E at 1 s and max tilt for each instrument parameter set, by scenario.
+
+    Parameters
+    ----------
+    table
+        One row per (parameter set, scenario) with ``E_1s_rad`` and ``max_tilt_rad``.
+    path
+        The PNG file to write.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     plt = _pyplot()
     sets = list(dict.fromkeys(r["param_set"] for r in table))
     scen = list(dict.fromkeys(r["scenario"] for r in table))

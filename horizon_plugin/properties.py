@@ -9,6 +9,102 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+__all__ = [
+    "ADVANCE_CMD",
+    "AILERON_CMD",
+    "AILERON_POS",
+    "ALPHA",
+    "ALTITUDE",
+    "ALTITUDE_AGL",
+    "AP_AILERON_OUT",
+    "AP_ALT_SETPOINT",
+    "AP_ARMED",
+    "AP_BANK_CMD",
+    "AP_BANK_HOLD",
+    "AP_COORDINATION",
+    "AP_ELEVATOR_OUT",
+    "AP_ENGAGED",
+    "AP_MODE_CASE_A",
+    "AP_PLUGIN_TRIM",
+    "AP_PREFIX",
+    "AP_ROLL_IN_START",
+    "AP_RUDDER_OUT",
+    "AP_SPEED_SETPOINT",
+    "AP_THROTTLE_TRIM",
+    "BETA",
+    "DEG_TO_RAD",
+    "DT",
+    "DYNAMIC_PRESSURE",
+    "ELEVATOR_CMD",
+    "ELEVATOR_POS",
+    "FORCE_AERO",
+    "FORCE_PROP",
+    "FT_TO_M",
+    "FX_TOTAL",
+    "FY_TOTAL",
+    "FZ_TOTAL",
+    "HEADING",
+    "H_DOT",
+    "IC_ALPHA",
+    "IC_BETA",
+    "IC_GAMMA",
+    "IC_H",
+    "IC_P",
+    "IC_PHI",
+    "IC_PSI",
+    "IC_Q",
+    "IC_R",
+    "IC_VT",
+    "LBF_TO_N",
+    "LOAD_FACTOR",
+    "MASS",
+    "MIXTURE_CMD",
+    "MOMENT_AERO",
+    "MOMENT_PROP",
+    "NATIVE_CAGE",
+    "OUT_INDICATED_PITCH_DEG",
+    "OUT_INDICATED_PITCH_RAD",
+    "OUT_INDICATED_ROLL_DEG",
+    "OUT_INDICATED_ROLL_RAD",
+    "OUT_PITCH_ERROR_DEG",
+    "OUT_PREFIX",
+    "OUT_PROPERTIES",
+    "OUT_REGIME",
+    "OUT_ROLL_ERROR_DEG",
+    "OUT_SERVICEABLE",
+    "OUT_TILT_DEG",
+    "OUT_TILT_RAD",
+    "OUT_TILT_X_RAD",
+    "OUT_TILT_Y_RAD",
+    "OUT_TUMBLED",
+    "PDOT",
+    "PITCH",
+    "PSI_DOT",
+    "QDOT",
+    "RDOT",
+    "REGIME_NUMBER",
+    "ROLL",
+    "RUDDER_CMD",
+    "RUDDER_POS",
+    "SET_RUNNING",
+    "SIM_TIME",
+    "SLUG_TO_KG",
+    "TAS",
+    "THROTTLE_CMD",
+    "THROTTLE_POS",
+    "UDOT",
+    "VDOT",
+    "WDOT",
+    "WEIGHT",
+    "WING_AREA",
+    "P",
+    "Prop",
+    "Q",
+    "R",
+    "set_si",
+    "si",
+]
+
 FT_TO_M = 0.3048
 LBF_TO_N = 4.4482216152605
 SLUG_TO_KG = 14.593902937206364
@@ -25,12 +121,35 @@ class Prop:
 
 
 def si(fdm: Any, prop: Prop) -> float:
-    """``prop``'s value in SI, read from an FDM (anything indexable by property name)."""
+    """``prop``'s value in SI, read from an FDM (anything indexable by property name).
+
+    Parameters
+    ----------
+    fdm
+        A JSBSim FDM, or anything indexable by property name.
+    prop
+        The property.
+
+    Returns
+    -------
+    float
+        The value times ``prop.to_si``, in SI.
+    """
     return float(fdm[prop.name]) * prop.to_si
 
 
 def set_si(fdm: Any, prop: Prop, value_si: float) -> None:
-    """Set ``prop`` from an SI value (converted to the property's own unit)."""
+    """Set ``prop`` from an SI value (converted to the property's own unit).
+
+    Parameters
+    ----------
+    fdm
+        A JSBSim FDM, or anything whose items can be set by property name.
+    prop
+        The property.
+    value_si
+        The value in SI (rad, m, m/s, N, kg, ...), divided by ``prop.to_si`` before it is set.
+    """
     fdm[prop.name] = value_si / prop.to_si
 
 

@@ -9,6 +9,9 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
+__all__ = ["CONTROL_FIELDS", "FDM_REQUIRED", "FDM_SCALAR_FIELDS", "FdmSample"]
+
+#: The names of ``FdmSample.controls``, in order (normalized pilot or autopilot commands).
 CONTROL_FIELDS = ("aileron", "elevator", "rudder", "throttle")
 
 
