@@ -22,6 +22,17 @@ from .instrument import GyroHorizon, HorizonParams
 from .runner import Collector, RollInSummary, drive, instrument_step
 from .samples import FdmSample
 
+__all__ = [
+    "DEFAULT_DT_S",
+    "DEFAULT_LEAD_IN_S",
+    "RAMP_ALTITUDE_M",
+    "RampSpec",
+    "run_description",
+    "run_ramp",
+    "samples",
+    "state_at",
+]
+
 #: Default step, s (JSBSim's default rate, 120 Hz).
 DEFAULT_DT_S = 1.0 / 120.0
 #: Default level lead-in before the roll-in, s.
@@ -102,11 +113,25 @@ class RampSpec:
         return int(round(self.duration_s / self.dt_s))
 
     def to_dict(self) -> dict[str, object]:
+        """The spec as a JSON-ready dict (field name to value, SI units and deg as in the names)."""
         return asdict(self)
 
 
 def state_at(spec: RampSpec, t_s: float) -> FdmSample:
-    """The ideal coordinated turn at time ``t_s`` from the start of the run."""
+    """The ideal coordinated turn at time ``t_s`` from the start of the run.
+
+    Parameters
+    ----------
+    spec
+        The ramp.
+    t_s
+        Time from the run start, s.
+
+    Returns
+    -------
+    FdmSample
+        Attitude, heading rate and specific force of the ideal turn (no controls).
+    """
     sign = -1.0 if spec.left else 1.0
     tau = t_s - spec.lead_in_s
     t1 = spec.roll_in_time_s
@@ -157,13 +182,32 @@ def state_at(spec: RampSpec, t_s: float) -> FdmSample:
 
 
 def samples(spec: RampSpec) -> Iterator[FdmSample]:
-    """The run's samples at ``k * dt_s``, k = 0 .. steps (time as an integer count of steps)."""
+    """The run's samples at ``k * dt_s``, k = 0 .. steps (time as an integer count of steps).
+
+    Returns
+    -------
+    Iterator of FdmSample
+        ``spec.steps + 1`` samples, the first at t = 0.
+    """
     for k in range(spec.steps + 1):
         yield state_at(spec, k * spec.dt_s)
 
 
 def run_description(spec: RampSpec, params: HorizonParams) -> dict[str, object]:
-    """The run description a ramp log carries (``run.json`` and the metadata)."""
+    """The run description a ramp log carries (``run.json`` and the metadata).
+
+    Parameters
+    ----------
+    spec
+        The ramp.
+    params
+        The instrument parameters of the run.
+
+    Returns
+    -------
+    dict
+        Source ``"ramp"``, the step and roll-in start (s), the instrument and the ramp's fields.
+    """
     return {
         "source": "ramp",
         "aircraft": None,

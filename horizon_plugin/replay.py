@@ -24,6 +24,8 @@ from .mcaplog import (
 )
 from .runner import Collector, RollInSummary, StepSink, drive, instrument_step, summarize
 
+__all__ = ["ReplayResult", "logged_params", "params_with", "replay", "run_instrument", "sha256"]
+
 
 @dataclass(frozen=True)
 class ReplayResult:
@@ -39,6 +41,7 @@ class ReplayResult:
     parent: str
 
     def to_dict(self) -> dict[str, Any]:
+        """The result as a JSON-ready dict: the written log, the summary, the differences and the parameters."""
         return {
             "log": self.log,
             **self.summary.to_dict(),
@@ -52,7 +55,18 @@ class ReplayResult:
 
 
 def logged_params(log: LogData) -> HorizonParams:
-    """The instrument parameters a log was made with."""
+    """The instrument parameters a log was made with.
+
+    Returns
+    -------
+    HorizonParams
+        From the run description's ``instrument`` field.
+
+    Raises
+    ------
+    UserInputError
+        The run description has no parameters, or invalid ones.
+    """
     raw = log.run.get("instrument")
     if not isinstance(raw, dict):
         raise UserInputError(f"{log.path}: the run description has no instrument parameters")
@@ -65,7 +79,27 @@ def logged_params(log: LogData) -> HorizonParams:
 def params_with(
     base: HorizonParams, eps_per_s: float | None = None, alpha_deg: float | None = None
 ) -> HorizonParams:
-    """``base`` with ε and/or α replaced (α given in degrees, as on the command line)."""
+    """``base`` with ε and/or α replaced (α given in degrees, as on the command line).
+
+    Parameters
+    ----------
+    base
+        The parameters to start from.
+    eps_per_s
+        The erection constant ε, 1/s (``None`` keeps ``base``'s).
+    alpha_deg
+        The saturation angle α, deg (``None`` keeps ``base``'s).
+
+    Returns
+    -------
+    HorizonParams
+        The new parameters.
+
+    Raises
+    ------
+    UserInputError
+        A value the parameters reject, named as the command line's option.
+    """
     changes: dict[str, float] = {}
     if eps_per_s is not None:
         changes["eps_per_s"] = eps_per_s
@@ -106,6 +140,13 @@ def run_instrument(
 
 
 def sha256(path: Path) -> str:
+    """The SHA-256 of a file, read in blocks of 1 MiB (a replay log names its parent by it).
+
+    Returns
+    -------
+    str
+        The hex digest.
+    """
     h = hashlib.sha256()
     with open(path, "rb") as fh:
         for block in iter(lambda: fh.read(1 << 20), b""):
@@ -119,7 +160,33 @@ def replay(
     alpha_deg: float | None = None,
     out_path: str | Path | None = None,
 ) -> ReplayResult:
-    """Replay a log; with ``out_path`` write the new run as a log (source ``replay``)."""
+    """Replay a log; with ``out_path`` write the new run as a log (source ``replay``).
+
+    The new log carries the parent's run description (source, parameters and SHA-256 under
+    ``parent``) and its attachments.
+
+    Parameters
+    ----------
+    log_path
+        The log to replay.
+    eps_per_s
+        The erection constant ε, 1/s (default: the logged one).
+    alpha_deg
+        The saturation angle α, deg (default: the logged one).
+    out_path
+        Write the replay's log here (must differ from ``log_path``); none if ``None``.
+
+    Returns
+    -------
+    ReplayResult
+        The summary and the largest differences from the logged outputs, rad.
+
+    Raises
+    ------
+    UserInputError
+        ``out_path`` is the log itself, the log's parameters are missing or invalid, or its /fdm
+        and /horizon counts differ.
+    """
     src = Path(log_path)
     if out_path is not None and Path(out_path).resolve() == src.resolve():
         raise UserInputError(f"--out {out_path}: must differ from the log being replayed")

@@ -11,6 +11,21 @@ import numpy as np
 from .compare import Comparison, LongTurn, Pair, pattern_verdict
 from .metrics import LimitCycle, RunMetrics
 
+__all__ = [
+    "CENTRE_AT_FIXED_POINT_RAD",
+    "LIMIT_CYCLE_SPAN_TOL_RAD",
+    "VISIBLE_DEG",
+    "comparison_markdown",
+    "diff_table",
+    "long_turn_section",
+    "metrics_table",
+    "steady_section",
+    "summary_markdown",
+    "summary_rows",
+    "summary_text",
+    "verdict",
+]
+
 #: The first-second error the paper calls imperceptible: its own 4.1e-3 rad is 0.23 deg; a gyro
 #: horizon's bar is read to about half a degree (the paper: "hardly perceptible with the present
 #: accuracy of the horizon").
@@ -28,6 +43,13 @@ def _deg(v: float | None) -> str:
 
 
 def metrics_table(rows: list[RunMetrics]) -> str:
+    """A markdown table of runs' metrics, one row a run (errors in mrad and deg, times in s).
+
+    Returns
+    -------
+    str
+        The table, ending in a newline.
+    """
     head = (
         "| run | bank at 1 s | time to bank | E at 1 s (mrad) | E at 10 s (deg) | E after 90 / 180 / 270 / 360 deg (deg) "
         "| peak roll error (deg, at s) | peak pitch error (deg, at s) | peak sideslip (deg) | matched c | regimes |\n"
@@ -49,6 +71,13 @@ def metrics_table(rows: list[RunMetrics]) -> str:
 
 
 def diff_table(pair: Pair) -> str:
+    """A markdown table of a flight's differences from each matched ramp (realistic - ramp).
+
+    Returns
+    -------
+    str
+        The table (mrad for the tilt, deg for the attitude errors), ending in a newline.
+    """
     out = [
         "| quantity | method | realistic | ramp | realistic - ramp | relative |",
         "|---|---|---|---|---|---|",
@@ -123,6 +152,13 @@ def _limit_cycle_lines(lc: LimitCycle) -> list[str]:
 
 
 def steady_section(pair: Pair) -> str:
+    """The steady turn of a flight in markdown: the paper's fixed points and limit cycle against the flight.
+
+    Returns
+    -------
+    str
+        The section, ending in a newline; empty if the flight has no steady turn.
+    """
     st = pair.steady
     if st is None:
         return ""
@@ -206,6 +242,20 @@ def steady_section(pair: Pair) -> str:
 
 
 def comparison_markdown(cmp: Comparison, figures: dict[str, list[str]]) -> str:
+    """The comparison as a markdown document: per flight its figures, metrics, differences and steady turn.
+
+    Parameters
+    ----------
+    cmp
+        What the comparison found.
+    figures
+        The figure files of each flight, by flight name (linked by file name).
+
+    Returns
+    -------
+    str
+        The document.
+    """
     parts = ["# Realistic roll-ins against the paper's linear ramp", ""]
     parts.append(
         "Errors are the gyro's tilt from the true vertical (E, the paper's sqrt(x^2 + y^2)) and the "
@@ -234,7 +284,13 @@ def comparison_markdown(cmp: Comparison, figures: dict[str, list[str]]) -> str:
 
 
 def verdict(e1_rad: float) -> str:
-    """The paper's conclusion tested: is the first-second error too small to see?"""
+    """The paper's conclusion tested: is the first-second error too small to see?
+
+    Returns
+    -------
+    str
+        ``holds`` or ``fails``, with the error in deg against :data:`VISIBLE_DEG`.
+    """
     deg = math.degrees(e1_rad)
     return (
         f"holds ({deg:.2f} deg < {VISIBLE_DEG} deg)"
@@ -244,6 +300,15 @@ def verdict(e1_rad: float) -> str:
 
 
 def summary_rows(cmp: Comparison) -> list[dict[str, Any]]:
+    """One summary row per compared flight, against its least-squares matched ramp (if it has one).
+
+    Returns
+    -------
+    list of dict
+        Per scenario: bank (deg), time to bank (s), peak sideslip (deg), E at 1 s of both (rad) and
+        their relative difference, c (rad/s^2), the tilt after 180 deg and the max tilt (rad), the
+        verdict.
+    """
     rows = []
     for pair in cmp.pairs:
         m = pair.real_metrics
@@ -269,6 +334,13 @@ def summary_rows(cmp: Comparison) -> list[dict[str, Any]]:
 
 
 def summary_text(rows: list[dict[str, Any]]) -> str:
+    """The summary rows as a plain-text table for a terminal.
+
+    Returns
+    -------
+    str
+        The table, ending in a newline.
+    """
     head = (
         f"{'scenario':<34} {'bank':>6} {'t_bank':>7} {'E1s real':>9} {'E1s ramp':>9} {'diff':>7} "
         f"{'tilt@180':>9}  paper's conclusion"
@@ -284,6 +356,13 @@ def summary_text(rows: list[dict[str, Any]]) -> str:
 
 
 def summary_markdown(rows: list[dict[str, Any]]) -> str:
+    """The summary rows as a markdown table.
+
+    Returns
+    -------
+    str
+        The table, ending in a newline.
+    """
     out = [
         "| scenario | bank reached | time to bank | E at 1 s, JSBSim | E at 1 s, ramp (lsq c) | difference | "
         "tilt after 180 deg | paper's conclusion (first-second error too small to see) |",
@@ -300,7 +379,13 @@ def summary_markdown(rows: list[dict[str, Any]]) -> str:
 
 
 def long_turn_section(lt: LongTurn) -> str:
-    """The study's limit-cycle section: a matched ramp held at its steady bank for many periods."""
+    """The study's limit-cycle section: a matched ramp held at its steady bank for many periods.
+
+    Returns
+    -------
+    str
+        Markdown: the fixed point and analytic limit cycle, and the circle fitted to each revolution.
+    """
     lc = lt.limit_cycle
     sp = lt.spec
     deg = math.degrees

@@ -13,6 +13,20 @@ from .instrument import GyroHorizon, HorizonOutput
 from .interrupts import check as check_interrupt
 from .samples import FdmSample
 
+__all__ = [
+    "ROLL_IN_MIN_BANK_RAD",
+    "ROLL_IN_WINDOW_S",
+    "Collector",
+    "InstrumentStep",
+    "RollInSummary",
+    "StepSink",
+    "drive",
+    "instrument_step",
+    "roll_in_missing",
+    "step_instrument",
+    "summarize",
+]
+
 #: One instrument step of the loop: ``(k, dt_s, sample) -> output``.
 InstrumentStep = Callable[[int, float, FdmSample], HorizonOutput]
 
@@ -20,7 +34,18 @@ InstrumentStep = Callable[[int, float, FdmSample], HorizonOutput]
 class StepSink(Protocol):
     """Anything that takes the steps of a run (the MCAP logger, a collector)."""
 
-    def write_step(self, step: int, fdm: FdmSample, out: HorizonOutput) -> None: ...
+    def write_step(self, step: int, fdm: FdmSample, out: HorizonOutput) -> None:
+        """Take one step of the run: its sample and the instrument's output for it.
+
+        Parameters
+        ----------
+        step
+            The step's index, 0 for the initial sample.
+        fdm
+            The step's sample.
+        out
+            The instrument's output for it.
+        """
 
 
 @dataclass(frozen=True)
@@ -36,6 +61,7 @@ class RollInSummary:
     duration_s: float
 
     def to_dict(self) -> dict[str, float | int]:
+        """The summary as a JSON-ready dict (field name to value, units as in the names)."""
         return {
             "steps": self.steps,
             "dt_s": self.dt_s,
@@ -53,6 +79,24 @@ def summarize(
     """Bank and tilt one second after the roll-in start (linear interpolation), and the max tilt.
 
     The bank is the absolute roll. Values past the end of the run are NaN.
+
+    Parameters
+    ----------
+    t_s
+        Time of each step from the run start, s.
+    roll_rad
+        The roll at each step, rad.
+    tilt_rad
+        The gyro's tilt E at each step, rad.
+    dt_s
+        The step, s.
+    roll_in_start_s
+        The roll-in start, s from the run start.
+
+    Returns
+    -------
+    RollInSummary
+        Steps, bank at 1 s (deg), E at 1 s and the max tilt (rad), the duration (s).
     """
     t1 = roll_in_start_s + 1.0
     n = int(t_s.size)
@@ -83,6 +127,20 @@ def roll_in_missing(t_s: np.ndarray, roll_rad: np.ndarray, roll_in_start_s: floa
 
     A scenario states its roll-in start; the bank must pass 5 deg within 3 s of it (every
     scenario of the project reaches 20 deg within 1.2 s).
+
+    Parameters
+    ----------
+    t_s
+        Time of each step from the run start, s.
+    roll_rad
+        The roll at each step, rad.
+    roll_in_start_s
+        The scenario's roll-in start, s from the run start.
+
+    Returns
+    -------
+    str or None
+        A one-line reason, or ``None``.
     """
     t_end = roll_in_start_s + ROLL_IN_WINDOW_S
     if t_s.size == 0 or t_s[-1] < t_end:
@@ -110,6 +168,17 @@ class Collector:
         self.out: list[HorizonOutput] = []
 
     def write_step(self, step: int, fdm: FdmSample, out: HorizonOutput) -> None:
+        """Keep the step's time, roll and tilt (and, with ``keep_all``, the sample and output).
+
+        Parameters
+        ----------
+        step
+            The step's index (unused: the collector keeps every step in order).
+        fdm
+            The step's sample.
+        out
+            The instrument's output for it.
+        """
         self.t_s.append(fdm.t_s)
         self.roll_rad.append(fdm.roll_rad)
         self.tilt_rad.append(out.tilt_rad)
@@ -118,13 +187,49 @@ class Collector:
             self.out.append(out)
 
     def summary(self, dt_s: float, roll_in_start_s: float) -> RollInSummary:
+        """The roll-in summary of the steps collected so far.
+
+        Parameters
+        ----------
+        dt_s
+            The step, s.
+        roll_in_start_s
+            The roll-in start, s from the run start.
+
+        Returns
+        -------
+        RollInSummary
+            See :func:`summarize`.
+        """
         return summarize(
             np.asarray(self.t_s), np.asarray(self.roll_rad), np.asarray(self.tilt_rad), dt_s, roll_in_start_s
         )
 
 
 def step_instrument(instrument: GyroHorizon, step: int, dt_s: float, s: FdmSample) -> HorizonOutput:
-    """One instrument step on a sample; the first step (``step == 0``) only evaluates (dt = 0)."""
+    """One instrument step on a sample; the first step (``step == 0``) only evaluates (dt = 0).
+
+    Parameters
+    ----------
+    instrument
+        The (Python or compiled) instrument.
+    step
+        The step's index.
+    dt_s
+        The step, s.
+    s
+        The step's sample.
+
+    Returns
+    -------
+    HorizonOutput
+        The indication at the end of the step.
+
+    Raises
+    ------
+    ValueError
+        The instrument's, with the step and its time added.
+    """
     f = s.specific_force_body_m_s2
     try:
         return instrument.step(
@@ -135,7 +240,13 @@ def step_instrument(instrument: GyroHorizon, step: int, dt_s: float, s: FdmSampl
 
 
 def instrument_step(instrument: GyroHorizon) -> InstrumentStep:
-    """The loop's step function for a (Python or compiled) instrument object."""
+    """The loop's step function for a (Python or compiled) instrument object.
+
+    Returns
+    -------
+    InstrumentStep
+        ``step(k, dt_s, sample)``, calling :func:`step_instrument`.
+    """
 
     def step(k: int, dt_s: float, s: FdmSample) -> HorizonOutput:
         return step_instrument(instrument, k, dt_s, s)
