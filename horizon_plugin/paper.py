@@ -24,6 +24,30 @@ from typing import Literal
 import numpy as np
 from scipy.integrate import solve_ivp
 
+__all__ = [
+    "ALPHA_PAPER_RAD",
+    "CASES",
+    "G_PAPER_M_S2",
+    "PAPER_E_1S",
+    "TOL_E_REL",
+    "TOL_X_REL",
+    "TOL_Y_REL",
+    "V_PAPER_M_S",
+    "CaseReproduction",
+    "PaperReproduction",
+    "arc",
+    "bank_rad",
+    "c_for_bank",
+    "c_values",
+    "linear_ramp_model",
+    "paper_rows",
+    "reproduce",
+    "reproduce_case",
+    "series_regime_i",
+    "solve",
+    "speed_m_s",
+]
+
 Case = Literal["a", "b"]
 
 #: Level-flight speed of the paper, 300 km/h, in m/s.
@@ -68,6 +92,20 @@ def bank_rad(
     Case ``a`` (constant angle of attack, speed V/sqrt(cos theta)), eq. (5):
     cos theta = (-k + sqrt(k^2 + 4)) / 2 with k = (c V t / g)^2.
     Case ``b`` (constant speed), eq. (6): tan theta = V c t / g.
+
+    Parameters
+    ----------
+    t_s
+        Time from the roll-in start, s (a number or an array).
+    c_rad_s2, case
+        The ramp rate c of mu' = c t, rad/s^2, and the case, ``"a"`` or ``"b"``.
+    v_m_s, g_m_s2
+        The level-flight speed V, m/s, and gravity, m/s^2.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The bank, rad, shaped as ``t_s``.
     """
     u = c_rad_s2 * v_m_s * np.asarray(t_s, dtype=float) / g_m_s2
     if case == "a":
@@ -82,7 +120,20 @@ def bank_rad(
 
 
 def speed_m_s(bank: float, case: Case, v_m_s: float = V_PAPER_M_S) -> float:
-    """Flight speed at a bank angle: V / sqrt(cos theta) in case a (eq. 2), V in case b."""
+    """Flight speed at a bank angle: V / sqrt(cos theta) in case a (eq. 2), V in case b.
+
+    Parameters
+    ----------
+    bank, case
+        The bank theta, rad, and the case, ``"a"`` or ``"b"``.
+    v_m_s
+        The level-flight speed V, m/s.
+
+    Returns
+    -------
+    float
+        The speed, m/s.
+    """
     if case == "a":
         return v_m_s / math.sqrt(math.cos(bank))
     return v_m_s
@@ -99,6 +150,18 @@ def c_for_bank(
 
     Case a, eq. (4): c t = (g / V) sqrt(cos theta) tan theta.
     Case b, eq. (6): c t = (g / V) tan theta.
+
+    Parameters
+    ----------
+    bank_deg, time_s, case
+        The bank to reach, deg, the time to reach it from the roll-in start, s, and the case.
+    v_m_s, g_m_s2
+        The level-flight speed V, m/s, and gravity, m/s^2.
+
+    Returns
+    -------
+    float
+        c, rad/s^2.
     """
     th = math.radians(bank_deg)
     if case == "a":
@@ -164,6 +227,22 @@ def linear_ramp_model(
 
     With ``bank_limit_rad`` the ramp stops at that bank and the turn goes on
     steady (mu' = g tan(theta) / V1), the continuation "beyond the first second".
+
+    Parameters
+    ----------
+    c_rad_s2, case
+        The ramp rate c, rad/s^2, and the case, ``"a"`` or ``"b"``.
+    eps_per_s, alpha_rad
+        The erection constant, 1/s, and the saturation angle, rad.
+    v_m_s, g_m_s2
+        The level-flight speed V, m/s, and gravity, m/s^2.
+    bank_limit_rad
+        The steady turn's bank, rad (``None``: the ramp goes on).
+
+    Returns
+    -------
+    PaperModel
+        The turn rate and bank as functions of time, with the instrument's constants.
     """
     t_end = math.inf
     if bank_limit_rad is not None:
@@ -227,6 +306,18 @@ def solve(model: PaperModel, t_end_s: float, rtol: float = 1e-12, atol: float = 
     Within a regime the equations are smooth; the boundaries |theta - x| = alpha
     and |y| = alpha are located as terminal events of an 8th-order Runge-Kutta
     integration (DOP853) and the integration restarts there in the new regime.
+
+    Parameters
+    ----------
+    model, t_end_s
+        The model, and the end of the integration, s.
+    rtol, atol
+        The integrator's relative and absolute (rad) tolerances.
+
+    Returns
+    -------
+    PaperSolution
+        The regime segments with their dense output.
     """
     from .instrument import regime_name
 
@@ -297,6 +388,18 @@ def series_regime_i(
     x = e^(-eps t) (eps beta / 2) t^2 (1 + 2/3 eps t + t^2 (3 eps^2 - 2 beta^2)/12)  (11)
     y = e^(-eps t) c eps beta t^4 / 8   (both; the paper prints eps beta t^4 / 8,
     misprint 3 of docs/paper.md).
+
+    Parameters
+    ----------
+    t_s, c_rad_s2, case
+        Time from the roll-in start, s, the ramp rate c, rad/s^2, and the case.
+    eps_per_s, v_m_s, g_m_s2
+        The erection constant, 1/s, the level-flight speed V, m/s, and gravity, m/s^2.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        x and y, rad.
     """
     t = np.asarray(t_s, dtype=float)
     eps = eps_per_s
@@ -328,7 +431,13 @@ class PaperRow:
 
 
 def paper_rows() -> tuple[PaperRow, ...]:
-    """The rows of Tables 2-4 (``data/paper_tables.csv``, from the original text)."""
+    """The rows of Tables 2-4 (``data/paper_tables.csv``, from the original text).
+
+    Returns
+    -------
+    tuple of PaperRow
+        Every published row, in the file's order.
+    """
     text = resources.files("horizon_plugin").joinpath("data/paper_tables.csv").read_text()
     rows = []
     for r in csv.DictReader(text.splitlines()):
@@ -433,7 +542,20 @@ def explain(table: int, t_s: float, regime: str, which: str, rel_diff: float) ->
 
 
 def reproduce_case(c_rad_s2: float, case: Case, t_end_s: float = 1.1) -> CaseReproduction:
-    """Solve one case and set it beside the published values."""
+    """Solve one case and set it beside the published values.
+
+    Parameters
+    ----------
+    c_rad_s2, case
+        The ramp rate c, rad/s^2, and the case, ``"a"`` or ``"b"``.
+    t_end_s
+        The end of the integration, s.
+
+    Returns
+    -------
+    CaseReproduction
+        E at 1 s beside the published E, the regime switches and the rows of the case's table.
+    """
     model = linear_ramp_model(c_rad_s2, case)
     sol = solve(model, t_end_s)
     x1, y1 = sol(1.0)
@@ -478,7 +600,13 @@ def reproduce_case(c_rad_s2: float, case: Case, t_end_s: float = 1.1) -> CaseRep
 
 
 def c_values() -> tuple[dict[str, object], ...]:
-    """c from eqs. (4) and (6) for 25 and 20 deg in 1 s, beside the printed values."""
+    """c from eqs. (4) and (6) for 25 and 20 deg in 1 s, beside the printed values.
+
+    Returns
+    -------
+    tuple of dict
+        One per (bank, case): the computed and the printed c, rad/s^2, and a note on a misprint.
+    """
     out: list[dict[str, object]] = []
     for bank in (25.0, 20.0):
         for case in ("a", "b"):
@@ -500,12 +628,24 @@ def c_values() -> tuple[dict[str, object], ...]:
 
 
 def reproduce() -> PaperReproduction:
-    """The four cases of the paper and the values of c."""
+    """The four cases of the paper and the values of c.
+
+    Returns
+    -------
+    PaperReproduction
+        See :func:`reproduce_case` and :func:`c_values`.
+    """
     return PaperReproduction(tuple(reproduce_case(c, k) for c, k in CASES), c_values())
 
 
 def arc(angle_rad: float) -> str:
-    """An angle as the paper prints it: arc minutes and seconds (e.g. 13'50")."""
+    """An angle as the paper prints it: arc minutes and seconds (e.g. 13'50").
+
+    Returns
+    -------
+    str
+        Arc minutes and seconds (degrees first from 1 deg on), signed.
+    """
     total_s = round(math.degrees(abs(angle_rad)) * 3600.0)
     sign = "-" if angle_rad < 0 else ""
     deg, rem = divmod(total_s, 3600)
