@@ -77,7 +77,13 @@ class Scenario:
 
 
 def read_script_tree(path: str | Path) -> ET.ElementTree[ET.Element]:
-    """A script file's XML, or a one-line error naming the file (missing, or malformed)."""
+    """A script file's XML, or a one-line error naming the file (missing, or malformed).
+
+    Returns
+    -------
+    xml.etree.ElementTree.ElementTree
+        The parsed script.
+    """
     p = Path(path)
     if not p.is_file():
         raise UserInputError(f"{p}: no such script file")
@@ -88,7 +94,13 @@ def read_script_tree(path: str | Path) -> ET.ElementTree[ET.Element]:
 
 
 def parse_script(path: str | Path) -> Scenario:
-    """Read a scenario script: its aircraft, initialization, run window, and roll-in start."""
+    """Read a scenario script: its aircraft, initialization, run window, and roll-in start.
+
+    Returns
+    -------
+    Scenario
+        The script as the plugin reads it.
+    """
     p = Path(path)
     root = read_script_tree(p).getroot()
     if root.tag != "runscript":
@@ -155,7 +167,13 @@ def parse_script(path: str | Path) -> Scenario:
 
 
 def script_ap_properties(path: Path) -> list[str]:
-    """The ``ap/*`` properties a script sets or tests (the project's roll-in autopilot's)."""
+    """The ``ap/*`` properties a script sets or tests (the project's roll-in autopilot's).
+
+    Returns
+    -------
+    list of str
+        The property names.
+    """
     root = ET.parse(path).getroot()
     names = set()
     for el in root.iter():
@@ -168,7 +186,13 @@ def script_ap_properties(path: Path) -> list[str]:
 
 def check_root(root: str | Path | None) -> Path | None:
     """A user's JSBSim root (``--root``): a folder with ``aircraft/`` (and optionally ``engine/``,
-    ``systems/``, ``scripts/``), or a one-line error."""
+    ``systems/``, ``scripts/``), or a one-line error.
+
+    Returns
+    -------
+    Path or None
+        The root, ``None`` if none was given.
+    """
     if root is None:
         return None
     r = Path(root)
@@ -183,7 +207,13 @@ def check_root(root: str | Path | None) -> Path | None:
 
 
 def aircraft_search_path(root: Path | None = None) -> list[Path]:
-    """Where aircraft are looked up, in order: a user's root, the project's, JSBSim's stock ones."""
+    """Where aircraft are looked up, in order: a user's root, the project's, JSBSim's stock ones.
+
+    Returns
+    -------
+    list of Path
+        The folders that hold aircraft folders (``root/aircraft`` only if it exists).
+    """
     bases = [root / "aircraft"] if root is not None and (root / "aircraft").is_dir() else []
     return [*bases, PROJECT_AIRCRAFT_DIR, JSBSIM_ROOT / "aircraft"]
 
@@ -191,8 +221,18 @@ def aircraft_search_path(root: Path | None = None) -> list[Path]:
 def resolve_aircraft(name: str, root: Path | None = None) -> tuple[str, Path]:
     """An aircraft's name and the folder that holds its folder.
 
-    ``name`` is a name (looked up in ``root/aircraft`` first, then the project's aircraft, then
-    JSBSim's) or the path of an aircraft folder (``some/dir/myplane`` holding ``myplane.xml``).
+    Parameters
+    ----------
+    name
+        A name (looked up in ``root/aircraft`` first, then the project's aircraft, then JSBSim's)
+        or the path of an aircraft folder (``some/dir/myplane`` holding ``myplane.xml``).
+    root
+        A user's JSBSim root, or ``None``.
+
+    Returns
+    -------
+    tuple of (str, Path)
+        The aircraft's name and the folder holding its folder.
     """
     p = Path(name)
     if p.is_dir():
@@ -205,7 +245,20 @@ def resolve_aircraft(name: str, root: Path | None = None) -> tuple[str, Path]:
 
 
 def find_aircraft_dir(name: str, root: Path | None = None) -> Path:
-    """The folder holding aircraft ``name``, along :func:`aircraft_search_path`."""
+    """The folder holding aircraft ``name``, along :func:`aircraft_search_path`.
+
+    Parameters
+    ----------
+    name
+        The aircraft's name (its folder holds ``<name>.xml``).
+    root
+        A user's JSBSim root, or ``None``.
+
+    Returns
+    -------
+    Path
+        The first folder of the search path with ``name/name.xml`` in it.
+    """
     bases = aircraft_search_path(root)
     for base in bases:
         if (base / name / f"{name}.xml").is_file():
@@ -220,6 +273,18 @@ def resolve_script(name: str | Path, root: Path | None = None) -> Path:
 
     ``scripts/turn_entry_25deg_1s_case_b.xml`` works from any working directory (the package's
     own scenarios); a path that exists is taken as it is.
+
+    Parameters
+    ----------
+    name
+        The script as the user typed it.
+    root
+        A user's JSBSim root, or ``None``.
+
+    Returns
+    -------
+    Path
+        The script file.
     """
     found = layout.find_shipped(name, *([root] if root is not None else []))
     if found is None or not found.is_file():
@@ -236,6 +301,18 @@ def initialization_file(scenario: Scenario, aircraft_bases: list[Path] | None = 
     JSBSim itself looks in the aircraft's folder (where the project's scenarios keep theirs, so
     that plain JSBSim flies them); a file of that name beside the script is taken first, so that
     a copied and edited script-and-initialization pair flies as edited.
+
+    Parameters
+    ----------
+    scenario
+        The script.
+    aircraft_bases
+        The folders holding aircraft folders (default: the project's aircraft).
+
+    Returns
+    -------
+    Path
+        The initialization file.
     """
     name = scenario.initialize if scenario.initialize.endswith(".xml") else scenario.initialize + ".xml"
     cands = [scenario.path.parent / name]
@@ -250,7 +327,20 @@ def initialization_file(scenario: Scenario, aircraft_bases: list[Path] | None = 
 
 
 def initialization_file_for(script: str | Path, root: Path | None = None) -> Path | None:
-    """The initialization file a script names, found where :class:`Cosim` finds it (or ``None``)."""
+    """The initialization file a script names, found where :class:`Cosim` finds it (or ``None``).
+
+    Parameters
+    ----------
+    script
+        The script file.
+    root
+        A user's JSBSim root, or ``None``.
+
+    Returns
+    -------
+    Path or None
+        The file, ``None`` if the script or the file cannot be found or read.
+    """
     try:
         sc = parse_script(script)
         return initialization_file(sc, aircraft_search_path(root))
@@ -266,6 +356,24 @@ def prepared_script(
     JSBSim looks for a script's initialization file in the aircraft's folder; when another
     aircraft (or a copy of the aircraft) flies the script, the copy points at the file by a path
     relative to that folder.
+
+    Parameters
+    ----------
+    scenario
+        The script.
+    aircraft
+        The aircraft that flies it.
+    aircraft_base
+        The folder holding the aircraft's folder.
+    work
+        The folder to write the copy in.
+    init
+        The initialization file (default: :func:`initialization_file`).
+
+    Returns
+    -------
+    Path
+        The copy.
     """
     tree = ET.parse(scenario.path)
     use = tree.getroot().find("use")
@@ -280,7 +388,13 @@ def prepared_script(
 
 
 def initial_speed_altitude(init: Path) -> tuple[float, float, float]:
-    """TAS (m/s), altitude (m) and heading (rad) of an initialization file, for the trim."""
+    """TAS (m/s), altitude (m) and heading (rad) of an initialization file, for the trim.
+
+    Returns
+    -------
+    tuple of float
+        TAS, m/s, altitude, m, and heading, rad.
+    """
     try:
         root = ET.parse(init).getroot()
     except ET.ParseError as exc:
@@ -309,7 +423,13 @@ def initial_speed_altitude(init: Path) -> tuple[float, float, float]:
 
 
 def scenario_scripts(folder: str | Path = PROJECT_SCRIPTS_DIR) -> list[Path]:
-    """The scenario scripts of a folder (every ``*.xml`` with a ``<runscript>`` root), sorted."""
+    """The scenario scripts of a folder (every ``*.xml`` with a ``<runscript>`` root), sorted.
+
+    Returns
+    -------
+    list of Path
+        The scripts.
+    """
     out = []
     for f in sorted(Path(folder).glob("*.xml")):
         with contextlib.suppress(ET.ParseError, OSError):

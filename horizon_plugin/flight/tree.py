@@ -66,7 +66,13 @@ class StateNodes:
         self.out = [node(name, True) for name in P.OUT_PROPERTIES]
 
     def sample(self, t_s: float) -> FdmSample:
-        """The state JSBSim holds now, with the forces of the same frame, as an SI sample at ``t_s``."""
+        """The state JSBSim holds now, with the forces of the same frame, as an SI sample at ``t_s``.
+
+        Returns
+        -------
+        FdmSample
+            The sample (SI units, body axes FRD).
+        """
         roll, pitch, hdg, p, q, r, psidot, vt, h, a, b, nz = (
             g() * c for g, c in zip(self._state, self._to_si)
         )
@@ -131,6 +137,13 @@ class NativeOutputs:
             self.nodes.append(node)
 
     def read(self) -> HorizonOutput:
+        """The exported system's outputs now, as the Python instrument would return them.
+
+        Returns
+        -------
+        HorizonOutput
+            The indication, errors and tilt (rad), the regime and the spin axis (normalized).
+        """
         v = [n.get_double_value() for n in self.nodes]
         sx, sy, sz = v[10], v[11], 1.0 + v[12]
         norm = math.sqrt(sx * sx + sy * sy + sz * sz) or 1.0
@@ -163,7 +176,17 @@ class PropertyTreeSink:
         self._set = tuple(n.set_double_value for n in nodes.out)
 
     def write_step(self, step: int, fdm: FdmSample, out: HorizonOutput) -> None:
-        """Publish ``out`` (degrees and radians, the regime as 1-4, tumbled and serviceable)."""
+        """Publish ``out`` (degrees and radians, the regime as 1-4, tumbled and serviceable).
+
+        Parameters
+        ----------
+        step
+            The step's index (unused).
+        fdm
+            The step's sample (unused: the tree holds the state already).
+        out
+            The instrument's output to publish.
+        """
         s = self._set
         deg = _RAD_TO_DEG
         s[0](out.indicated_roll_rad * deg)

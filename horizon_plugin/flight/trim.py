@@ -49,6 +49,7 @@ class TrimResult:
     method: str = "project root find (scipy hybr) over alpha, elevator, throttle, beta, aileron, rudder"
 
     def to_dict(self) -> dict[str, Any]:
+        """The trim as a JSON-ready dict (field name to value, SI units and normalized controls)."""
         return {k: getattr(self, k) for k in self.__dataclass_fields__}
 
 
@@ -86,6 +87,29 @@ def trim_level(
     the engine at ``throttle_guess``. The throttle is left to :func:`settle`: JSBSim's steady-state
     engine solution does not respond to the throttle here (JSBSim issue #1440), so the fore-aft
     balance is found by flying.
+
+    Parameters
+    ----------
+    fdm
+        The JSBSim FDM, its aircraft loaded.
+    tas_m_s
+        True airspeed, m/s.
+    altitude_m
+        Altitude above sea level, m.
+    heading_rad
+        Heading, rad.
+    throttle_guess
+        The normalized throttle the engine is held at (0-1).
+
+    Returns
+    -------
+    TrimResult
+        The controls and attitude found, with the largest residual.
+
+    Raises
+    ------
+    RunFailedError
+        The residual stays above the tolerance: the aircraft cannot hold level flight there.
     """
     from scipy.optimize import root
 
@@ -144,7 +168,17 @@ def trim_level(
 
 
 def set_trimmed_state(fdm: Any, trim: TrimResult, heading_rad: float) -> None:
-    """Initial conditions and controls of a trim (level flight, wings level)."""
+    """Initial conditions and controls of a trim (level flight, wings level).
+
+    Parameters
+    ----------
+    fdm
+        The JSBSim FDM.
+    trim
+        The trim to set.
+    heading_rad
+        Heading, rad.
+    """
     fdm[P.IC_VT.name] = trim.tas_m_s / P.FT_TO_M
     fdm[P.IC_H.name] = trim.altitude_m / P.FT_TO_M
     fdm[P.IC_GAMMA.name] = 0.0
@@ -162,7 +196,24 @@ def set_trimmed_state(fdm: Any, trim: TrimResult, heading_rad: float) -> None:
 
 
 def jsbsim_trim(fdm: Any, tas_m_s: float, altitude_m: float, heading_rad: float) -> TrimResult | None:
-    """JSBSim's own full trim (``do_trim(1)``) at level flight; ``None`` if it fails."""
+    """JSBSim's own full trim (``do_trim(1)``) at level flight; ``None`` if it fails.
+
+    Parameters
+    ----------
+    fdm
+        The JSBSim FDM, its aircraft loaded.
+    tas_m_s
+        True airspeed, m/s.
+    altitude_m
+        Altitude above sea level, m.
+    heading_rad
+        Heading, rad.
+
+    Returns
+    -------
+    TrimResult or None
+        The trim JSBSim found, ``None`` if it failed.
+    """
     set_trimmed_state(
         fdm, TrimResult(tas_m_s, altitude_m, 0.02, 0.0, 0.0, 0.6, 0.0, 0.0, 0.0, 0), heading_rad
     )
@@ -197,8 +248,21 @@ def settle(fdm: Any, trim: TrimResult, duration_s: float) -> TrimResult:
     """Fly the trimmed aircraft with the roll-in autopilot holding speed, altitude and wings level.
 
     The static trim cannot solve the piston engine's manifold-pressure lag (JSBSim's steady-state
-    engine solution keeps its initial manifold pressure); flying settles it. Returns the trim as
-    flown at the end, with its largest residual acceleration over the last second.
+    engine solution keeps its initial manifold pressure); flying settles it.
+
+    Parameters
+    ----------
+    fdm
+        The JSBSim FDM, in the trimmed state.
+    trim
+        The static trim.
+    duration_s
+        How long to fly, s.
+
+    Returns
+    -------
+    TrimResult
+        The trim as flown at the end, with its largest residual acceleration over the last second.
     """
     dt = float(fdm.get_delta_t())
     n = int(round(duration_s / dt))
@@ -239,6 +303,20 @@ def engage_autopilot(fdm: Any, trim: TrimResult, case: str = "b") -> bool:
 
     It is engaged in the scenario's control mode (``case``), so the lead-in is flown, and settled,
     by the same control laws as the turn.
+
+    Parameters
+    ----------
+    fdm
+        The JSBSim FDM.
+    trim
+        The trim whose speed, altitude and throttle become the setpoints.
+    case
+        ``"a"`` (constant angle of attack) or ``"b"`` (constant speed).
+
+    Returns
+    -------
+    bool
+        Whether the aircraft has the autopilot (and it was engaged).
     """
     pm = fdm.get_property_manager()
     has_ap = pm.hasNode(P.AP_ALT_SETPOINT.name)
