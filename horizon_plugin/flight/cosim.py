@@ -90,6 +90,7 @@ class CosimResult:
     collector: Collector | None = field(default=None, repr=False)
 
     def to_dict(self) -> dict[str, Any]:
+        """The result as a JSON-ready dict: the log, the summary, the scenario, the status and the trim."""
         return {
             "log": self.log,
             **self.summary.to_dict(),
@@ -157,6 +158,7 @@ class Cosim:
         self.autopilot = False
 
     def close(self) -> None:
+        """Drop the FDM and remove the work folder (also on leaving a ``with`` block)."""
         self.fdm = None
         self._work.cleanup()
 
@@ -167,7 +169,13 @@ class Cosim:
         self.close()
 
     def attachments(self) -> list[tuple[str, str, bytes]]:
-        """The script, its initialization file and the aircraft's files, for the log."""
+        """The script, its initialization file and the aircraft's files, for the log.
+
+        Returns
+        -------
+        list of (str, str, bytes)
+            Name, media type and content of each file.
+        """
         out = [(f"script/{self.scenario.path.name}", "application/xml", self.scenario.path.read_bytes())]
         init = self.init_file
         out.append((f"script/{init.name}", "application/xml", init.read_bytes()))
@@ -317,6 +325,14 @@ class Cosim:
         return RunFailedError(f"{self.scenario.path}: {what}: {msg}")
 
     def new_fdm(self, console: Callable[[], str]) -> Any:
+        """A JSBSim FDM on this run's aircraft, engine and systems paths, the output properties created.
+
+        Returns
+        -------
+        jsbsim.FGFDMExec
+            The FDM, nothing loaded yet; a failure becomes a one-line :class:`RunFailedError`,
+            with JSBSim's last message from ``console``.
+        """
         try:
             fdm = jsbsim.FGFDMExec(str(JSBSIM_ROOT))
             fdm.set_debug_level(1 if self.verbose else 0)
@@ -335,6 +351,14 @@ class Cosim:
         return fdm
 
     def run_description(self) -> dict[str, Any]:
+        """The run description a JSBSim log carries (``run.json`` and the metadata); after :meth:`load`.
+
+        Returns
+        -------
+        dict
+            Source ``"jsbsim"``, the instrument and its implementation, aircraft, script, step (s),
+            roll-in start (s), case, trim, the JSBSim version and the frame pairing of the log.
+        """
         assert self.fdm is not None
         return {
             "source": "jsbsim",
@@ -444,7 +468,13 @@ class Cosim:
         )
 
     def n_steps(self) -> int:
-        """The steps this run flies: from the scenario's start to its end or ``duration_s``."""
+        """The steps this run flies: from the scenario's start to its end or ``duration_s``.
+
+        Returns
+        -------
+        int
+            The number of steps.
+        """
         assert self.fdm is not None
         dt = float(self.fdm.get_delta_t())
         start = self.scenario.flown_from_s
@@ -456,7 +486,13 @@ class Cosim:
         return int(round((end_s - start) / dt))
 
     def run_frame(self, k: int) -> bool:
-        """One JSBSim ``run()``; False once the script has ended (an error becomes one line)."""
+        """One JSBSim ``run()``; False once the script has ended (an error becomes one line).
+
+        Returns
+        -------
+        bool
+            Whether the script goes on.
+        """
         assert self.fdm is not None
         try:
             return bool(self.fdm.run())
@@ -471,6 +507,18 @@ class Cosim:
         in the same ``run()`` (frame 0: the trim's last run()), i.e. one instant t_k. With the
         native instrument, the next frame is run by the instrument's step (the system runs inside
         it, on this frame's state and forces), so the producer does not run it again.
+
+        Parameters
+        ----------
+        nodes
+            The FDM's state nodes.
+        native
+            The native instrument's step (it runs the next frame), ``None`` for the Python instrument.
+
+        Returns
+        -------
+        Iterator of FdmSample
+            One sample per step; a NaN state or a ground strike raises :class:`RunFailedError`.
         """
         assert self.fdm is not None
         dt = float(self.fdm.get_delta_t())
@@ -518,8 +566,20 @@ def run_script(
 ) -> CosimResult:
     """Load, trim and fly one script with the instrument coupled; log it if ``log_path`` is given.
 
-    ``native``: fly the exported JSBSim system (``horizon export-system``) instead of the Python
-    instrument, and log its outputs in the same format. ``root``: a user's JSBSim root.
+    Parameters
+    ----------
+    script, aircraft, params, verbose, duration_s, native, root
+        As :class:`Cosim`'s: the script, an aircraft to fly it instead, instrument parameters,
+        JSBSim's console shown, the simulated time to stop after (s), the exported JSBSim system
+        (``horizon export-system``) flown instead of the Python instrument (its outputs logged in
+        the same format), and a user's JSBSim root.
+    log_path, keep_all
+        As :meth:`Cosim.run`'s: the MCAP log to write, and whether to keep every step.
+
+    Returns
+    -------
+    CosimResult
+        The summary, the scenario, the trim and the status.
     """
     with Cosim(script, aircraft, params, verbose, duration_s, native, root) as c:
         return c.run(log_path, keep_all=keep_all)
