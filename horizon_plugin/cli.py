@@ -38,9 +38,9 @@ def _out_dir(path: str) -> Path:
 
 # -- commands -------------------------------------------------------------
 def cmd_paper(args: argparse.Namespace) -> int:
-    from . import paper, paper_report
+    from . import paper_report, paper_tables
 
-    rep = paper.reproduce()
+    rep = paper_tables.reproduce()
     if args.out:
         out = _out_dir(args.out)
         paper_report.write_csv(rep, out / "paper_rows.csv")

@@ -8,7 +8,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from .paper import TOL_E_REL, TOL_X_REL, TOL_Y_REL, PaperReproduction, arc
+from .paper_tables import TOL_E_REL, TOL_X_REL, TOL_Y_REL, PaperReproduction, arc
 
 __all__ = ["to_json_obj", "to_text", "write_csv", "write_summary_csv"]
 

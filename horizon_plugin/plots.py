@@ -19,7 +19,7 @@ __all__ = [
 ]
 
 if TYPE_CHECKING:
-    from .paper import PaperReproduction
+    from .paper_tables import PaperReproduction
 
 
 def _pyplot() -> Any:
@@ -111,7 +111,7 @@ PAPER_TABLE_FOR = {(25.0, "a"): 3, (25.0, "b"): 4, (20.0, "a"): 2, (20.0, "b"): 
 
 
 def _paper_points(bank_deg: float, case: str) -> tuple[int, np.ndarray, np.ndarray] | None:
-    from .paper import paper_rows
+    from .paper_tables import paper_rows
 
     table = PAPER_TABLE_FOR.get((round(abs(bank_deg)), case))
     if table is None:
@@ -288,7 +288,7 @@ def summary_figure(rows: list[dict[str, Any]], path: Path) -> Path:
     a1.bar(x - 0.2, [r["E_1s_real_rad"] * 1e3 for r in rows], 0.4, label="JSBSim")
     a1.bar(x + 0.2, [r["E_1s_ramp_rad"] * 1e3 for r in rows], 0.4, label="matched linear ramp (lsq c)")
     from .instrument import HorizonParams
-    from .paper import PAPER_E_1S
+    from .paper_tables import PAPER_E_1S
 
     paper_e = PAPER_E_1S[(0.04, "a")][0] * 1e3
     p = HorizonParams()

@@ -19,7 +19,7 @@ import pytest
 from helpers import REPO, rewrite_log
 from mcap.reader import SeekingReader
 
-from horizon_plugin import mcaplog, paper, ramp
+from horizon_plugin import mcaplog, paper, paper_tables, ramp
 from horizon_plugin.instrument import HorizonParams
 from horizon_plugin.mcaplog import NS_PER_S, read_log
 from horizon_plugin.replay import replay
@@ -215,7 +215,7 @@ def test_ramp_cli_error_at_one_second_matches_paper_model(tmp_path):
     obj = json.loads(p.stdout)
     for key in ("log", "steps", "dt_s", "roll_in_start_s", "bank_at_1s_deg", "E_1s_rad", "max_tilt_rad"):
         assert key in obj
-    ref = paper.reproduce_case(0.05, "a").E_1s_rad
+    ref = paper_tables.reproduce_case(0.05, "a").E_1s_rad
     assert obj["E_1s_rad"] == pytest.approx(ref, rel=0.01)
     assert obj["steps"] == 600 and obj["dt_s"] == pytest.approx(1 / 120)
     # bank at 1 s: eq. (5) at t = 1 s with c = 0.05 (the ramp reaches 25 deg at 1.044 s)

@@ -11,15 +11,15 @@ import math
 import numpy as np
 import pytest
 
-from horizon_plugin import paper
+from horizon_plugin import paper, paper_tables
 
 
 @pytest.fixture(scope="module")
-def rep() -> paper.PaperReproduction:
-    return paper.reproduce()
+def rep() -> paper_tables.PaperReproduction:
+    return paper_tables.reproduce()
 
 
-def _case(rep: paper.PaperReproduction, c: float, case: str) -> paper.CaseReproduction:
+def _case(rep: paper_tables.PaperReproduction, c: float, case: str) -> paper_tables.CaseReproduction:
     return next(k for k in rep.cases if k.c_rad_s2 == c and k.case == case)
 
 
@@ -175,12 +175,12 @@ def test_case_a_speed_rises():
 
 def test_arc_format():
     # The paper prints E as arc minutes and seconds: 4.022e-3 rad = 13'50" (misprint 4 prints 13.50").
-    assert paper.arc(4.022e-3) == "13'50\""
-    assert paper.arc(4.111e-3) == "14'08\""
-    assert paper.arc(4.069e-3) == "13'59\""
+    assert paper_tables.arc(4.022e-3) == "13'50\""
+    assert paper_tables.arc(4.111e-3) == "14'08\""
+    assert paper_tables.arc(4.069e-3) == "13'59\""
 
 
 def test_all_published_rows_present(rep):
     # Every row of paper_tables.csv appears in the reproduction (Table 2 twice: cases a and b).
-    n = len(paper.paper_rows())
+    n = len(paper_tables.paper_rows())
     assert sum(len(k.rows) for k in rep.cases if k.case == "a" or k.c_rad_s2 == 0.05) == n
