@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import re
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -30,8 +31,32 @@ def _out_dir(path: str) -> Path:
     p = Path(path)
     if p.exists() and not p.is_dir():
         raise UserInputError(f"--out {path}: exists and is not a directory")
-    p.mkdir(parents=True, exist_ok=True)
+    try:
+        p.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UserInputError(f"--out {path}: cannot create the folder: {exc.strerror or exc}") from None
+    _check_writable(p, f"--out {path}")
     return p
+
+
+def _check_writable(folder: Path, what: str) -> None:
+    """Refuse a folder this process cannot create files in (read-only, not ours)."""
+    import tempfile
+
+    try:
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError as exc:
+        raise UserInputError(f"{what}: cannot write in {folder}: {exc.strerror or exc}") from None
+
+
+def _refuse_existing(paths: Sequence[Path], force: bool, what: str = "--out") -> None:
+    """An existing finished output is never replaced without --force."""
+    if force:
+        return
+    for f in paths:
+        if f.exists() or f.is_symlink():
+            raise UserInputError(f"{what} {f}: exists; pass --force to replace it")
 
 
 # -- commands -------------------------------------------------------------
@@ -41,6 +66,7 @@ def cmd_paper(args: argparse.Namespace) -> int:
     rep = paper.reproduce()
     if args.out:
         out = _out_dir(args.out)
+        _refuse_existing([out / n for n in PAPER_OUTPUTS], args.force)
         paper_report.write_csv(rep, out / "paper_rows.csv")
         paper_report.write_summary_csv(rep, out / "paper_summary.csv")
         (out / "paper.txt").write_text(paper_report.to_text(rep))
@@ -61,6 +87,9 @@ def cmd_paper(args: argparse.Namespace) -> int:
     return 0
 
 
+PAPER_OUTPUTS = ("paper_rows.csv", "paper_summary.csv", "paper.txt", "paper.json", "paper_xy.png")
+
+
 def _params_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--eps-per-s", type=float, metavar="E", help="erection constant, 1/s (default 1/12)")
     p.add_argument("--alpha-deg", type=float, metavar="A", help="full-open tilt alpha, deg (default 3)")
@@ -73,12 +102,16 @@ def _params(args: argparse.Namespace) -> Any:
     return params_with(HorizonParams(), args.eps_per_s, args.alpha_deg)
 
 
-def _log_out(path: str) -> Path:
+def _log_out(path: str, force: bool = False) -> Path:
     p = Path(path)
     if p.is_dir():
         raise UserInputError(f"--out {path}: is a directory, expected a log file path (e.g. {path}/run.mcap)")
     if not p.parent.exists():
         raise UserInputError(f"--out {path}: folder {p.parent} does not exist")
+    if p.exists() and not p.is_file():
+        raise UserInputError(f"--out {path}: exists and is not a regular file, expected a log file path")
+    _refuse_existing([p], force)
+    _check_writable(p.parent, f"--out {path}")
     return p
 
 
@@ -96,7 +129,10 @@ def cmd_ramp(args: argparse.Namespace) -> int:
         v_m_s=args.speed_kmh / 3.6,
     )
     params = _params(args)
-    out = _log_out(args.out)
+    from .limits import check_steps
+
+    check_steps("--duration-s / --dt-s", args.duration_s, args.dt_s, args.max_steps)
+    out = _log_out(args.out, args.force)
     summary = ramp.run_ramp(spec, params, out)
     obj = {
         "log": str(out),
@@ -135,7 +171,8 @@ def cmd_run(args: argparse.Namespace) -> int:
     from . import cosim
 
     params = _params(args)
-    out = _log_out(args.out) if args.out else None
+    _check_run_size(args.script, args.duration_s, args.max_steps)
+    out = _log_out(args.out, args.force) if args.out else None
     res = cosim.run_script(
         args.script,
         out,
@@ -159,13 +196,50 @@ def cmd_run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _check_run_size(script: str | Path, duration_s: float | None, max_steps: int | None) -> None:
+    """Refuse a script whose run would exceed the step bound, before JSBSim starts."""
+    from .cosim import parse_script
+    from .limits import check_steps
+
+    sc = parse_script(script)
+    end_s = sc.end_s if duration_s is None else min(sc.end_s, sc.start_s + duration_s)
+    check_steps(str(script), end_s - sc.start_s, sc.dt_s, max_steps)
+
+
+def _check_study_size(scripts: list[Path] | None, max_steps: int | None) -> None:
+    """Refuse a study with a scenario longer than the step bound (a script that does not parse is
+    the study's reported failure, not refused here)."""
+    from .cosim import parse_script, scenario_scripts
+    from .limits import check_steps
+
+    for script in scripts if scripts is not None else scenario_scripts():
+        try:
+            sc = parse_script(script)
+        except UserInputError:
+            continue
+        check_steps(str(script), sc.end_s - sc.start_s, sc.dt_s, max_steps)
+
+
+def _compare_outputs(out: Path, logs: Sequence[str]) -> list[Path]:
+    """The files ``compare`` writes for these logs: the report, each log's figures and ramps."""
+    from .compare import unique_names
+    from .matching import METHOD_BANK_1S, METHOD_LSQ
+
+    files = [out / "report.md"]
+    for name in unique_names(logs):
+        files += [out / f"{name}_{kind}.png" for kind in ("first2s", "whole", "xy")]
+        files += [out / f"{name}.ramp_{m}.mcap" for m in (METHOD_LSQ, METHOD_BANK_1S)]
+    return files
+
+
 def cmd_compare(args: argparse.Namespace) -> int:
     from . import plots
     from .compare import compare
     from .report import comparison_markdown, summary_rows, summary_text
 
     out = _out_dir(args.out)
-    cmp = compare(args.logs, out)
+    _refuse_existing(_compare_outputs(out, args.logs), args.force)
+    cmp = compare(args.logs, out, overwrite=args.force)
     figures: dict[str, list[str]] = {}
     for pair in cmp.pairs:
         figures[pair.real.name] = plots.scenario_figures(pair, out)
@@ -197,7 +271,8 @@ def cmd_study(args: argparse.Namespace) -> int:
         scripts = scenario_scripts(args.scripts)
         if not scripts:
             raise UserInputError(f"--scripts {args.scripts}: no JSBSim scripts there")
-    res = run_study(args.out, scripts=scripts, aircraft=args.aircraft, quiet=args.json)
+    _check_study_size(scripts, args.max_steps)
+    res = run_study(args.out, scripts=scripts, aircraft=args.aircraft, quiet=args.json, force=args.force)
     if args.json:
         _print_json({"out": str(res.out), "summary": res.summary, "failures": res.failures})
     else:
@@ -216,6 +291,11 @@ def cmd_bench(args: argparse.Namespace) -> int:
             sys.stderr.write(f"\r  {msg:<40}")
             sys.stderr.flush()
 
+    if args.out:
+        _file_out(args.out, args.force, "e.g. bench.json")
+    from .limits import check_steps
+
+    check_steps("bench", args.duration_s * args.repeats * 4, 1 / 120, None)
     res = bench.run_bench(repeats=args.repeats, duration_s=args.duration_s, progress=progress)
     if not args.json:
         sys.stderr.write("\r" + " " * 44 + "\r")
@@ -223,6 +303,20 @@ def cmd_bench(args: argparse.Namespace) -> int:
         Path(args.out).write_bytes(orjson.dumps(res, option=orjson.OPT_INDENT_2))
     _emit(args.json, res, lambda: bench.to_text(res))
     return 0
+
+
+def _file_out(path: str, force: bool, example: str) -> Path:
+    """A file output: its folder exists and is writable, it is not a folder, it is new unless --force."""
+    p = Path(path)
+    if p.is_dir():
+        raise UserInputError(f"--out {path}: is a directory, expected a file ({example})")
+    if not p.parent.exists():
+        raise UserInputError(f"--out {path}: folder {p.parent} does not exist")
+    if p.exists() and not p.is_file():
+        raise UserInputError(f"--out {path}: exists and is not a regular file")
+    _refuse_existing([p], force)
+    _check_writable(p.parent, f"--out {path}")
+    return p
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
@@ -272,15 +366,9 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 def cmd_export_system(args: argparse.Namespace) -> int:
     from .native import write_system
 
-    out = Path(args.out)
-    if out.is_dir():
-        raise UserInputError(
-            f"--out {args.out}: is a directory, expected a file (e.g. {args.out}/gyro_horizon.xml)"
-        )
-    if not out.parent.exists():
-        raise UserInputError(f"--out {args.out}: folder {out.parent} does not exist")
+    out = _file_out(args.out, args.force, f"e.g. {args.out}/gyro_horizon.xml")
     prefix = args.prefix.strip("/")
-    if not prefix or any(c in prefix for c in " <>&\"'"):
+    if not prefix or not _PROPERTY_PATH.fullmatch(prefix):
         raise UserInputError(
             f"--prefix {args.prefix!r}: expected a property path like instrumentation/gyro-horizon"
         )
@@ -290,6 +378,10 @@ def cmd_export_system(args: argparse.Namespace) -> int:
         f"(in the aircraft's Systems/ folder)\n"
     )
     return 0
+
+
+#: A JSBSim property path: names of letters, digits, '_' and '-', joined by '/' (no '.', no '..').
+_PROPERTY_PATH = re.compile(r"[A-Za-z_][A-Za-z0-9_-]*(/[A-Za-z_][A-Za-z0-9_-]*)*")
 
 
 def cmd_info(args: argparse.Namespace) -> int:
@@ -303,7 +395,7 @@ def cmd_info(args: argparse.Namespace) -> int:
 def cmd_replay(args: argparse.Namespace) -> int:
     from .replay import replay
 
-    out = _log_out(args.out) if args.out else None
+    out = _log_out(args.out, args.force) if args.out else None
     res = replay(args.log, args.eps_per_s, args.alpha_deg, out)
     obj = res.to_dict()
     if args.json:
@@ -320,8 +412,8 @@ def cmd_replay(args: argparse.Namespace) -> int:
 def cmd_recover(args: argparse.Namespace) -> int:
     from .mcaplog import recover
 
-    out = _log_out(args.out)
-    rep = recover(args.log, out)
+    out = _log_out(args.out, args.force)
+    rep = recover(args.log, out, force=args.force)
     state = "was complete" if rep.was_complete else f"was cut ({rep.error})"
     msg = f"{args.log} {state}: saved {rep.messages} messages up to t = {rep.last_time_s:.3f} s into {out}\n"
     if args.json:
@@ -458,10 +550,74 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--out", required=True, metavar="LOG2")
     sp.add_argument("--json", action="store_true")
     sp.set_defaults(func=cmd_recover)
+    _safety_options(sub.choices)
     return p
 
 
+#: Commands that write outputs, and what --force lets them replace.
+_FORCE_HELP = {
+    "paper": "replace the files of an earlier 'paper --out' in DIR",
+    "ramp": "replace an existing log at --out",
+    "run": "replace an existing log at --out",
+    "replay": "replace an existing log at --out",
+    "recover": "replace an existing log at --out (the input is never touched)",
+    "export-system": "replace an existing file at --out",
+    "compare": "replace the report, figures and ramp logs of the same names in DIR",
+    "study": "write into a folder the study did not make (nothing there is removed; files of an "
+    "output's name are replaced)",
+    "bench": "replace an existing file at --out",
+    "sweep": "write into a folder that holds another sweep's results or other files (nothing is removed)",
+}
+
+
+def _safety_options(parsers: dict[str, argparse.ArgumentParser]) -> None:
+    """--force on every command that writes, and the size bounds (limits.py) where a run can grow."""
+    from . import limits
+
+    for name, text in _FORCE_HELP.items():
+        parsers[name].add_argument(
+            "--force", action="store_true", help=text + "; without it an existing output is refused"
+        )
+    for name in ("run", "ramp", "study"):
+        parsers[name].add_argument(
+            "--max-steps",
+            type=int,
+            metavar="N",
+            help=f"refuse a run of more than N steps before it starts (default {limits.MAX_STEPS:,})",
+        )
+    sw = parsers["sweep"]
+    sw.add_argument(
+        "--max-points",
+        type=int,
+        metavar="N",
+        help=f"refuse a grid of more than N points before it starts (default {limits.MAX_POINTS:,})",
+    )
+    sw.add_argument(
+        "--tls-ca-file", metavar="FILE", help="CA certificate to check the Dask scheduler with (TLS)"
+    )
+    sw.add_argument("--tls-cert-file", metavar="FILE", help="client certificate for the Dask scheduler (TLS)")
+    sw.add_argument("--tls-key-file", metavar="FILE", help="client private key for the Dask scheduler (TLS)")
+
+
 COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {}
+
+#: What an interrupted command left, for its one line.
+_INTERRUPTED = {
+    "": "any log in progress with a step in it was finished and marked incomplete",
+    "recover": "nothing written (the input is untouched)",
+    "sweep": "finished points are kept; run the same command again to resume",
+    "study": "finished scenarios' files are kept and listed in the folder's manifest",
+}
+
+
+def _os_error(command: str, exc: OSError) -> int:
+    """An OSError that reached the top: one line; a path the user gave (exit 2), else a failed run (1)."""
+    import errno
+
+    where = f"{exc.filename}: " if exc.filename else ""
+    sys.stderr.write(f"horizon {command}: {where}{exc.strerror or exc}\n")
+    user = {errno.EACCES, errno.EPERM, errno.EROFS, errno.ENOENT, errno.ENOTDIR, errno.EISDIR, errno.EEXIST}
+    return 2 if exc.errno in user else 1
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -472,6 +628,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     previous = install()
     try:
+        from .limits import check_args
+
+        check_args(args)
         return int(args.func(args))
     except HorizonError as exc:
         sys.stderr.write(f"horizon {args.command}: {exc}\n")
@@ -479,9 +638,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt as exc:
         what = "terminated (SIGTERM)" if isinstance(exc, Terminated) else "interrupted"
         sys.stderr.write(
-            f"horizon {args.command}: {what}; any log in progress was finished and marked incomplete\n"
+            f"horizon {args.command}: {what}; {_INTERRUPTED.get(args.command, _INTERRUPTED[''])}\n"
         )
         return 143 if isinstance(exc, Terminated) else 130
+    except OSError as exc:  # a file the user named that cannot be read or written: one line
+        return _os_error(args.command, exc)
     except BrokenPipeError:
         return 1
     finally:

@@ -199,12 +199,31 @@ def pattern_verdict(st: SteadyTurn) -> list[tuple[str, str]]:
     return out
 
 
+def unique_names(logs: list[str] | list[str | Path]) -> list[str]:
+    """A name per log, unique among them: the file's stem, with its folder's name (and then a count)
+    put in front where two logs share a stem (``x/run.mcap``, ``y/run.mcap`` -> ``x_run``, ``y_run``)."""
+    stems = [Path(p).stem for p in logs]
+    names: list[str] = []
+    for p, stem in zip(logs, stems):
+        name = stem if stems.count(stem) == 1 else f"{Path(p).resolve().parent.name}_{stem}"
+        base, k = name, 2
+        while name in names:
+            name, k = f"{base}_{k}", k + 1
+        names.append(name)
+    return names
+
+
 def compare(
     logs: list[str | Path],
     out_dir: str | Path,
     methods: tuple[str, ...] = (METHOD_LSQ, METHOD_BANK_1S),
+    overwrite: bool = False,
 ) -> Comparison:
-    """Compare logs; each JSBSim log gets its matched ramps (one per method), logged in ``out_dir``."""
+    """Compare logs; each JSBSim log gets its matched ramps (one per method), logged in ``out_dir``.
+
+    Each log is named by :func:`unique_names` (its figures and ramps too); a ramp log that exists
+    already is refused unless ``overwrite``.
+    """
     out = Path(out_dir)
     if not logs:
         raise UserInputError("compare needs at least one log")
@@ -212,9 +231,9 @@ def compare(
     pairs: list[Pair] = []
     singles: list[tuple[Series, RunMetrics]] = []
     real_runs = []
-    for p in logs:
+    for p, name in zip(logs, unique_names(logs)):
         log = read_log(p, topics=ANALYSIS_TOPICS)
-        s = series(log)
+        s = series(log, name)
         if s.source == "jsbsim" or (s.source == "replay" and log.run.get("aircraft")):
             real_runs.append(s)
         else:
@@ -225,6 +244,8 @@ def compare(
         rm = run_metrics(s)
         for method in methods:
             path = out / f"{s.name}.ramp_{method}.mcap"
+            if path.exists() and not overwrite:
+                raise UserInputError(f"{path}: exists; pass --force to replace it")
             if path.exists():
                 path.unlink()
             m = run_matched(s, path, method)

@@ -147,6 +147,38 @@ def read_script_tree(path: str | Path) -> ET.ElementTree[ET.Element]:
         raise UserInputError(f"{p}: malformed script XML ({exc})") from None
 
 
+#: Largest step a script may ask for, s: the instrument and the autopilot are sampled at >= 10 Hz.
+MAX_SCRIPT_DT_S = 0.1
+#: Latest end time a script may give, s (the step bound of limits.py applies well below it).
+MAX_SCRIPT_END_S = 1e12
+#: Largest bank the autopilot holds a level turn at, deg.
+MAX_BANK_CMD_DEG = 80.0
+
+
+def _check_run_window(p: Path, start_s: float, end_s: float, dt_s: float) -> None:
+    """<run start end dt> within what the plugin flies (one line naming the attribute)."""
+    if dt_s > MAX_SCRIPT_DT_S:
+        raise UserInputError(
+            f'{p}: <run dt="{dt_s:g}"> is too coarse, expected a step in (0, {MAX_SCRIPT_DT_S}] s'
+        )
+    for attr, v in (("start", start_s), ("end", end_s)):
+        if abs(v) > MAX_SCRIPT_END_S:
+            raise UserInputError(f'{p}: <run {attr}="{v:g}"> expected a time within {MAX_SCRIPT_END_S:g} s')
+
+
+def _check_bank_command(p: Path, raw: str | None) -> None:
+    """An ap/bank-cmd-deg value the autopilot can hold: a number of at most MAX_BANK_CMD_DEG."""
+    try:
+        v = float(raw) if raw is not None else 0.0
+    except ValueError:
+        raise UserInputError(f"{p}: ap/bank-cmd-deg value {raw!r} is not a number") from None
+    if not (math.isfinite(v) and abs(v) <= MAX_BANK_CMD_DEG):
+        raise UserInputError(
+            f"{p}: ap/bank-cmd-deg value {raw!r}: expected a bank within +-{MAX_BANK_CMD_DEG:g} deg "
+            "(a level turn beyond it is not flyable)"
+        )
+
+
 def parse_script(path: str | Path) -> Scenario:
     """Read a scenario script: its aircraft, initialization, run window, and roll-in start."""
     p = Path(path)
@@ -179,6 +211,7 @@ def parse_script(path: str | Path) -> Scenario:
         raise UserInputError(
             f"{p}: <run> needs dt > 0 and end > start (got dt={dt}, start={start}, end={end})"
         )
+    _check_run_window(p, start, end, dt)
     props: dict[str, float] = {}
     for el in run.findall("property"):
         name = (el.text or "").strip()
@@ -191,6 +224,8 @@ def parse_script(path: str | Path) -> Scenario:
     for ev in run.iter("event"):
         for s in ev.findall("set"):
             name = s.get("name", "")
+            if name == "ap/bank-cmd-deg":
+                _check_bank_command(p, s.get("value"))
             if name.startswith("ap/mode-case-a") and s.get("value") is not None:
                 with contextlib.suppress(ValueError):
                     props[name] = float(s.get("value", "0"))

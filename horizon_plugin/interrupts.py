@@ -51,3 +51,40 @@ def check() -> None:
 
 def requested() -> bool:
     return bool(_pending)
+
+
+def _watch_parent(parent_pid: int, grace_s: float) -> None:
+    import os
+    import time
+
+    while os.getppid() == parent_pid:
+        time.sleep(0.25)
+    # the parent died (even by SIGKILL): stop the run in progress at its next step, its log
+    # finished and marked incomplete, then go whatever the run is doing
+    os.kill(os.getpid(), signal.SIGTERM)
+    time.sleep(grace_s)
+    os._exit(1)
+
+
+def worker_init(grace_s: float = 10.0) -> None:
+    """Initializer of pool workers: signals deferred to step boundaries, and death with the parent.
+
+    A worker's run stops at a step boundary on SIGINT or SIGTERM (its log finished, marked
+    incomplete) and raises :class:`Terminated` or ``KeyboardInterrupt`` out of the task, so the
+    parent can tell interrupted work from failed work. A thread watches the parent: when it is
+    gone the worker stops itself (``grace_s`` later at the latest), so no worker outlives it.
+    """
+    import os
+    import threading
+
+    install()
+    threading.Thread(target=_watch_parent, args=(os.getppid(), grace_s), daemon=True).start()
+
+
+def stop_children() -> None:
+    """SIGTERM to this process's live child processes (pool workers): they stop at a step boundary."""
+    import multiprocessing
+
+    for child in multiprocessing.active_children():
+        with contextlib.suppress(OSError):
+            child.terminate()

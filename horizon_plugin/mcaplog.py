@@ -36,7 +36,17 @@ import orjson
 import zstandard
 from mcap._chunk_builder import ChunkBuilder
 from mcap.exceptions import McapError
-from mcap.records import Attachment, Channel, Chunk, Footer, Message, MessageIndex, Metadata, Schema
+from mcap.records import (
+    Attachment,
+    Channel,
+    Chunk,
+    Footer,
+    Message,
+    MessageIndex,
+    Metadata,
+    Schema,
+    Statistics,
+)
 from mcap.stream_reader import CRCValidationError, StreamReader, breakup_chunk
 from mcap.writer import CompressionType, IndexType, Writer
 
@@ -343,6 +353,9 @@ class LogWriter:
     fast
         Messages through :class:`_FastWriter`'s packed path (the same bytes as the plain
         ``Writer.add_message``, faster); ``False`` uses the plain path throughout.
+    partial
+        Write here (created exclusively) instead of ``<path>.partial`` until finished (recovery of
+        ``X.partial`` into ``X`` must not use its own input's name).
     """
 
     def __init__(
@@ -352,6 +365,7 @@ class LogWriter:
         attachments: Sequence[tuple[str, str, bytes]] = (),
         stream: IO[bytes] | None = None,
         fast: bool = True,
+        partial: str | Path | None = None,
     ) -> None:
         self.path = Path(path) if path is not None else None
         self.run = dict(run)
@@ -361,13 +375,14 @@ class LogWriter:
         self.dt_ns = int(round(dt_s * NS_PER_S))
         self._last_t_s = math.nan
         self._last_step = -1
+        self._raw_messages = 0
         self._closed = False
         self.status = "incomplete"
         self._tmp: Path | None = None
         if stream is None:
             if self.path is None:
                 raise UserInputError("a log needs a path or a stream")
-            self._tmp = partial_path(self.path)
+            self._tmp = Path(partial) if partial is not None else partial_path(self.path)
             if self.path.parent and not self.path.parent.exists():
                 raise UserInputError(f"{self.path}: folder {self.path.parent} does not exist")
             if self.path.exists() and self.path.is_dir():
@@ -419,6 +434,8 @@ class LogWriter:
             return
         if exc is None:
             self.close("complete")
+        elif isinstance(exc, KeyboardInterrupt) and self._last_step < 0 and self._raw_messages == 0:
+            self.abort()  # interrupted before the first step: no empty log at the final path
         else:
             reason = "interrupted" if isinstance(exc, KeyboardInterrupt) else f"{exc}"
             self.close("incomplete", reason=reason)
@@ -493,6 +510,7 @@ class LogWriter:
         """Copy an already encoded message (recovery). Messages must come in whole steps, in time order."""
         self._maybe_flush(log_time_ns)
         self._add(self._channel_of[topic], log_time_ns, data, log_time_ns, sequence)
+        self._raw_messages += 1
         self._last_t_s = log_time_ns / NS_PER_S
 
     def close(self, status: str = "complete", reason: str | None = None, **extra: Any) -> None:
@@ -611,6 +629,8 @@ class ScanResult:
     complete: bool = False
     error: str | None = None
     profile: str | None = None
+    #: What could not be checked in a log read as complete (e.g. a summary written without a CRC).
+    unverified: list[str] = field(default_factory=list)
 
 
 _READ_ERRORS = (
@@ -665,6 +685,8 @@ def _scan_stream(fh: IO[bytes], size: int, p: str) -> ScanResult:
             validate_crcs=True,  # type: ignore[arg-type]
             record_size_limit=size,
         )
+        footer: Footer | None = None
+        stats: Statistics | None = None
         try:
             for rec in reader.records:
                 if isinstance(rec, Chunk):
@@ -701,12 +723,67 @@ def _scan_stream(fh: IO[bytes], size: int, p: str) -> ScanResult:
                     res.metadata.append(rec)
                 elif isinstance(rec, Footer):
                     res.complete = True
+                    footer = rec
+                elif isinstance(rec, Statistics):
+                    stats = rec
                 elif res.profile is None and hasattr(rec, "profile"):
                     res.profile = rec.profile  # type: ignore[attr-defined]
         except _READ_ERRORS as exc:
             res.complete = False
             res.error = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
+        if res.complete and footer is not None:
+            damage = _check_summary(fh, size, footer, stats, len(res.messages), res.unverified)
+            if damage is not None:
+                res.complete = False
+                res.error = f"damaged summary: {damage}"
     return res
+
+
+_MAGIC = b"\x89MCAP0\r\n"
+#: A footer record: opcode, length, summary_start, summary_offset_start, summary_crc.
+_FOOTER = struct.Struct("<BQQQI")
+
+
+def _check_summary(
+    fh: IO[bytes], size: int, footer: Footer, stats: Statistics | None, messages: int, unverified: list[str]
+) -> str | None:
+    """Why a log whose records read to the footer is still not whole, or None.
+
+    The footer must be the file's last record (closing magic at the very end: nothing appended, no
+    second copy), its summary CRC must match the summary bytes, and the summary's statistics must
+    count the messages read. What cannot be checked (a summary written without a CRC, no summary
+    at all) is appended to ``unverified``.
+    """
+    end = fh.tell()
+    if end != size:
+        return f"{size - end} bytes follow the footer's closing magic (data appended, or a doubled file)"
+    footer_at = size - len(_MAGIC) - _FOOTER.size
+    fh.seek(footer_at)
+    raw = fh.read(_FOOTER.size)
+    if len(raw) != _FOOTER.size:
+        return "the footer is not at the end of the file"
+    op, length, summary_start, offset_start, crc = _FOOTER.unpack(raw)
+    if op != 0x02 or length != 20 or summary_start != footer.summary_start or crc != footer.summary_crc:
+        return "the footer is not at the end of the file"
+    if summary_start == 0:
+        unverified.append("no summary section: the index and statistics cannot be checked")
+        return None
+    if not (len(_MAGIC) <= summary_start <= footer_at) or not (
+        offset_start == 0 or summary_start <= offset_start <= footer_at
+    ):
+        return f"summary offset {summary_start} is outside the file"
+    if crc == 0:
+        unverified.append("the summary has no CRC: its bytes cannot be checked")
+    else:
+        fh.seek(summary_start)
+        got = zlib.crc32(fh.read(footer_at + _FOOTER.size - 4 - summary_start))
+        if got != crc:
+            return f"summary CRC mismatch (recorded {crc:#010x}, computed {got:#010x})"
+    if stats is None:
+        unverified.append("no statistics record: the message count cannot be checked")
+    elif stats.message_count != messages:
+        return f"the summary counts {stats.message_count} messages, the data section holds {messages}"
+    return None
 
 
 @dataclass(frozen=True)
@@ -870,8 +947,49 @@ def read_log(path: str | Path, topics: Sequence[str] | None = None, allow_trunca
     if not run:
         # a complete log whose run.json attachment was lost: rebuild from metadata
         run = {k: _meta_value(v) for k, v in meta.items()}
+    _check_run(p, run)
     cols, counts, times = _decode_messages(p, res, topics)
+    _check_columns(p, cols, res.complete)
     return LogData(p, run, meta, cols, counts, times, {a.name: a.data for a in res.attachments}, res.complete)
+
+
+def _check_run(p: Path, run: dict[str, Any]) -> None:
+    """The run description's numbers a reader relies on: a positive finite step, a finite roll-in."""
+    dt = run.get("dt_s")
+    if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not (math.isfinite(dt) and dt > 0):
+        raise LogError(f"{p}: {RUN_ATTACHMENT} dt_s = {dt!r}, expected a positive step in seconds")
+    t0 = run.get("roll_in_start_s", 0.0)
+    if isinstance(t0, bool) or not isinstance(t0, (int, float)) or not math.isfinite(t0):
+        raise LogError(f"{p}: {RUN_ATTACHMENT} roll_in_start_s = {t0!r}, expected a time in seconds")
+
+
+def _check_columns(p: Path, cols: dict[str, dict[str, np.ndarray]], complete: bool) -> None:
+    """/fdm and /horizon as decoded: numeric fields numeric and finite, one message of each per step."""
+    wanted = {
+        TOPIC_FDM: (*FDM_SCALAR_FIELDS, "specific_force_body_m_s2"),
+        TOPIC_HORIZON: ("t_s", *HORIZON_FLOAT_FIELDS),
+    }
+    for topic, fields in wanted.items():
+        c = cols.get(topic)
+        if not c:
+            continue
+        for k in fields:
+            v = c.get(k)
+            if v is None:
+                raise LogError(f"{p}: {topic} has no field {k!r}")
+            if v.dtype.kind != "f":
+                raise LogError(f"{p}: {topic} field {k} holds {v.dtype.name} values, expected numbers")
+            bad = np.flatnonzero(~np.isfinite(v.reshape(v.shape[0], -1)).all(axis=1))
+            if bad.size:
+                raise LogError(
+                    f"{p}: {topic} field {k} is null or not finite in message {int(bad[0])}, expected a number"
+                )
+    if cols.get(TOPIC_FDM) and cols.get(TOPIC_HORIZON):
+        n_fdm, n_hor = len(cols[TOPIC_FDM]["t_s"]), len(cols[TOPIC_HORIZON]["t_s"])
+        if abs(n_fdm - n_hor) > (0 if complete else 1):
+            raise LogError(
+                f"{p}: /horizon has {n_hor} messages but /fdm has {n_fdm}, expected one of each per step"
+            )
 
 
 def _meta_value(v: str) -> Any:
@@ -927,17 +1045,29 @@ class RecoveryReport:
     error: str | None
 
 
-def recover(src: str | Path, dst: str | Path) -> RecoveryReport:
-    """Write a valid, indexed log of everything in ``src`` before its cut (whole chunks only)."""
+def recover(src: str | Path, dst: str | Path, force: bool = False) -> RecoveryReport:
+    """Write a valid, indexed log of everything in ``src`` before its cut (whole chunks only).
+
+    ``src`` is only read, never moved or removed. The copy is written to its own partial file
+    (created exclusively: a path another writer holds is refused) and renamed to ``dst`` once
+    whole; an existing ``dst`` is refused unless ``force``.
+    """
     sp, dp = Path(src), Path(dst)
     if sp.resolve() == dp.resolve():
         raise UserInputError(f"--out {dp}: must differ from the log being recovered")
+    if dp.exists() and not force:
+        raise UserInputError(f"--out {dp}: exists; pass --force to replace it")
+    tmp = partial_path(dp)
+    if tmp.resolve() == sp.resolve():
+        # recovering X.partial into X: never write over (or remove) the input
+        tmp = dp.with_name(dp.name + ".recovering.partial")
     res = scan(sp)
     run, meta = _run_description(sp, res)
     if not run:
         run = {k: _meta_value(v) for k, v in meta.items()}
     if "dt_s" not in run:
         raise LogError(f"{sp}: no dt_s in the run description; cannot rebuild log times")
+    _check_run(sp, run)
     chan_topic = {cid: ch.topic for cid, ch in res.channels.items()}
     msgs = [m for m in res.messages if chan_topic.get(m.channel_id) in (TOPIC_FDM, TOPIC_HORIZON, TOPIC_TF)]
     # keep whole steps only: a step is whole when /fdm, /horizon and both /tf messages are there
@@ -952,10 +1082,7 @@ def recover(src: str | Path, dst: str | Path) -> RecoveryReport:
     run_clean = {k: v for k, v in run.items() if k != "schema_version"}
     status = meta.get("status", "incomplete") if res.complete else "incomplete"
     reason = meta.get("reason") if res.complete else f"recovered from a truncated log ({res.error})"
-    tmp = partial_path(dp)
-    with contextlib.suppress(FileNotFoundError):
-        tmp.unlink()
-    w = LogWriter(dp, run_clean, extra_att)
+    w = LogWriter(dp, run_clean, extra_att, partial=tmp)
     try:
         msgs.sort(key=lambda m: m.log_time)  # stable: keeps the per-step order of the original
         for m in msgs:

@@ -7,6 +7,7 @@ scenario that fails is reported and the others go on.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import math
 import sys
@@ -38,7 +39,8 @@ PARAM_SETS: dict[str, HorizonParams] = {
 
 _DEFAULT = HorizonParams()
 
-#: What the study writes (and so what a re-run may replace).
+#: The kinds of file the study writes: a file of one of these kinds that the study did not make
+#: (it is not in the manifest, ``DIR/.horizon-study.json``) makes it refuse the folder unless --force.
 OWNED = (
     "*.png",
     "report.md",
@@ -57,12 +59,6 @@ class StudyResult:
     summary: list[dict[str, Any]]
     sensitivity: list[dict[str, Any]]
     failures: list[tuple[str, str]] = field(default_factory=list)
-
-
-def _clean(out: Path) -> None:
-    for pattern in OWNED:
-        for f in out.glob(pattern):
-            f.unlink()
 
 
 def sensitivity(logs: Iterable[Path], sets: dict[str, HorizonParams] = PARAM_SETS) -> list[dict[str, Any]]:
@@ -149,23 +145,54 @@ def run_study(
     aircraft: str | None = None,
     quiet: bool = False,
     jobs: int | None = None,
+    force: bool = False,
 ) -> StudyResult:
     """Fly every scenario, match, compare, write the report; failures are collected, not raised.
 
-    Scenarios run in parallel on ``jobs`` processes (default: the machine's cores).
+    Scenarios run in parallel on ``jobs`` processes (default: the machine's cores). The folder is
+    held by a lock and owned through its manifest (:class:`~horizon_plugin.ownership.OwnedDir`):
+    a re-run removes only the files the last study made; ``force`` writes into a folder the study
+    did not make (removing nothing there). On SIGINT or SIGTERM the workers stop at a step (their
+    logs finished, marked incomplete), the finished scenarios' files are kept and listed, and the
+    interrupt is raised.
     """
+    from .ownership import OwnedDir
+
+    scripts = scripts if scripts is not None else _default_scripts()
+    owned = OwnedDir(out, "study", OWNED, force=force).acquire()
+    state = "failed"
+    try:
+        owned.remove_owned()
+        res = _run_study(owned.out, scripts, aircraft, quiet, jobs)
+        state = "complete"
+        return res
+    except KeyboardInterrupt:
+        state = "interrupted"
+        raise
+    finally:
+        with contextlib.suppress(OSError):
+            owned.write(state)
+        owned.release()
+
+
+def _default_scripts() -> list[Path]:
+    from . import cosim
+
+    return cosim.scenario_scripts()
+
+
+def _run_study(
+    out_dir: Path, scripts: list[Path], aircraft: str | None, quiet: bool, jobs: int | None
+) -> StudyResult:
     import os
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
     from tqdm import tqdm
 
-    from . import cosim
+    from .interrupts import check as check_interrupt
+    from .interrupts import stop_children, worker_init
 
-    out_dir = Path(out)
-    out_dir.mkdir(parents=True, exist_ok=True)
     (out_dir / "logs").mkdir(exist_ok=True)
-    _clean(out_dir)
-    scripts = scripts if scripts is not None else cosim.scenario_scripts()
     jobs = jobs or min(len(scripts), os.cpu_count() or 1) or 1
     results: dict[str, dict[str, Any]] = {}
     bar = tqdm(total=len(scripts), desc="study", file=sys.stderr, disable=quiet, unit="scenario")
@@ -176,16 +203,32 @@ def run_study(
     else:
         import multiprocessing
 
-        with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
+        pool = ProcessPoolExecutor(
+            jobs, mp_context=multiprocessing.get_context("spawn"), initializer=worker_init
+        )
+        try:
             futs = {pool.submit(_scenario_task, sc, out_dir, aircraft): sc for sc in scripts}
-            for fut in as_completed(futs):
-                sc = futs[fut]
-                try:
-                    results[sc.stem] = fut.result()
-                except Exception as exc:  # a worker that died
-                    results[sc.stem] = {"name": sc.stem, "failure": f"{type(exc).__name__}: {exc}"}
-                bar.set_postfix_str(sc.stem)
-                bar.update()
+            pending = set(futs)
+            while pending:
+                check_interrupt()  # SIGINT/SIGTERM to this process: stop now, not at the end
+                done, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
+                for fut in done:
+                    sc = futs[fut]
+                    try:
+                        results[sc.stem] = fut.result()
+                    except KeyboardInterrupt:  # the worker was interrupted: so is the study
+                        raise
+                    except Exception as exc:  # a worker that died
+                        results[sc.stem] = {"name": sc.stem, "failure": f"{type(exc).__name__}: {exc}"}
+                    bar.set_postfix_str(sc.stem)
+                    bar.update()
+        except BaseException:
+            for fut in futs:
+                fut.cancel()
+            stop_children()  # each stops at a step boundary, its log finished and marked incomplete
+            raise
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
     bar.close()
     ordered = [results[sc.stem] for sc in scripts]
     failures = [(r["name"], r["failure"]) for r in ordered if "failure" in r]
