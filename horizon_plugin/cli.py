@@ -320,19 +320,13 @@ def _file_out(path: str, force: bool, example: str) -> Path:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
-    from .sweep import run_sweep
+    from .sweep import load_config, run_sweep
 
+    load_config(args.config, args.max_points)  # a bad config is refused before any connection
+    _check_sweep_out(args.out)
     executor = None
-    client = None
-    if args.scheduler:
-        try:
-            from dask.distributed import Client
-        except ImportError:
-            raise UserInputError("--scheduler needs dask.distributed (pip install -e '.[dask]')") from None
-        try:
-            client = Client(args.scheduler, timeout=10)
-        except OSError as exc:
-            raise UserInputError(f"--scheduler {args.scheduler}: cannot connect ({exc})") from None
+    client = _dask_client(args) if args.scheduler is not None else None
+    if client is not None:
         executor = client.get_executor()
     try:
         rows = run_sweep(
@@ -342,6 +336,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             jobs=args.jobs,
             keep_logs=args.keep_logs,
             progress=not args.json,
+            max_points=args.max_points,
+            force=args.force,
         )
     finally:
         if client is not None:
@@ -361,6 +357,118 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         for r in failed:
             sys.stdout.write(f"  point {r['point']} failed: {r['error']}\n")
     return 1 if failed else 0
+
+
+def _check_sweep_out(path: str) -> None:
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise UserInputError(f"--out {path}: exists and is not a directory")
+    parent = p if p.exists() else next((a for a in p.absolute().parents if a.exists()), Path("/"))
+    _check_writable(parent, f"--out {path}")
+
+
+def _scheduler_address(address: str) -> tuple[str, str, int]:
+    """``tcp://HOST:PORT`` (or ``tls://``, or ``HOST:PORT``) as (scheme, host, port), or one line."""
+    from urllib.parse import urlsplit
+
+    raw = address.strip()
+    if not raw:
+        raise UserInputError("--scheduler '': expected a Dask scheduler address like tcp://127.0.0.1:8786")
+    u = urlsplit(raw if "://" in raw else "tcp://" + raw)
+    if u.scheme in ("http", "https"):
+        raise UserInputError(
+            f"--scheduler {address}: an {u.scheme}:// address is a web page (the dashboard?); expected the "
+            "scheduler's tcp://HOST:PORT or tls://HOST:PORT"
+        )
+    try:
+        port = u.port
+    except ValueError:
+        port = None
+    if u.scheme not in ("tcp", "tls") or not u.hostname or port is None or u.path not in ("", "/"):
+        raise UserInputError(f"--scheduler {address}: expected a Dask scheduler address like tcp://HOST:PORT")
+    return u.scheme, u.hostname, port
+
+
+def _is_loopback(host: str) -> bool:
+    import ipaddress
+    import socket
+
+    if host == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        try:
+            return all(ipaddress.ip_address(a[4][0]).is_loopback for a in socket.getaddrinfo(host, None))
+        except (OSError, ValueError):
+            return False
+
+
+def _probe_scheduler(address: str, host: str, port: int, timeout_s: float = 5.0) -> None:
+    """A Dask scheduler speaks first on a new TCP connection (its handshake: an 8-byte frame length);
+    refuse a server that does not (a web server, an echo, nothing) before distributed reads garbage."""
+    import socket
+    import struct
+
+    try:
+        with socket.create_connection((host, port), timeout=timeout_s) as sock:
+            head = b""
+            while len(head) < 8:
+                chunk = sock.recv(8 - len(head))
+                if not chunk:
+                    break
+                head += chunk
+    except TimeoutError:
+        raise UserInputError(
+            f"--scheduler {address}: the server there sent nothing in {timeout_s:g} s; not a Dask scheduler"
+        ) from None
+    except OSError as exc:
+        raise UserInputError(f"--scheduler {address}: cannot connect ({exc.strerror or exc})") from None
+    (n,) = struct.unpack("<Q", head) if len(head) == 8 else (0,)
+    if not 0 < n < 64 * 1024 * 1024:
+        raise UserInputError(
+            f"--scheduler {address}: the server there does not speak the Dask protocol "
+            f"(it sent {head[:8]!r}); expected a dask.distributed scheduler"
+        )
+
+
+def _dask_client(args: argparse.Namespace) -> Any:
+    """A dask.distributed Client for --scheduler, with TLS files passed as its Security; one line on
+    a bad address or a failed connection, and a warning for an unauthenticated remote scheduler."""
+    scheme, host, port = _scheduler_address(args.scheduler)
+    tls = (args.tls_ca_file, args.tls_cert_file, args.tls_key_file)
+    for flag, f in zip(("--tls-ca-file", "--tls-cert-file", "--tls-key-file"), tls):
+        if f is not None and not Path(f).is_file():
+            raise UserInputError(f"{flag} {f}: no such file")
+    try:
+        from dask.distributed import Client
+        from distributed.security import Security
+    except ImportError:
+        raise UserInputError("--scheduler needs dask.distributed (pip install -e '.[dask]')") from None
+    security = None
+    if any(tls):
+        security = Security(
+            tls_ca_file=args.tls_ca_file,
+            tls_client_cert=args.tls_cert_file,
+            tls_client_key=args.tls_key_file,
+            require_encryption=True,
+        )
+        scheme = "tls"
+    if not _is_loopback(host) and security is None:
+        sys.stderr.write(
+            f"horizon sweep: warning: the scheduler {host}:{port} is not on this machine and the connection "
+            "is neither encrypted nor authenticated: anyone who can reach it can run code on its workers "
+            "and read the results (pass --tls-ca-file, --tls-cert-file, --tls-key-file)\n"
+        )
+    if scheme == "tcp":
+        _probe_scheduler(args.scheduler, host, port)
+    try:
+        return Client(f"{scheme}://{host}:{port}", timeout=10, security=security)
+    except Exception as exc:  # OSError, TimeoutError, a server that is not a scheduler (MemoryError, ...)
+        why = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
+        raise UserInputError(
+            f"--scheduler {args.scheduler}: cannot connect to a Dask scheduler ({why})"
+        ) from None
 
 
 def cmd_export_system(args: argparse.Namespace) -> int:

@@ -39,7 +39,7 @@ import os
 import tempfile
 import xml.etree.ElementTree as ET
 from collections.abc import Callable
-from concurrent.futures import Executor, as_completed
+from concurrent.futures import Executor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -103,13 +103,23 @@ class Point:
         return hashlib.sha256(blob).hexdigest()[:16]
 
 
-def load_config(path: str | Path) -> tuple[list[Point], Path]:
-    """Parse a sweep config into points (validated; errors name the file and the key)."""
+def load_config(path: str | Path, max_points: int | None = None) -> tuple[list[Point], Path]:
+    """Parse a sweep config into points (validated; errors name the file and the key).
+
+    A grid of more than ``max_points`` points (default :data:`~horizon_plugin.limits.MAX_POINTS`)
+    is refused before it is expanded.
+    """
+    from .limits import check_points
+
     p = Path(path)
     try:
         data = tomllib.loads(p.read_text())
     except FileNotFoundError:
         raise UserInputError(f"{p}: no such sweep config") from None
+    except IsADirectoryError:
+        raise UserInputError(f"{p}: is a directory, expected a sweep config (TOML file)") from None
+    except OSError as exc:
+        raise UserInputError(f"{p}: cannot read the sweep config: {exc.strerror or exc}") from None
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise UserInputError(f"{p}: not valid TOML ({exc})") from None
     unknown_sections = set(data) - {"defaults", "grid", "point"}
@@ -117,6 +127,8 @@ def load_config(path: str | Path) -> tuple[list[Point], Path]:
         raise UserInputError(
             f"{p}: unknown section(s) {sorted(unknown_sections)}; expected defaults, grid, point"
         )
+    if not isinstance(data.get("point", []), list):
+        raise UserInputError(f"{p}: point must be an array of tables ([[point]] entries)")
     base = dict(DEFAULTS)
     base.update(_check(p, "defaults", data.get("defaults", {})))
     raw: list[dict[str, Any]] = []
@@ -124,6 +136,7 @@ def load_config(path: str | Path) -> tuple[list[Point], Path]:
         grid = _check(p, "grid", data["grid"])
         keys = sorted(grid)
         values = [v if isinstance(v, list) else [v] for v in (grid[k] for k in keys)]
+        check_points(str(p), math.prod(len(v) for v in values) + len(data.get("point", [])), max_points)
         for combo in itertools.product(*values):
             raw.append(dict(base, **dict(zip(keys, combo))))
     for i, pt in enumerate(data.get("point", [])):
@@ -158,10 +171,13 @@ def _validate(path: Path, i: int, q: dict[str, Any]) -> None:
 
     if q["kind"] not in KINDS:
         raise bad("kind", "'jsbsim' or 'ramp'")
+    for key in ("script", "aircraft"):
+        if not isinstance(q[key], str):
+            raise bad(key, "a string (a file name)" if key == "script" else "a string (an aircraft name)")
     if q["case"] not in ("a", "b"):
         raise bad("case", "'a' or 'b'")
     for key, lo, hi in (
-        ("bank_deg", 0.0, 89.0),
+        ("bank_deg", 0.0, 80.0),
         ("roll_in_time_s", 0.05, 60.0),
         ("speed_kmh", 50.0, 1500.0),
         ("eps_per_s", 0.0, 10.0),
@@ -282,6 +298,16 @@ def _write_atomic(path: Path, data: bytes) -> None:
     os.replace(tmp, path)
 
 
+#: The kinds of file a sweep writes in DIR (a foreign one of these kinds is refused unless --force).
+SWEEP_OUTPUTS = ("results.csv", "summary.png", "points/*", "logs/*")
+
+
+class PointsNotRunError(HorizonError):
+    """Points whose worker stopped (killed, or its pool broke): not stored, a re-run runs them."""
+
+    exit_status = 1
+
+
 def run_sweep(
     config: str | Path,
     out: str | Path,
@@ -290,51 +316,164 @@ def run_sweep(
     keep_logs: bool = False,
     progress: bool = True,
     on_result: Callable[[Point, dict[str, Any]], None] | None = None,
+    max_points: int | None = None,
+    force: bool = False,
 ) -> list[dict[str, Any]]:
-    """Run every point not already done; return the rows of ``results.csv`` (config order)."""
+    """Run every point not already done; return the rows of ``results.csv`` (config order).
+
+    ``DIR`` is held by a lock (a second sweep on it is refused) and marked as a sweep's folder
+    (``DIR/.horizon-sweep.json``); a folder with other files, or with the results of another
+    config, is refused unless ``force`` (nothing is ever removed). Only a point that ran to its end
+    is stored (``points/<id>.json``, ``ok`` or ``failed``); a point whose worker was interrupted or
+    killed is not, so a re-run runs it. On SIGINT or SIGTERM the workers stop at a step, the
+    finished points are kept and ``results.csv`` is written, then the interrupt is raised.
+
+    Raises
+    ------
+    PointsNotRunError
+        If workers died (not interrupted) and some points were not run.
+    """
     from concurrent.futures import ProcessPoolExecutor
 
     from tqdm import tqdm
 
-    points, _base = load_config(config)
-    out_dir = Path(out)
-    (out_dir / "points").mkdir(parents=True, exist_ok=True)
-    log_dir = out_dir / "logs" if keep_logs else None
-    if log_dir is not None:
-        log_dir.mkdir(exist_ok=True)
-    done = {p.id for p in points if (out_dir / "points" / f"{p.id}.json").is_file()}
-    todo = [p for p in points if p.id not in done]
-    own = executor is None
-    if own:
-        import multiprocessing
+    from .ownership import OwnedDir
 
-        executor = ProcessPoolExecutor(
-            jobs or os.cpu_count() or 1, mp_context=multiprocessing.get_context("spawn")
-        )
-    assert executor is not None
-    bar = tqdm(
-        total=len(points), initial=len(points) - len(todo), desc="sweep", unit="point", disable=not progress
-    )
+    points, _base = load_config(config, max_points)
+    owned = OwnedDir(out, "sweep", SWEEP_OUTPUTS, force=True).acquire()
     try:
-        futs = {executor.submit(run_point, p.params, str(log_dir) if log_dir else None): p for p in todo}
-        for fut in as_completed(futs):
-            p = futs[fut]
-            try:
-                res = fut.result()
-            except Exception as exc:  # the worker itself died
-                res = {"status": "failed", "error": f"{type(exc).__name__}: {exc}"}
-            _write_atomic(
-                out_dir / "points" / f"{p.id}.json",
-                orjson.dumps({"params": p.params, "result": res}, option=orjson.OPT_SORT_KEYS),
-            )
-            if on_result is not None:
-                on_result(p, res)
-            bar.update()
-    finally:
-        bar.close()
+        out_dir = owned.out
+        _check_same_sweep(owned, points, force)
+        (out_dir / "points").mkdir(parents=True, exist_ok=True)
+        log_dir = out_dir / "logs" if keep_logs else None
+        if log_dir is not None:
+            log_dir.mkdir(exist_ok=True)
+        owned.previous["points"] = sorted({p.id for p in points} | set(owned.previous.get("points", [])))
+        _write_marker(owned, points)
+        done = {p.id for p in points if (out_dir / "points" / f"{p.id}.json").is_file()}
+        todo = [p for p in points if p.id not in done]
+        own = executor is None
         if own:
-            executor.shutdown(cancel_futures=True)
-    return write_results(points, out_dir)
+            import multiprocessing
+
+            from .interrupts import worker_init
+            from .limits import default_jobs
+
+            executor = ProcessPoolExecutor(
+                jobs or default_jobs(),
+                mp_context=multiprocessing.get_context("spawn"),
+                initializer=worker_init,
+            )
+        assert executor is not None
+        bar = tqdm(
+            total=len(points),
+            initial=len(points) - len(todo),
+            desc="sweep",
+            unit="point",
+            disable=not progress,
+        )
+        not_run: list[tuple[Point, str]] = []
+        try:
+            _run_points(executor, todo, out_dir, log_dir, on_result, bar, not_run, own)
+        finally:
+            bar.close()
+            if own:
+                executor.shutdown(wait=True, cancel_futures=True)
+            rows = write_results(points, out_dir)
+        if not_run:
+            _p, why = not_run[0]
+            raise PointsNotRunError(
+                f"{len(not_run)} of {len(points)} points were not run (their worker stopped: {why}); "
+                f"they are not stored as failed: run the same sweep again to run them ({out_dir / 'results.csv'} "
+                f"holds the {len(rows)} finished)"
+            )
+        return rows
+    finally:
+        owned.release()
+
+
+def _check_same_sweep(owned: Any, points: list[Point], force: bool) -> None:
+    """Refuse a folder holding files, or finished results, of something other than this sweep."""
+    out = owned.out
+    if force:
+        return
+    if not owned.manifest_path.is_file():
+        present = sorted(f for f in owned.foreign)
+        if present:
+            raise UserInputError(
+                f"--out {out}: not empty ({len(present)} files, e.g. {present[0]}) and not a sweep's folder "
+                f"(no {owned.manifest_path.name}); choose a new folder, or pass --force (nothing is removed)"
+            )
+        return
+    before = set(owned.previous.get("points", []))
+    if (out / "results.csv").is_file() and before and not before & {p.id for p in points}:
+        raise UserInputError(
+            f"--out {out}: holds the finished results of another sweep (none of this config's points); "
+            "choose a new folder, or pass --force to add this sweep's results to it"
+        )
+
+
+def _write_marker(owned: Any, points: list[Point]) -> None:
+    from . import __version__
+
+    blob = orjson.dumps(
+        {"tool": "horizon sweep", "version": __version__, "points": owned.previous["points"]},
+        option=orjson.OPT_INDENT_2,
+    )
+    _write_atomic(owned.manifest_path, blob)
+
+
+def _run_points(
+    executor: Executor,
+    todo: list[Point],
+    out_dir: Path,
+    log_dir: Path | None,
+    on_result: Callable[[Point, dict[str, Any]], None] | None,
+    bar: Any,
+    not_run: list[tuple[Point, str]],
+    own: bool,
+) -> None:
+    """Submit the points and store each as it finishes; interrupted or killed work is not stored."""
+    from concurrent.futures import FIRST_COMPLETED, CancelledError, wait
+
+    from .interrupts import check as check_interrupt
+    from .interrupts import stop_children
+
+    futs = {executor.submit(run_point, p.params, str(log_dir) if log_dir else None): p for p in todo}
+    pending = set(futs)
+    interrupt: BaseException | None = None
+    try:
+        while pending:
+            check_interrupt()  # SIGINT/SIGTERM to this process: stop now, not at the end
+            done, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
+            for fut in done:
+                p = futs[fut]
+                try:
+                    res = fut.result()
+                except KeyboardInterrupt as exc:  # the worker got the signal (a group SIGTERM)
+                    interrupt = interrupt or exc
+                    continue
+                except (Exception, CancelledError) as exc:  # the worker died: not the point's failure
+                    not_run.append((p, f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__))
+                    continue
+                if not isinstance(res, dict) or "status" not in res:
+                    not_run.append((p, f"the worker returned {type(res).__name__}"))
+                    continue
+                _write_atomic(
+                    out_dir / "points" / f"{p.id}.json",
+                    orjson.dumps({"params": p.params, "result": res}, option=orjson.OPT_SORT_KEYS),
+                )
+                if on_result is not None:
+                    on_result(p, res)
+                bar.update()
+            if interrupt is not None:
+                raise interrupt
+    except BaseException:
+        for fut in pending:
+            fut.cancel()
+        if own:
+            stop_children()  # each stops at a step boundary; its point is not stored
+        raise
 
 
 def write_results(points: list[Point], out_dir: Path) -> list[dict[str, Any]]:
