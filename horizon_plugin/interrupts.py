@@ -66,6 +66,11 @@ def _watch_parent(parent_pid: int, grace_s: float) -> None:
     os._exit(1)
 
 
+def _worker_handler(signum: int, frame: Any) -> None:
+    if not _pending:
+        _pending.append(signum)
+
+
 def worker_init(grace_s: float = 10.0) -> None:
     """Initializer of pool workers: signals deferred to step boundaries, and death with the parent.
 
@@ -77,7 +82,11 @@ def worker_init(grace_s: float = 10.0) -> None:
     import os
     import threading
 
-    install()
+    _pending.clear()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        # in a worker a second signal (the group's and the parent's) must not break the first's
+        # orderly stop: each only marks the stop, honoured at the next step boundary
+        signal.signal(sig, _worker_handler)
     threading.Thread(target=_watch_parent, args=(os.getppid(), grace_s), daemon=True).start()
 
 

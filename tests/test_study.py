@@ -129,17 +129,17 @@ def test_report_numbers_equal_those_from_the_reader_api(short_study):
     assert {r["scenario"] for r in data["summary"]} == {"entry", "turn_360_25deg"}
 
 
-def test_study_rerun_overwrites_cleanly(short_study, tmp_path):
-    # a stray file of the study's kind from an earlier run is removed; other files are kept
-    copy = tmp_path / "copy"
-    shutil.copytree(short_study, copy)
-    (copy / "stale.png").write_bytes(b"old")
-    (copy / "notes.txt").write_text("mine")
-    from horizon_plugin.study import _clean
-
-    _clean(copy)
-    assert not (copy / "stale.png").exists() and (copy / "notes.txt").exists()
-    assert not list((copy / "logs").glob("*.mcap"))
+def test_study_owns_its_files_through_its_manifest(short_study):
+    # every file the study made is listed in its manifest (a re-run removes those and nothing else;
+    # tests/test_no_data_lost.py runs that)
+    m = json.loads((short_study / ".horizon-study.json").read_text())
+    made = {
+        p.relative_to(short_study).as_posix()
+        for p in short_study.rglob("*")
+        if p.is_file() and not p.name.startswith(".horizon-study")
+    }
+    assert m["state"] == "complete" and set(m["files"]) == made and not m["foreign"]
+    assert "report.md" in made and "logs/entry.mcap" in made
 
 
 def test_compare_cli_on_a_jsbsim_log(short_study, tmp_path):
