@@ -43,6 +43,7 @@ def describe(path: str | Path) -> dict[str, Any]:
         "dt_s": log.dt_s,
         "attachments": sorted(log.attachments),
         "metadata": log.metadata,
+        "unverified": list(log.unverified),
         "summary": {
             **summary.to_dict(),
             "max_abs_roll_error_deg": math.degrees(float(np.max(np.abs(hor["roll_error_rad"])))),
@@ -63,6 +64,8 @@ def to_text(d: dict[str, Any]) -> str:
     for ch in d["channels"]:
         lines.append(f"  {ch['topic']:<10} {ch['messages']:>8} messages  {ch['rate_hz']:8.2f} Hz")
     lines.append("attachments: " + ", ".join(d["attachments"]))
+    for what in d.get("unverified", []):
+        lines.append(f"not verified: {what}")
     lines.append("metadata:")
     for k, v in d["metadata"].items():
         lines.append(f"  {k}: {v}")

@@ -798,6 +798,8 @@ class LogData:
     log_time_ns: dict[str, np.ndarray]
     attachments: dict[str, bytes]
     complete: bool
+    #: What the reader could not verify of a complete log (see :class:`ScanResult`).
+    unverified: tuple[str, ...] = ()
 
     def topic(self, name: str) -> dict[str, np.ndarray]:
         """A topic's columns, named as the fields; raises a one-line error if absent."""
@@ -950,7 +952,8 @@ def read_log(path: str | Path, topics: Sequence[str] | None = None, allow_trunca
     _check_run(p, run)
     cols, counts, times = _decode_messages(p, res, topics)
     _check_columns(p, cols, res.complete)
-    return LogData(p, run, meta, cols, counts, times, {a.name: a.data for a in res.attachments}, res.complete)
+    atts = {a.name: a.data for a in res.attachments}
+    return LogData(p, run, meta, cols, counts, times, atts, res.complete, tuple(res.unverified))
 
 
 def _check_run(p: Path, run: dict[str, Any]) -> None:
