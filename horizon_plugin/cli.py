@@ -411,7 +411,11 @@ def _probe_scheduler(address: str, host: str, port: int, timeout_s: float = 5.0)
     import struct
 
     try:
-        with socket.create_connection((host, port), timeout=timeout_s) as sock:
+        sock = socket.create_connection((host, port), timeout=timeout_s)
+    except OSError as exc:
+        raise UserInputError(f"--scheduler {address}: cannot connect ({exc.strerror or exc})") from None
+    try:
+        with sock:
             head = b""
             while len(head) < 8:
                 chunk = sock.recv(8 - len(head))

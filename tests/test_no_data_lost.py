@@ -273,6 +273,46 @@ def test_a_signalled_sweep_stores_no_unfinished_point_and_leaves_no_worker(tmp_p
     assert all(r["status"] == "ok" for r in _points(out))  # nothing interrupted stored as failed
 
 
+def _workers(sid: int, main: int) -> list[int]:
+    """The sweep's pool workers: its session's Python processes other than the main one."""
+    out = []
+    for pid in _session_alive(sid):
+        try:
+            cmd = Path(f"/proc/{pid}/cmdline").read_bytes()
+        except OSError:
+            continue
+        if pid != main and b"spawn_main" in cmd:
+            out.append(pid)
+    return out
+
+
+@pytest.mark.parametrize("how", ["group_sigterm", "worker_sigkill"])
+def test_unfinished_points_are_re_run_by_a_resume(tmp_path, how):
+    # a group SIGTERM (systemd, docker, Slurm) or a worker killed (BrokenProcessPool): the
+    # unfinished points are not stored, failed or otherwise; the same command runs them
+    cfg = tmp_path / "s.toml"
+    cfg.write_text('[grid]\nkind = "ramp"\nbank_deg = [10, 15, 20, 25]\nduration_s = 600\n')
+    out = tmp_path / "out"
+    proc = _start("sweep", str(cfg), "--out", str(out), "-j", "2")
+    _wait_for(lambda: len(_workers(proc.pid, proc.pid)) == 2, 60)
+    time.sleep(1.5)
+    if how == "group_sigterm":
+        os.killpg(proc.pid, signal.SIGTERM)
+    else:
+        os.kill(_workers(proc.pid, proc.pid)[0], signal.SIGKILL)
+    _out, err = proc.communicate(timeout=120)
+    assert "Traceback" not in err, err
+    if how == "group_sigterm":
+        assert proc.returncode == 143, err
+    else:
+        assert proc.returncode == 1 and "not stored as failed" in err, err
+    stored = _points(out)
+    assert len(stored) < 4 and all(r["status"] == "ok" for r in stored)
+    p = horizon("sweep", str(cfg), "--out", str(out), "-j", "2", timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert len(_points(out)) == 4 and all(r["status"] == "ok" for r in _points(out))
+
+
 def test_study_interrupted_leaves_no_unmarked_partial(tmp_path):
     d = tmp_path / "scripts"
     d.mkdir()
@@ -482,3 +522,20 @@ def test_remote_scheduler_without_security_is_warned_about(tmp_path):
         "sweep", str(cfg), "--out", "o", "--scheduler", "tls://0.0.0.0:1", "--tls-ca-file", "nope.pem"
     )
     one_line(p, 2, "--tls-ca-file")
+
+
+def test_a_real_scheduler_on_127_0_0_1_passes_the_checks(tmp_path):
+    distributed = pytest.importorskip("dask.distributed")
+    cfg = tmp_path / "s.toml"
+    cfg.write_text(SWEEP.format(d=3))
+    with distributed.LocalCluster(
+        n_workers=1,
+        threads_per_worker=1,
+        processes=False,
+        dashboard_address=None,
+        host="127.0.0.1",
+        protocol="tcp",
+    ) as cluster:
+        p = horizon("sweep", str(cfg), "--out", "o", "--scheduler", cluster.scheduler_address, "--json")
+    assert p.returncode == 0 and "warning" not in p.stderr, p.stderr
+    assert json.loads(p.stdout)["points"] == 2
