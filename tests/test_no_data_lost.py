@@ -18,7 +18,7 @@ import time
 from pathlib import Path
 
 import pytest
-from helpers import SCRIPTS, horizon, rewrite_log
+from helpers import INIT_FILE, SCRIPTS, horizon, rewrite_log
 
 from horizon_plugin import interrupts, mcaplog, ramp
 from horizon_plugin.instrument import HorizonParams
@@ -45,7 +45,7 @@ def seed(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def _script(tmp_path: Path, name: str, old: str, new: str) -> Path:
-    shutil.copy(SCRIPTS / "init_300kmh_2000m.xml", tmp_path)
+    shutil.copy(INIT_FILE, tmp_path)
     f = tmp_path / name
     f.write_text(ENTRY.read_text().replace(old, new))
     return f
