@@ -24,7 +24,7 @@ from horizon_plugin.ramp import RampSpec, samples
 from horizon_plugin.samples import FdmSample
 
 t_import_start_s = time.perf_counter()
-from horizon_plugin import kernel  # noqa: E402  (numba is imported and the step loaded or compiled here)
+from horizon_plugin import compiled, kernel  # noqa: E402  (numba is imported and the step loaded or compiled here)
 
 KERNEL_IMPORT_S = time.perf_counter() - t_import_start_s
 
@@ -37,7 +37,7 @@ def _inputs(log_path: str | None, steps: int) -> tuple[list[FdmSample], float]:
     return list(samples(spec))[:steps], spec.dt_s
 
 
-def per_call_us(instrument: GyroHorizon | kernel.CompiledGyroHorizon, rows: list[tuple[float, ...]]) -> float:
+def per_call_us(instrument: GyroHorizon | compiled.CompiledGyroHorizon, rows: list[tuple[float, ...]]) -> float:
     """Median cost of one ``step`` call from Python over the rows, microseconds."""
     step = instrument.step
     runs = []
@@ -69,7 +69,7 @@ def main() -> None:
         "kernel_import_s": KERNEL_IMPORT_S,
     }
     t0 = time.perf_counter()
-    comp = kernel.CompiledGyroHorizon()
+    comp = compiled.CompiledGyroHorizon()
     comp.step(*rows[0])
     res["first_compiled_call_s"] = time.perf_counter() - t0
     res["pure_step_us"] = per_call_us(GyroHorizon(), rows)

@@ -227,7 +227,7 @@ def long_turn(
     m = match(s, METHOD_LSQ, duration_s=duration_s)
     spec = replace(m.spec, dt_s=dt_s)
     col = Collector(keep_all=True)
-    from .kernel import make_instrument
+    from .compiled import make_instrument
 
     drive(samples(spec), instrument_step(make_instrument(p)), dt_s, [col])
     run = {**run_description(spec, p), **m.description(), "matched_to": s.name}

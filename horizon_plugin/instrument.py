@@ -390,7 +390,7 @@ class GyroHorizon:
             or dt_s < 0
         ):
             raise ValueError(
-                _bad_input_message(
+                bad_input_message(
                     dt_s,
                     turn_rate_rad_s,
                     specific_force_x_m_s2,
@@ -488,7 +488,7 @@ _INPUT_FIELDS = (
 )
 
 
-def _bad_input_message(*values: float) -> str:
+def bad_input_message(*values: float) -> str:
     for name, value in zip(_INPUT_FIELDS, values):
         if not math.isfinite(value):
             return f"instrument input {name} = {value!r}: expected a finite number"

@@ -13,11 +13,11 @@ every step for the output. They are the first RK4 stage's angles and the start o
 switching functions, the same floating-point values the reference computes again, so results
 are unchanged while each step makes two to four fewer ``atan2`` calls.
 
-:class:`CompiledGyroHorizon` is a drop-in for :class:`~horizon_plugin.instrument.GyroHorizon`
-(same constructor, ``step``, ``reset``, ``spin_axis``, ``tumbled``, ``params``);
-:func:`make_instrument` returns it, or the pure-Python reference when numba is not installed or
-the environment sets ``HORIZON_PURE_PYTHON=1``. :func:`batch_loop` runs many parameter sets over
-one flight's inputs on the same per-step function (:mod:`horizon_plugin.batch`).
+:class:`~horizon_plugin.compiled.CompiledGyroHorizon` steps on :func:`step_state`, a drop-in
+for :class:`~horizon_plugin.instrument.GyroHorizon`; :func:`~horizon_plugin.compiled.make_instrument`
+returns it, or the pure-Python reference when numba is not installed or the environment sets
+``HORIZON_PURE_PYTHON=1``. :func:`~horizon_plugin.batch.batch_loop` runs many parameter sets over
+one flight's inputs on the same per-step functions.
 
 Compilation is cached on disk (``cache=True``): numba writes its cache beside this file in
 ``__pycache__`` when that directory is writable, else in a user-wide directory
@@ -34,16 +34,32 @@ from typing import Any
 
 import numpy as np
 
-from .instrument import REGIMES, GyroHorizon, HorizonOutput, HorizonParams, _bad_input_message
+from .instrument import HorizonParams
 
 __all__ = [
     "COMPILED",
+    "PARAMS_SIZE",
+    "PI",
     "PURE_PYTHON_ENV",
-    "CompiledGyroHorizon",
-    "batch_loop",
-    "make_instrument",
+    "P_ALPHA",
+    "P_EPS",
+    "P_PLIM",
+    "P_RLIM",
+    "STATE_SIZE",
+    "STOP_MARGIN",
+    "S_X",
+    "S_Y",
+    "S_Z",
+    "TILT_MARGIN",
+    "TUMBLED",
+    "T_X",
+    "T_Y",
+    "integrate",
+    "jit",
+    "latch",
     "params_array",
     "step_state",
+    "stops",
 ]
 
 #: Set this environment variable to ``1`` to force the pure-Python reference (numba is then not imported).
@@ -64,7 +80,7 @@ if not _FORCED_PURE:
 COMPILED = _njit is not None
 
 
-def _jit(*sig: str) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
+def jit(*sig: str) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
     """``numba.njit(sig, cache=True)`` when numba is available, else the function itself."""
 
     def deco(fn: Callable[..., Any]) -> Callable[..., Any]:
@@ -89,9 +105,9 @@ PREV_W, PREV_AX, PREV_AY, PREV_ERECT = 7, 8, 9, 10  #: previous heading rate, ap
 STATE_SIZE = 11
 
 #: Margin of the batch's "certainly inside the gimbal stops" test (sine of pitch, relative tangent of roll).
-_STOP_MARGIN = 1e-6
+STOP_MARGIN = 1e-6
 #: Margin of the batch's "certainly below the largest tilt" test (sine of the angle between them).
-_TILT_MARGIN = 1e-12
+TILT_MARGIN = 1e-12
 
 # parameter layout (float64 array)
 P_EPS, P_ALPHA, P_FMIN, P_PLIM, P_RLIM = 0, 1, 2, 3, 4
@@ -116,7 +132,7 @@ def params_array(params: HorizonParams) -> np.ndarray:
 # -- the equations (the reference's, operation for operation) -------------------------------
 
 
-@_jit()
+@jit()
 def _wrap(angle_rad: float) -> float:
     """Wrap an angle to [-pi, pi) (``instrument._wrap``)."""
     if -PI <= angle_rad < PI:
@@ -124,7 +140,7 @@ def _wrap(angle_rad: float) -> float:
     return (angle_rad + PI) % TWO_PI - PI
 
 
-@_jit()
+@jit()
 def _rate(
     sx: float,
     sy: float,
@@ -156,7 +172,7 @@ def _rate(
     return (oy * sz - w_rad_s * sy, w_rad_s * sx - ox * sz, ox * sy - oy * sx)
 
 
-@_jit()
+@jit()
 def _rk4(
     sx: float,
     sy: float,
@@ -213,8 +229,8 @@ def _rk4(
     return nx * n, ny * n, nz * n
 
 
-@_jit()
-def _integrate(
+@jit()
+def integrate(
     sx: float,
     sy: float,
     sz: float,
@@ -270,8 +286,8 @@ def _integrate(
     return nx, ny, nz, ntx, nty
 
 
-@_jit()
-def _stops(
+@jit()
+def stops(
     sx: float,
     sy: float,
     sz: float,
@@ -318,8 +334,8 @@ def _stops(
     return sx, sy, sz, tx_rad, ty_rad, hit_stop, ind_roll, ind_pitch
 
 
-@_jit()
-def _latch(
+@jit()
+def latch(
     tumbled: bool,
     hit_stop: bool,
     erect: bool,
@@ -345,7 +361,7 @@ def _latch(
     return tumbled, x_sat, y_sat
 
 
-@_jit()
+@jit()
 def _advance(
     sx: float,
     sy: float,
@@ -376,21 +392,21 @@ def _advance(
     flag, the indicated roll and pitch, and the two saturation flags.
     """
     if h_s > 0.0:
-        sx, sy, sz, tx_rad, ty_rad = _integrate(
+        sx, sy, sz, tx_rad, ty_rad = integrate(
             sx, sy, sz, tx_rad, ty_rad, h_s, w0_rad_s, ax0_rad, ay0_rad, w1_rad_s, ax1_rad, ay1_rad, erect,
             eps_per_s, alpha_rad,
         )  # fmt: skip
-    sx, sy, sz, tx_rad, ty_rad, hit_stop, ind_roll, ind_pitch = _stops(
+    sx, sy, sz, tx_rad, ty_rad, hit_stop, ind_roll, ind_pitch = stops(
         sx, sy, sz, tx_rad, ty_rad, cphi, sphi, cth, sth, pitch_limit_rad, roll_limit_rad
     )
-    tumbled, x_sat, y_sat = _latch(tumbled, hit_stop, erect, tx_rad, ty_rad, ax1_rad, ay1_rad, alpha_rad)
+    tumbled, x_sat, y_sat = latch(tumbled, hit_stop, erect, tx_rad, ty_rad, ax1_rad, ay1_rad, alpha_rad)
     return sx, sy, sz, tx_rad, ty_rad, tumbled, ind_roll, ind_pitch, x_sat, y_sat
 
 
 # -- one instrument's step (CompiledGyroHorizon) ---------------------------------------------
 
 
-@_jit(
+@jit(
     "UniTuple(float64, 14)(float64[::1], float64[::1], float64, float64, float64, float64, float64, float64, float64)"
 )
 def step_state(
@@ -487,271 +503,3 @@ def step_state(
         sy,
         sz,
     )
-
-
-class CompiledGyroHorizon:
-    """The gyro horizon on the compiled step: a drop-in for :class:`~horizon_plugin.instrument.GyroHorizon`.
-
-    Parameters
-    ----------
-    params
-        Instrument parameters; the paper's defaults if omitted.
-    spin_axis
-        Initial spin axis (right, forward, up) in the heading frame; erect by default. It is
-        normalized.
-
-    Notes
-    -----
-    Same constructor, :meth:`step`, :meth:`reset`, :attr:`spin_axis` and :attr:`tumbled` as the
-    reference, and the same outputs to rounding of the transcendental functions (tested to
-    1e-12 rad). Without numba the same functions run interpreted (slowly); use
-    :func:`make_instrument` to get the reference there instead.
-    """
-
-    __slots__ = ("_p", "_state", "params")
-
-    def __init__(
-        self,
-        params: HorizonParams | None = None,
-        spin_axis: tuple[float, float, float] = (0.0, 0.0, 1.0),
-    ) -> None:
-        self.params = params if params is not None else HorizonParams()
-        self._p = params_array(self.params)
-        # the reference's validation and normalization of the spin axis
-        sx, sy, sz = GyroHorizon(self.params, spin_axis).spin_axis
-        self._state = np.zeros(STATE_SIZE, dtype=np.float64)
-        self._state[S_X : S_Z + 1] = (sx, sy, sz)
-        self._state[T_X] = math.atan2(sx, sz)
-        self._state[T_Y] = math.atan2(sy, sz)
-
-    @property
-    def spin_axis(self) -> tuple[float, float, float]:
-        """The spin axis (right, forward, up) in the heading frame, unit."""
-        s = self._state
-        return (float(s[S_X]), float(s[S_Y]), float(s[S_Z]))
-
-    @property
-    def tumbled(self) -> bool:
-        """True while the gyro is tumbled (latched at a gimbal stop, cleared on re-erection)."""
-        return bool(self._state[TUMBLED] != 0.0)
-
-    @tumbled.setter
-    def tumbled(self, value: bool) -> None:
-        self._state[TUMBLED] = 1.0 if value else 0.0
-
-    def reset(self, spin_axis: tuple[float, float, float] = (0.0, 0.0, 1.0)) -> None:
-        """Cage and release the gyro: set the spin axis and clear ``tumbled``."""
-        self.__init__(self.params, spin_axis)  # type: ignore[misc]
-
-    def step(
-        self,
-        dt_s: float,
-        turn_rate_rad_s: float,
-        specific_force_x_m_s2: float,
-        specific_force_y_m_s2: float,
-        specific_force_z_m_s2: float,
-        roll_rad: float,
-        pitch_rad: float,
-    ) -> HorizonOutput:
-        """Advance the gyro by ``dt_s`` and return what it indicates (:meth:`GyroHorizon.step`).
-
-        Parameters
-        ----------
-        dt_s
-            Step, s (> 0; 0 only re-evaluates the indication).
-        turn_rate_rad_s
-            True heading rate, rad/s, positive to the right.
-        specific_force_x_m_s2, specific_force_y_m_s2, specific_force_z_m_s2
-            Specific force in body axes (forward, right, down), accelerometer sign, at the end
-            of the step.
-        roll_rad, pitch_rad
-            True Euler roll and pitch at the end of the step.
-
-        Raises
-        ------
-        ValueError
-            If an input is NaN or infinite (naming the field), or ``dt_s < 0``: the reference's
-            message, and the state is left as it was.
-        """
-        r = step_state(
-            self._state,
-            self._p,
-            dt_s,
-            turn_rate_rad_s,
-            specific_force_x_m_s2,
-            specific_force_y_m_s2,
-            specific_force_z_m_s2,
-            roll_rad,
-            pitch_rad,
-        )
-        if r[0] != 0.0:
-            raise ValueError(
-                _bad_input_message(
-                    dt_s,
-                    turn_rate_rad_s,
-                    specific_force_x_m_s2,
-                    specific_force_y_m_s2,
-                    specific_force_z_m_s2,
-                    roll_rad,
-                    pitch_rad,
-                )
-            )
-        return HorizonOutput(
-            r[1],
-            r[2],
-            r[3],
-            r[4],
-            r[5],
-            r[6],
-            r[7],
-            r[8],
-            REGIMES[int(r[9])],
-            r[10] != 0.0,
-            (r[11], r[12], r[13]),
-        )
-
-
-def make_instrument(
-    params: HorizonParams | None = None, spin_axis: tuple[float, float, float] = (0.0, 0.0, 1.0)
-) -> GyroHorizon | CompiledGyroHorizon:
-    """The fastest available gyro horizon: compiled, or the pure-Python reference.
-
-    The reference is returned when numba is not installed or ``HORIZON_PURE_PYTHON=1`` is set.
-
-    Parameters
-    ----------
-    params
-        Instrument parameters; the paper's defaults if omitted.
-    spin_axis
-        Initial spin axis (right, forward, up) in the heading frame.
-    """
-    if COMPILED:
-        return CompiledGyroHorizon(params, spin_axis)
-    return GyroHorizon(params, spin_axis)
-
-
-# -- many parameter sets over one flight (batch.replay_batch) ---------------------------------
-
-
-@_jit()  # compiled (or loaded from the cache) on its first call, not when the module loads
-def batch_loop(
-    dt_s: float,
-    turn_rate_rad_s: np.ndarray,
-    av_x_rad: np.ndarray,
-    av_y_rad: np.ndarray,
-    erect: np.ndarray,
-    roll_rad: np.ndarray,
-    pitch_rad: np.ndarray,
-    params: np.ndarray,
-    want_row: np.ndarray,
-    record: bool,
-    tilt_at_rad: np.ndarray,
-    max_tilt_rad: np.ndarray,
-    tumbled_out: np.ndarray,
-    rec_roll_rad: np.ndarray,
-    rec_pitch_rad: np.ndarray,
-    rec_tilt_rad: np.ndarray,
-) -> None:
-    """Every parameter set (a row of ``params``, :func:`params_array`'s layout) over every step.
-
-    The per-step inputs are the apparent-vertical angles and the rest as
-    :func:`horizon_plugin.batch.prepare` computes them; the first step only evaluates (dt = 0),
-    as the scalar replay does. ``want_row[k]`` is the row of ``tilt_at_rad`` that step ``k``
-    fills, or -1. With ``record`` the indication and tilt of every step are written to the
-    ``(steps, N)`` arrays ``rec_*``. Outputs are written in place.
-    """
-    steps = turn_rate_rad_s.shape[0]
-    n_sets = params.shape[0]
-    eps = np.ascontiguousarray(params[:, P_EPS])
-    alpha = np.ascontiguousarray(params[:, P_ALPHA])
-    plim = np.ascontiguousarray(params[:, P_PLIM])
-    rlim = np.ascontiguousarray(params[:, P_RLIM])
-    # conservative bounds for "certainly inside both gimbal stops" (see below)
-    sin_plim = np.empty(n_sets)
-    tan_rlim = np.empty(n_sets)
-    roll_mode = np.empty(n_sets, dtype=np.int64)
-    for i in range(n_sets):
-        sin_plim[i] = math.sin(plim[i]) - _STOP_MARGIN
-        tan_rlim[i] = math.tan(rlim[i]) * (1.0 - _STOP_MARGIN) if rlim[i] <= 1.5 else 0.0
-        roll_mode[i] = 1 if rlim[i] >= 0.5 * PI + _STOP_MARGIN else (2 if rlim[i] <= 1.5 else 0)
-    cphi = np.empty(steps)
-    sphi = np.empty(steps)
-    cth = np.empty(steps)
-    sth = np.empty(steps)
-    for k in range(steps):
-        cphi[k] = math.cos(roll_rad[k])
-        sphi[k] = math.sin(roll_rad[k])
-        cth[k] = math.cos(pitch_rad[k])
-        sth[k] = math.sin(pitch_rad[k])
-    for i in range(n_sets):
-        eps_i = eps[i]
-        alpha_i = alpha[i]
-        plim_i = plim[i]
-        rlim_i = rlim[i]
-        sin_plim_i = sin_plim[i]
-        tan_rlim_i = tan_rlim[i]
-        mode = roll_mode[i]
-        x, y, z = 0.0, 0.0, 1.0
-        ax_ = math.atan2(x, z)
-        ay_ = math.atan2(y, z)
-        tum = False
-        max_tilt = 0.0
-        rho_at_max = 0.0  # sqrt(sx^2 + sy^2) and sz where the largest tilt so far was
-        sz_at_max = 1.0
-        w0 = ax0 = ay0 = 0.0
-        prev_erect = False
-        for k in range(steps):
-            w1 = turn_rate_rad_s[k]
-            ax1 = av_x_rad[k]
-            ay1 = av_y_rad[k]
-            e = erect[k]
-            if k == 0 or prev_erect != e:
-                w0, ax0, ay0 = w1, ax1, ay1
-            if k > 0:
-                x, y, z, ax_, ay_ = _integrate(
-                    x, y, z, ax_, ay_, dt_s, w0, ax0, ay0, w1, ax1, ay1, e, eps_i, alpha_i
-                )
-            w0, ax0, ay0, prev_erect = w1, ax1, ay1, e
-            c_phi, s_phi, c_th, s_th = cphi[k], sphi[k], cth[k], sth[k]
-            # The indication is needed only to record it or to find a gimbal stop: a spin axis
-            # certainly inside both stops (by a margin far above rounding) skips the atan2 and
-            # asin, with the same result (no stop: the spin axis and the latch are unchanged).
-            inside = False
-            if not record:
-                w_x = c_th * y + s_th * z
-                if abs(w_x) < sin_plim_i:
-                    w_z = s_th * y - c_th * z
-                    u_y = c_phi * x + s_phi * w_z
-                    u_z = -s_phi * x + c_phi * w_z
-                    if mode == 1:
-                        inside = -u_z >= 0.0
-                    elif mode == 2:
-                        inside = -u_z > 0.0 and abs(u_y) < tan_rlim_i * -u_z
-            if inside:
-                ind_roll = ind_pitch = 0.0
-                hit = False
-            else:
-                x, y, z, ax_, ay_, hit, ind_roll, ind_pitch = _stops(
-                    x, y, z, ax_, ay_, c_phi, s_phi, c_th, s_th, plim_i, rlim_i
-                )
-            if tum or hit:
-                tum, _, _ = _latch(tum, hit, e, ax_, ay_, ax1, ay1, alpha_i)
-            # The tilt is needed to record it, at a chosen time, or when it may be a new largest:
-            # a tilt certainly below the largest (the sine of the angle between the two, by the
-            # cross product, below -1e-12) cannot change it and skips the atan2.
-            rho = math.sqrt(x * x + y * y)
-            row = want_row[k]
-            if record or row >= 0 or rho * sz_at_max - z * rho_at_max > -_TILT_MARGIN:
-                tilt = math.atan2(rho, z)
-                if tilt > max_tilt:
-                    max_tilt = tilt
-                    rho_at_max = rho
-                    sz_at_max = z
-                if row >= 0:
-                    tilt_at_rad[row, i] = tilt
-                if record:
-                    rec_roll_rad[k, i] = ind_roll
-                    rec_pitch_rad[k, i] = ind_pitch
-                    rec_tilt_rad[k, i] = tilt
-        max_tilt_rad[i] = max_tilt
-        tumbled_out[i] = tum

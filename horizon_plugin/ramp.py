@@ -256,7 +256,7 @@ def run_ramp(
     from .mcaplog import LogWriter
 
     params = params if params is not None else HorizonParams()
-    from .kernel import make_instrument
+    from .compiled import make_instrument
 
     step = instrument_step(make_instrument(params))
     col = Collector()

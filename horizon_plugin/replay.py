@@ -135,7 +135,7 @@ def run_instrument(
         One output per /fdm message.
     """
     col = Collector(keep_all=True)
-    from .kernel import make_instrument
+    from .compiled import make_instrument
 
     drive(iter_fdm_samples(log), instrument_step(make_instrument(params)), log.dt_s, [col, *sinks])
     return col.out

@@ -24,7 +24,7 @@ from helpers import SCRIPTS
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from horizon_plugin import batch, kernel, mcaplog, ramp
+from horizon_plugin import batch, compiled, kernel, mcaplog, ramp
 from horizon_plugin.instrument import GyroHorizon, HorizonOutput, HorizonParams
 from horizon_plugin.runner import step_instrument
 
@@ -65,7 +65,7 @@ def max_diff(ref: list[HorizonOutput], comp: list[HorizonOutput]) -> float:
 
 def run_both(params: HorizonParams, samples, dt_s: float) -> tuple[list[HorizonOutput], list[HorizonOutput]]:
     """The reference and the compiled instrument on the same samples, as a producer steps them."""
-    ref, comp = GyroHorizon(params), kernel.CompiledGyroHorizon(params)
+    ref, comp = GyroHorizon(params), compiled.CompiledGyroHorizon(params)
     samples = list(samples)
     return (
         [step_instrument(ref, k, dt_s, s) for k, s in enumerate(samples)],
@@ -154,7 +154,7 @@ params_strategy = st.builds(
 @given(params=params_strategy, spin_axis=axis, steps=st.lists(step_strategy, min_size=1, max_size=40))
 def test_any_inputs_equal_reference(params, spin_axis, steps):
     # free fall, inverted, vertical, tumbling, wraps, large steps: every output, every step
-    ref, comp = GyroHorizon(params, spin_axis), kernel.CompiledGyroHorizon(params, spin_axis)
+    ref, comp = GyroHorizon(params, spin_axis), compiled.CompiledGyroHorizon(params, spin_axis)
     assert comp.spin_axis == ref.spin_axis
     outs_r = [ref.step(*s) for s in steps]
     outs_c = [comp.step(*s) for s in steps]
@@ -174,7 +174,7 @@ def test_bad_input_raises_the_reference_message_and_keeps_the_state(good, field,
         bad = math.nan  # a negative value is only bad as a step
     args = list(good)
     args[field] = bad
-    ref, comp = GyroHorizon(), kernel.CompiledGyroHorizon()
+    ref, comp = GyroHorizon(), compiled.CompiledGyroHorizon()
     ref.step(*good)
     comp.step(*good)
     with pytest.raises(ValueError) as er:
@@ -190,9 +190,9 @@ def test_nan_message_names_the_field():
     with pytest.raises(
         ValueError, match=r"instrument input specific_force_y_m_s2 = nan: expected a finite number"
     ):
-        kernel.CompiledGyroHorizon().step(0.01, 0.0, 0.0, math.nan, -9.8, 0.0, 0.0)
+        compiled.CompiledGyroHorizon().step(0.01, 0.0, 0.0, math.nan, -9.8, 0.0, 0.0)
     with pytest.raises(ValueError, match=r"dt_s = -0.5: expected a step >= 0 s"):
-        kernel.CompiledGyroHorizon().step(-0.5, 0.0, 0.0, 0.0, -9.8, 0.0, 0.0)
+        compiled.CompiledGyroHorizon().step(-0.5, 0.0, 0.0, 0.0, -9.8, 0.0, 0.0)
 
 
 # -- the drop-in's API ------------------------------------------------------------------------
@@ -200,7 +200,7 @@ def test_nan_message_names_the_field():
 
 def test_drop_in_api():
     p = HorizonParams(pitch_limit_rad=math.radians(1.0))
-    gh = kernel.CompiledGyroHorizon(p, spin_axis=(0.0, 0.0, 2.0))
+    gh = compiled.CompiledGyroHorizon(p, spin_axis=(0.0, 0.0, 2.0))
     assert gh.params is p and gh.spin_axis == (0.0, 0.0, 1.0) and gh.tumbled is False
     out = gh.step(0.01, 0.0, 0.0, 0.0, -9.8, 0.0, math.radians(5.0))  # nose 5 deg up: past the 1 deg stop
     assert out.tumbled and gh.tumbled and isinstance(out.regime, str) and len(out.spin_axis) == 3
@@ -212,10 +212,10 @@ def test_drop_in_api():
     gh.tumbled = True
     assert gh.tumbled
     with pytest.raises(ValueError, match="spin_axis"):
-        kernel.CompiledGyroHorizon(spin_axis=(0.0, 0.0, 0.0))
-    assert isinstance(kernel.make_instrument(p), kernel.CompiledGyroHorizon)
+        compiled.CompiledGyroHorizon(spin_axis=(0.0, 0.0, 0.0))
+    assert isinstance(compiled.make_instrument(p), compiled.CompiledGyroHorizon)
     # integer arguments are accepted like floats
-    assert kernel.CompiledGyroHorizon().step(0, 0, 0, 0, -10, 0, 0).regime == "I"
+    assert compiled.CompiledGyroHorizon().step(0, 0, 0, 0, -10, 0, 0).regime == "I"
 
 
 def test_pure_python_switch_and_interpreted_kernel():
@@ -223,22 +223,22 @@ def test_pure_python_switch_and_interpreted_kernel():
     # kernel's functions run interpreted with the same results
     code = (
         "import sys, math\n"
-        "from horizon_plugin import kernel, ramp\n"
+        "from horizon_plugin import compiled, kernel, ramp\n"
         "from horizon_plugin.instrument import GyroHorizon\n"
         "spec = ramp.RampSpec(0.05, 'b', 25.0, duration_s=3.0, lead_in_s=0.5)\n"
-        "a, b = GyroHorizon(), kernel.CompiledGyroHorizon()\n"
+        "a, b = GyroHorizon(), compiled.CompiledGyroHorizon()\n"
         "d = 0.0\n"
         "for k, s in enumerate(ramp.samples(spec)):\n"
         "    args = (0.0 if k == 0 else spec.dt_s, s.turn_rate_rad_s, *s.specific_force_body_m_s2, s.roll_rad, s.pitch_rad)\n"
         "    ra, rb = a.step(*args), b.step(*args)\n"
         "    d = max(d, max(abs(x - y) for x, y in zip(ra[:8], rb[:8])))\n"
-        "print(kernel.COMPILED, type(kernel.make_instrument()).__name__, 'numba' in sys.modules, d)\n"
+        "print(kernel.COMPILED, type(compiled.make_instrument()).__name__, 'numba' in sys.modules, d)\n"
     )
     env = {**os.environ, kernel.PURE_PYTHON_ENV: "1"}
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120)
     assert p.returncode == 0, p.stderr
-    compiled, cls, numba_imported, d = p.stdout.split()
-    assert (compiled, cls, numba_imported) == ("False", "GyroHorizon", "False")
+    is_compiled, cls, numba_imported, d = p.stdout.split()
+    assert (is_compiled, cls, numba_imported) == ("False", "GyroHorizon", "False")
     assert float(d) <= TOL_RAD
 
 
@@ -275,7 +275,7 @@ def test_batch_equals_compiled_scalar_and_reference_fallback(case_b_log, monkeyp
         and res.indicated_pitch_rad is not None
     )
     for i, p in enumerate(sets):
-        comp = kernel.CompiledGyroHorizon(p)
+        comp = compiled.CompiledGyroHorizon(p)
         outs = [step_instrument(comp, k, log.dt_s, s) for k, s in enumerate(samples)]
         tilt = np.array([o.tilt_rad for o in outs])
         assert np.abs(tilt - res.tilt_rad[:, i]).max() <= TOL_RAD

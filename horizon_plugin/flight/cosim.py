@@ -429,7 +429,7 @@ class Cosim:
             sinks: list[StepSink] = []
         else:
             native = None
-            from ..kernel import make_instrument
+            from ..compiled import make_instrument
 
             gh = make_instrument(self.params)
 
