@@ -14,7 +14,9 @@ import orjson
 
 from . import __version__
 from .errors import HorizonError, UserInputError
+from .outputs import check_sweep_out, file_out, log_out, out_dir, refuse_existing
 from .properties import OUT_PREFIX
+from .report import run_summary_text
 
 
 def _print_json(obj: Any) -> None:
@@ -29,46 +31,14 @@ def _emit(as_json: bool, obj: Any, text: Callable[[], str]) -> None:
         sys.stdout.write(text())
 
 
-def _out_dir(path: str) -> Path:
-    p = Path(path)
-    if p.exists() and not p.is_dir():
-        raise UserInputError(f"--out {path}: exists and is not a directory")
-    try:
-        p.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise UserInputError(f"--out {path}: cannot create the folder: {exc.strerror or exc}") from None
-    _check_writable(p, f"--out {path}")
-    return p
-
-
-def _check_writable(folder: Path, what: str) -> None:
-    """Refuse a folder this process cannot create files in (read-only, not ours)."""
-    import tempfile
-
-    try:
-        with tempfile.TemporaryFile(dir=folder):
-            pass
-    except OSError as exc:
-        raise UserInputError(f"{what}: cannot write in {folder}: {exc.strerror or exc}") from None
-
-
-def _refuse_existing(paths: Sequence[Path], force: bool, what: str = "--out") -> None:
-    """An existing finished output is never replaced without --force."""
-    if force:
-        return
-    for f in paths:
-        if f.exists() or f.is_symlink():
-            raise UserInputError(f"{what} {f}: exists; pass --force to replace it")
-
-
 # -- commands -------------------------------------------------------------
 def cmd_paper(args: argparse.Namespace) -> int:
     from . import paper_report, paper_tables
 
     rep = paper_tables.reproduce()
     if args.out:
-        out = _out_dir(args.out)
-        _refuse_existing([out / n for n in PAPER_OUTPUTS], args.force)
+        out = out_dir(args.out)
+        refuse_existing([out / n for n in PAPER_OUTPUTS], args.force)
         paper_report.write_csv(rep, out / "paper_rows.csv")
         paper_report.write_summary_csv(rep, out / "paper_summary.csv")
         (out / "paper.txt").write_text(paper_report.to_text(rep))
@@ -117,19 +87,6 @@ def _params(args: argparse.Namespace) -> Any:
     return params_with(HorizonParams(), args.eps_per_s, args.alpha_deg)
 
 
-def _log_out(path: str, force: bool = False) -> Path:
-    p = Path(path)
-    if p.is_dir():
-        raise UserInputError(f"--out {path}: is a directory, expected a log file path (e.g. {path}/run.mcap)")
-    if not p.parent.exists():
-        raise UserInputError(f"--out {path}: folder {p.parent} does not exist")
-    if p.exists() and not p.is_file():
-        raise UserInputError(f"--out {path}: exists and is not a regular file, expected a log file path")
-    _refuse_existing([p], force)
-    _check_writable(p.parent, f"--out {path}")
-    return p
-
-
 def cmd_ramp(args: argparse.Namespace) -> int:
     from . import ramp
 
@@ -147,7 +104,7 @@ def cmd_ramp(args: argparse.Namespace) -> int:
     from .limits import check_steps
 
     check_steps("--duration-s / --dt-s", args.duration_s, args.dt_s, args.max_steps)
-    out = _log_out(args.out, args.force)
+    out = log_out(args.out, args.force)
     summary = ramp.run_ramp(spec, params, out)
     obj = {
         "log": str(out),
@@ -158,36 +115,18 @@ def cmd_ramp(args: argparse.Namespace) -> int:
         "left": spec.left,
         "roll_in_time_s": spec.roll_in_time_s,
     }
-    _emit(args.json, obj, lambda: _summary_text(obj))
+    _emit(args.json, obj, lambda: run_summary_text(obj))
     return 0
-
-
-def _summary_text(obj: dict[str, Any]) -> str:
-    import math
-
-    head = f"wrote {obj['log']}" if obj.get("log") else "no log written"
-    lines = [
-        f"{head}: {obj['steps']} steps at dt = {obj['dt_s']:.6g} s, roll-in at {obj['roll_in_start_s']:.3f} s"
-    ]
-    lines.append(
-        f"  bank at 1 s {obj['bank_at_1s_deg']:.3f} deg, E at 1 s {obj['E_1s_rad']:.4e} rad "
-        f"({math.degrees(obj['E_1s_rad']) * 60:.2f} arcmin), max tilt {obj['max_tilt_rad']:.4e} rad "
-        f"({math.degrees(obj['max_tilt_rad']):.3f} deg)"
-    )
-    if "max_abs_diff_rad" in obj:
-        lines.append(
-            f"  max |new - logged| indication: {obj['max_abs_diff_rad']:.3e} rad"
-            + (" (bit for bit)" if obj["max_abs_diff_rad"] == 0.0 else "")
-        )
-    return "\n".join(lines) + "\n"
 
 
 def cmd_run(args: argparse.Namespace) -> int:
     from . import flight
 
     params = _params(args)
-    _check_run_size(args.script, args.duration_s, args.max_steps, args.root)
-    out = _log_out(args.out, args.force) if args.out else None
+    from .flight import check_run_size
+
+    check_run_size(args.script, args.duration_s, args.max_steps, args.root)
+    out = log_out(args.out, args.force) if args.out else None
     res = flight.run_script(
         args.script,
         out,
@@ -202,7 +141,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     if args.json:
         _print_json(obj)
     else:
-        sys.stdout.write(_summary_text(obj))
+        sys.stdout.write(run_summary_text(obj))
         t = res.trim
         if t is not None:
             sys.stdout.write(
@@ -213,53 +152,13 @@ def cmd_run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _check_run_size(
-    script: str | Path, duration_s: float | None, max_steps: int | None, root: str | None = None
-) -> None:
-    """Refuse a script whose run would exceed the step bound, before JSBSim starts."""
-    from .flight import check_root, parse_script, resolve_script
-    from .limits import check_steps
-
-    path = resolve_script(script, check_root(root))
-    sc = parse_script(path)
-    start = sc.flown_from_s
-    end_s = sc.end_s if duration_s is None else min(sc.end_s, start + duration_s)
-    check_steps(str(path), end_s - start, sc.dt_s, max_steps)
-
-
-def _check_study_size(scripts: list[Path] | None, max_steps: int | None) -> None:
-    """Refuse a study with a scenario longer than the step bound (a script that does not parse is
-    the study's reported failure, not refused here)."""
-    from .flight import parse_script, scenario_scripts
-    from .limits import check_steps
-
-    for script in scripts if scripts is not None else scenario_scripts():
-        try:
-            sc = parse_script(script)
-        except UserInputError:
-            continue
-        check_steps(str(script), sc.end_s - sc.flown_from_s, sc.dt_s, max_steps)
-
-
-def _compare_outputs(out: Path, logs: Sequence[str]) -> list[Path]:
-    """The files ``compare`` writes for these logs: the report, each log's figures and ramps."""
-    from .compare import unique_names
-    from .matching import METHOD_BANK_1S, METHOD_LSQ
-
-    files = [out / "report.md"]
-    for name in unique_names(logs):
-        files += [out / f"{name}_{kind}.png" for kind in ("first2s", "whole", "xy")]
-        files += [out / f"{name}.ramp_{m}.mcap" for m in (METHOD_LSQ, METHOD_BANK_1S)]
-    return files
-
-
 def cmd_compare(args: argparse.Namespace) -> int:
     from . import plots
-    from .compare import compare
+    from .compare import compare, output_files
     from .report import comparison_markdown, summary_rows, summary_text
 
-    out = _out_dir(args.out)
-    _refuse_existing(_compare_outputs(out, args.logs), args.force)
+    out = out_dir(args.out)
+    refuse_existing(output_files(out, args.logs), args.force)
     cmp = compare(args.logs, out, overwrite=args.force)
     figures: dict[str, list[str]] = {}
     for pair in cmp.pairs:
@@ -295,7 +194,9 @@ def cmd_study(args: argparse.Namespace) -> int:
             raise UserInputError(
                 f"{folder}: no JSBSim scripts there (expected *.xml with a <runscript> root)"
             )
-    _check_study_size(scripts, args.max_steps)
+    from .flight import check_study_size
+
+    check_study_size(scripts, args.max_steps)
     res = run_study(
         args.out, scripts=scripts, aircraft=args.aircraft, quiet=args.json, root=root, force=args.force
     )
@@ -321,7 +222,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
             sys.stderr.flush()
 
     if args.out:
-        _file_out(args.out, args.force, "e.g. bench.json")
+        file_out(args.out, args.force, "e.g. bench.json")
     from .limits import check_steps
 
     check_steps("bench", args.duration_s * args.repeats * 4, 1 / 120, None)
@@ -334,20 +235,6 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
-def _file_out(path: str, force: bool, example: str) -> Path:
-    """A file output: its folder exists and is writable, it is not a folder, it is new unless --force."""
-    p = Path(path)
-    if p.is_dir():
-        raise UserInputError(f"--out {path}: is a directory, expected a file ({example})")
-    if not p.parent.exists():
-        raise UserInputError(f"--out {path}: folder {p.parent} does not exist")
-    if p.exists() and not p.is_file():
-        raise UserInputError(f"--out {path}: exists and is not a regular file")
-    _refuse_existing([p], force)
-    _check_writable(p.parent, f"--out {path}")
-    return p
-
-
 def cmd_sweep(args: argparse.Namespace) -> int:
     from .flight import check_root
     from .layout import find_shipped
@@ -357,9 +244,15 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     load_config(
         config, check_root(args.root), args.max_points
     )  # a bad config is refused before any connection
-    _check_sweep_out(args.out)
+    check_sweep_out(args.out)
     executor = None
-    client = _dask_client(args) if args.scheduler is not None else None
+    from .scheduler import dask_client
+
+    client = (
+        dask_client(args.scheduler, args.tls_ca_file, args.tls_cert_file, args.tls_key_file)
+        if args.scheduler is not None
+        else None
+    )
     if client is not None:
         executor = client.get_executor()
     try:
@@ -394,126 +287,10 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     return 1 if failed else 0
 
 
-def _check_sweep_out(path: str) -> None:
-    p = Path(path)
-    if p.exists() and not p.is_dir():
-        raise UserInputError(f"--out {path}: exists and is not a directory")
-    parent = p if p.exists() else next((a for a in p.absolute().parents if a.exists()), Path("/"))
-    _check_writable(parent, f"--out {path}")
-
-
-def _scheduler_address(address: str) -> tuple[str, str, int]:
-    """``tcp://HOST:PORT`` (or ``tls://``, or ``HOST:PORT``) as (scheme, host, port), or one line."""
-    from urllib.parse import urlsplit
-
-    raw = address.strip()
-    if not raw:
-        raise UserInputError("--scheduler '': expected a Dask scheduler address like tcp://127.0.0.1:8786")
-    u = urlsplit(raw if "://" in raw else "tcp://" + raw)
-    if u.scheme in ("http", "https"):
-        raise UserInputError(
-            f"--scheduler {address}: an {u.scheme}:// address is a web page (the dashboard?); expected the "
-            "scheduler's tcp://HOST:PORT or tls://HOST:PORT"
-        )
-    try:
-        port = u.port
-    except ValueError:
-        port = None
-    if u.scheme not in ("tcp", "tls") or not u.hostname or port is None or u.path not in ("", "/"):
-        raise UserInputError(f"--scheduler {address}: expected a Dask scheduler address like tcp://HOST:PORT")
-    return u.scheme, u.hostname, port
-
-
-def _is_loopback(host: str) -> bool:
-    import ipaddress
-    import socket
-
-    if host == "localhost":
-        return True
-    try:
-        return ipaddress.ip_address(host).is_loopback
-    except ValueError:
-        try:
-            return all(ipaddress.ip_address(a[4][0]).is_loopback for a in socket.getaddrinfo(host, None))
-        except (OSError, ValueError):
-            return False
-
-
-def _probe_scheduler(address: str, host: str, port: int, timeout_s: float = 5.0) -> None:
-    """A Dask scheduler speaks first on a new TCP connection (its handshake: an 8-byte frame length);
-    refuse a server that does not (a web server, an echo, nothing) before distributed reads garbage."""
-    import socket
-    import struct
-
-    try:
-        sock = socket.create_connection((host, port), timeout=timeout_s)
-    except OSError as exc:
-        raise UserInputError(f"--scheduler {address}: cannot connect ({exc.strerror or exc})") from None
-    try:
-        with sock:
-            head = b""
-            while len(head) < 8:
-                chunk = sock.recv(8 - len(head))
-                if not chunk:
-                    break
-                head += chunk
-    except TimeoutError:
-        raise UserInputError(
-            f"--scheduler {address}: the server there sent nothing in {timeout_s:g} s; not a Dask scheduler"
-        ) from None
-    except OSError as exc:
-        raise UserInputError(f"--scheduler {address}: cannot connect ({exc.strerror or exc})") from None
-    (n,) = struct.unpack("<Q", head) if len(head) == 8 else (0,)
-    if not 0 < n < 64 * 1024 * 1024:
-        raise UserInputError(
-            f"--scheduler {address}: the server there does not speak the Dask protocol "
-            f"(it sent {head[:8]!r}); expected a dask.distributed scheduler"
-        )
-
-
-def _dask_client(args: argparse.Namespace) -> Any:
-    """A dask.distributed Client for --scheduler, with TLS files passed as its Security; one line on
-    a bad address or a failed connection, and a warning for an unauthenticated remote scheduler."""
-    scheme, host, port = _scheduler_address(args.scheduler)
-    tls = (args.tls_ca_file, args.tls_cert_file, args.tls_key_file)
-    for flag, f in zip(("--tls-ca-file", "--tls-cert-file", "--tls-key-file"), tls):
-        if f is not None and not Path(f).is_file():
-            raise UserInputError(f"{flag} {f}: no such file")
-    try:
-        from dask.distributed import Client
-        from distributed.security import Security
-    except ImportError:
-        raise UserInputError("--scheduler needs dask.distributed (pip install -e '.[dask]')") from None
-    security = None
-    if any(tls):
-        security = Security(
-            tls_ca_file=args.tls_ca_file,
-            tls_client_cert=args.tls_cert_file,
-            tls_client_key=args.tls_key_file,
-            require_encryption=True,
-        )
-        scheme = "tls"
-    if not _is_loopback(host) and security is None:
-        sys.stderr.write(
-            f"horizon sweep: warning: the scheduler {host}:{port} is not on this machine and the connection "
-            "is neither encrypted nor authenticated: anyone who can reach it can run code on its workers "
-            "and read the results (pass --tls-ca-file, --tls-cert-file, --tls-key-file)\n"
-        )
-    if scheme == "tcp":
-        _probe_scheduler(args.scheduler, host, port)
-    try:
-        return Client(f"{scheme}://{host}:{port}", timeout=10, security=security)
-    except Exception as exc:  # OSError, TimeoutError, a server that is not a scheduler (MemoryError, ...)
-        why = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
-        raise UserInputError(
-            f"--scheduler {args.scheduler}: cannot connect to a Dask scheduler ({why})"
-        ) from None
-
-
 def cmd_export_system(args: argparse.Namespace) -> int:
     from .native import write_system
 
-    out = _file_out(args.out, args.force, f"e.g. {args.out}/gyro_horizon.xml")
+    out = file_out(args.out, args.force, f"e.g. {args.out}/gyro_horizon.xml")
     prefix = args.prefix.strip("/")
     if not prefix or not _PROPERTY_PATH.fullmatch(prefix):
         raise UserInputError(
@@ -542,13 +319,13 @@ def cmd_info(args: argparse.Namespace) -> int:
 def cmd_replay(args: argparse.Namespace) -> int:
     from .replay import replay
 
-    out = _log_out(args.out, args.force) if args.out else None
+    out = log_out(args.out, args.force) if args.out else None
     res = replay(args.log, args.eps_per_s, args.alpha_deg, out)
     obj = res.to_dict()
     if args.json:
         _print_json(obj)
     else:
-        sys.stdout.write(_summary_text(obj))
+        sys.stdout.write(run_summary_text(obj))
         if not res.same_params:
             sys.stdout.write(
                 "  with other parameters than the log's: the difference is how far the indication moved\n"
@@ -559,7 +336,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
 def cmd_recover(args: argparse.Namespace) -> int:
     from .mcaplog import recover
 
-    out = _log_out(args.out, args.force)
+    out = log_out(args.out, args.force)
     rep = recover(args.log, out, force=args.force)
     state = "was complete" if rep.was_complete else f"was cut ({rep.error})"
     msg = f"{args.log} {state}: saved {rep.messages} messages up to t = {rep.last_time_s:.3f} s into {out}\n"

@@ -9,6 +9,7 @@ report (``report.py``) and the figures (``plots.py``) take it.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -357,3 +358,26 @@ def compare(
                 )
             )
     return Comparison(pairs, singles, [str(p) for p in logs])
+
+
+def output_files(out: Path, logs: Sequence[str | Path]) -> list[Path]:
+    """The files ``compare`` writes for these logs: the report, each log's figures and ramps.
+
+    Parameters
+    ----------
+    out
+        The output folder.
+    logs
+        The logs compared.
+
+    Returns
+    -------
+    list of Path
+        Every file a comparison into ``out`` writes.
+    """
+
+    files = [out / "report.md"]
+    for name in unique_names(logs):
+        files += [out / f"{name}_{kind}.png" for kind in ("first2s", "whole", "xy")]
+        files += [out / f"{name}.ramp_{m}.mcap" for m in (METHOD_LSQ, METHOD_BANK_1S)]
+    return files

@@ -19,6 +19,7 @@ __all__ = [
     "diff_table",
     "long_turn_section",
     "metrics_table",
+    "run_summary_text",
     "steady_section",
     "summary_markdown",
     "summary_rows",
@@ -415,4 +416,23 @@ def long_turn_section(lt: LongTurn) -> str:
         zip(lc.revolution_start_s, lc.radius_rad, lc.centre_x_rad, lc.centre_y_rad)
     ):
         lines.append(f"| {i + 1} | {t0 - sp.lead_in_s:.1f} | {deg(r):.3f} | {deg(cx):.3f} | {deg(cy):.3f} |")
+    return "\n".join(lines) + "\n"
+
+
+def run_summary_text(obj: dict[str, Any]) -> str:
+    """The human text of a run's, ramp's or replay's ``--json`` summary (DESIGN.md's fields)."""
+    head = f"wrote {obj['log']}" if obj.get("log") else "no log written"
+    lines = [
+        f"{head}: {obj['steps']} steps at dt = {obj['dt_s']:.6g} s, roll-in at {obj['roll_in_start_s']:.3f} s"
+    ]
+    lines.append(
+        f"  bank at 1 s {obj['bank_at_1s_deg']:.3f} deg, E at 1 s {obj['E_1s_rad']:.4e} rad "
+        f"({math.degrees(obj['E_1s_rad']) * 60:.2f} arcmin), max tilt {obj['max_tilt_rad']:.4e} rad "
+        f"({math.degrees(obj['max_tilt_rad']):.3f} deg)"
+    )
+    if "max_abs_diff_rad" in obj:
+        lines.append(
+            f"  max |new - logged| indication: {obj['max_abs_diff_rad']:.3e} rad"
+            + (" (bit for bit)" if obj["max_abs_diff_rad"] == 0.0 else "")
+        )
     return "\n".join(lines) + "\n"

@@ -1,0 +1,126 @@
+"""Where a command writes: an output is new (or replaced only with ``--force``), of the right kind
+(a folder, a file, a log), and in a folder this process can write in; one line otherwise."""
+
+from __future__ import annotations
+
+import tempfile
+from collections.abc import Sequence
+from pathlib import Path
+
+from .errors import UserInputError
+
+__all__ = ["check_sweep_out", "check_writable", "file_out", "log_out", "out_dir", "refuse_existing"]
+
+
+def out_dir(path: str) -> Path:
+    """A folder output (``--out DIR``), created if missing, writable."""
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise UserInputError(f"--out {path}: exists and is not a directory")
+    try:
+        p.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UserInputError(f"--out {path}: cannot create the folder: {exc.strerror or exc}") from None
+    check_writable(p, f"--out {path}")
+    return p
+
+
+def check_writable(folder: Path, what: str) -> None:
+    """Refuse a folder this process cannot create files in (read-only, not ours).
+
+    Parameters
+    ----------
+    folder
+        The folder.
+    what
+        How the user named it, for the message (e.g. ``--out DIR``).
+    """
+    try:
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError as exc:
+        raise UserInputError(f"{what}: cannot write in {folder}: {exc.strerror or exc}") from None
+
+
+def refuse_existing(paths: Sequence[Path], force: bool, what: str = "--out") -> None:
+    """An existing finished output is never replaced without --force.
+
+    Parameters
+    ----------
+    paths
+        The outputs the command would write.
+    force
+        ``--force`` was given: replacing is allowed.
+    what
+        The option that named them, for the message.
+    """
+    if force:
+        return
+    for f in paths:
+        if f.exists() or f.is_symlink():
+            raise UserInputError(f"{what} {f}: exists; pass --force to replace it")
+
+
+def log_out(path: str, force: bool = False) -> Path:
+    """A log output (``--out LOG``): a file path in an existing, writable folder, new unless ``force``.
+
+    Parameters
+    ----------
+    path
+        The path the user gave.
+    force
+        Replace an existing file.
+
+    Returns
+    -------
+    Path
+        The path.
+    """
+    p = Path(path)
+    if p.is_dir():
+        raise UserInputError(f"--out {path}: is a directory, expected a log file path (e.g. {path}/run.mcap)")
+    if not p.parent.exists():
+        raise UserInputError(f"--out {path}: folder {p.parent} does not exist")
+    if p.exists() and not p.is_file():
+        raise UserInputError(f"--out {path}: exists and is not a regular file, expected a log file path")
+    refuse_existing([p], force)
+    check_writable(p.parent, f"--out {path}")
+    return p
+
+
+def file_out(path: str, force: bool, example: str) -> Path:
+    """A file output: its folder exists and is writable, it is not a folder, it is new unless --force.
+
+    Parameters
+    ----------
+    path
+        The path the user gave.
+    force
+        Replace an existing file.
+    example
+        What a right answer looks like, for the message.
+
+    Returns
+    -------
+    Path
+        The path.
+    """
+    p = Path(path)
+    if p.is_dir():
+        raise UserInputError(f"--out {path}: is a directory, expected a file ({example})")
+    if not p.parent.exists():
+        raise UserInputError(f"--out {path}: folder {p.parent} does not exist")
+    if p.exists() and not p.is_file():
+        raise UserInputError(f"--out {path}: exists and is not a regular file")
+    refuse_existing([p], force)
+    check_writable(p.parent, f"--out {path}")
+    return p
+
+
+def check_sweep_out(path: str) -> None:
+    """A sweep's ``--out``: a folder (or a path to one) in a writable place."""
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise UserInputError(f"--out {path}: exists and is not a directory")
+    parent = p if p.exists() else next((a for a in p.absolute().parents if a.exists()), Path("/"))
+    check_writable(parent, f"--out {path}")
