@@ -159,7 +159,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
 
     out = out_dir(args.out)
     refuse_existing(output_files(out, args.logs), args.force)
-    cmp = compare(args.logs, out, overwrite=args.force)
+    cmp = compare(args.logs)
     figures: dict[str, list[str]] = {}
     for pair in cmp.pairs:
         figures[pair.real.name] = plots.scenario_figures(pair, out)

@@ -18,7 +18,7 @@ import numpy as np
 
 from .errors import UserInputError
 from .instrument import HorizonParams
-from .matching import METHOD_BANK_1S, METHOD_LSQ, MatchedRamp, match, run_matched
+from .matching import METHOD_BANK_1S, METHOD_LSQ, MatchedRamp, fly_matched, match
 from .mcaplog import read_log
 from .metrics import (
     ANALYSIS_TOPICS,
@@ -304,20 +304,27 @@ def unique_names(logs: list[str] | list[str | Path]) -> list[str]:
 
 
 def compare(
-    logs: list[str | Path],
-    out_dir: str | Path,
-    methods: tuple[str, ...] = (METHOD_LSQ, METHOD_BANK_1S),
-    overwrite: bool = False,
+    logs: Sequence[str | Path], methods: tuple[str, ...] = (METHOD_LSQ, METHOD_BANK_1S)
 ) -> Comparison:
-    """Compare logs; each JSBSim log gets its matched ramps (one per method), logged in ``out_dir``.
+    """Compare logs, in memory: each JSBSim log gets its matched ramps (one per method), flown
+    through the instrument without a log; two or more ramps are compared with the first.
 
-    Each log is named by :func:`unique_names` (its figures and ramps too); a ramp log that exists
-    already is refused unless ``overwrite``.
+    Each log is named by :func:`unique_names` (its figures too).
+
+    Parameters
+    ----------
+    logs
+        The logs to compare.
+    methods
+        How each matched ramp's c is chosen (:mod:`horizon_plugin.matching`).
+
+    Returns
+    -------
+    Comparison
+        The pairs (flight and its ramps, or ramp and the first ramp) and the single runs.
     """
-    out = Path(out_dir)
     if not logs:
         raise UserInputError("compare needs at least one log")
-    out.mkdir(parents=True, exist_ok=True)
     pairs: list[Pair] = []
     singles: list[tuple[Series, RunMetrics]] = []
     real_runs = []
@@ -333,13 +340,7 @@ def compare(
         diffs = {}
         rm = run_metrics(s)
         for method in methods:
-            path = out / f"{s.name}.ramp_{method}.mcap"
-            if path.exists() and not overwrite:
-                raise UserInputError(f"{path}: exists; pass --force to replace it")
-            if path.exists():
-                path.unlink()
-            m = run_matched(s, path, method)
-            rs = series(read_log(path, topics=ANALYSIS_TOPICS), f"{s.name} ramp ({method})")
+            m, rs = fly_matched(s, method)
             rmet = run_metrics(rs)
             ramps[method] = (rs, rmet, m)
             diffs[method] = differences(rm, rmet)
@@ -379,5 +380,4 @@ def output_files(out: Path, logs: Sequence[str | Path]) -> list[Path]:
     files = [out / "report.md"]
     for name in unique_names(logs):
         files += [out / f"{name}_{kind}.png" for kind in ("first2s", "whole", "xy")]
-        files += [out / f"{name}.ramp_{m}.mcap" for m in (METHOD_LSQ, METHOD_BANK_1S)]
     return files

@@ -11,10 +11,11 @@ import numpy as np
 from . import paper
 from .errors import UserInputError
 from .instrument import HorizonParams
-from .metrics import Series, steady_bank_rad, turn_end_s, value_at
-from .ramp import RampSpec, run_ramp
+from .metrics import Series, series_from_steps, steady_bank_rad, turn_end_s, value_at
+from .ramp import RampSpec, run_description, run_ramp, samples
+from .runner import Collector, drive, instrument_step
 
-__all__ = ["METHOD_BANK_1S", "METHOD_LSQ", "MatchedRamp", "fit_c_lsq", "match", "run_matched"]
+__all__ = ["METHOD_BANK_1S", "METHOD_LSQ", "MatchedRamp", "fit_c_lsq", "fly_matched", "match", "run_matched"]
 
 #: The ways of choosing c.
 METHOD_BANK_1S = "bank_at_1s"
@@ -151,6 +152,44 @@ def match(s: Series, method: str = METHOD_LSQ, duration_s: float | None = None) 
     return MatchedRamp(spec, method, c_bank, c_lsq, window, math.degrees(bank), v0, g)
 
 
+def _matched(s: Series, method: str) -> MatchedRamp:
+    """The ramp matched to ``s``, ending where its steady turn ends (before a roll-out)."""
+    end = turn_end_s(s)
+    return match(s, method, duration_s=end if end < s.t_s[-1] else None)
+
+
+def fly_matched(
+    s: Series, method: str = METHOD_LSQ, params: HorizonParams | None = None
+) -> tuple[MatchedRamp, Series]:
+    """Fly the matched ramp of a flight through the instrument, in memory (no log).
+
+    The ramp ends where the flight's steady turn ends (before a roll-out).
+
+    Parameters
+    ----------
+    s
+        The flight.
+    method
+        How c is chosen (see :func:`match`).
+    params
+        Instrument parameters (default: the paper's).
+
+    Returns
+    -------
+    tuple of MatchedRamp and Series
+        The ramp that was flown and its run, as a log of it would read.
+    """
+    from .compiled import make_instrument
+
+    m = _matched(s, method)
+    p = params if params is not None else HorizonParams()
+    col = Collector(keep_all=True)
+    drive(samples(m.spec), instrument_step(make_instrument(p)), m.spec.dt_s, [col])
+    run = {**run_description(m.spec, p), **m.description(), "matched_to": s.name}
+    name = f"{s.name} ramp ({method})"
+    return m, series_from_steps(name, "ramp", col.fdm, col.out, m.spec.lead_in_s, m.spec.dt_s, run)
+
+
 def run_matched(
     s: Series,
     out: Path,
@@ -177,7 +216,6 @@ def run_matched(
     MatchedRamp
         The ramp that was flown.
     """
-    end = turn_end_s(s)
-    m = match(s, method, duration_s=end if end < s.t_s[-1] else None)
+    m = _matched(s, method)
     run_ramp(m.spec, params, out, extra=dict(m.description(), matched_to=s.name))
     return m

@@ -1,6 +1,6 @@
 """``horizon study``: every scenario flown by JSBSim, its matched linear ramps, the comparison, the report.
 
-Writes under ``out`` (default ``logs/study/``): ``logs/*.mcap`` (the flights and their ramps),
+Writes under ``out`` (default ``logs/study/``): ``logs/*.mcap`` (the flights; their matched ramps are flown in memory),
 ``*.png`` (figures), ``report.md``, ``summary.csv``, ``sensitivity.csv`` and ``study.json``. A
 scenario that fails is reported and the others go on.
 """
@@ -150,7 +150,7 @@ def _scenario_task(
     except Exception as exc:  # a bug must not lose the other scenarios; it is reported
         return {"name": script.stem, "failure": f"{type(exc).__name__}: {exc}"}
     try:
-        cmp = compare([log], out_dir / "logs")
+        cmp = compare([log])
         pair = cmp.pairs[0]
         figs = plots.scenario_figures(pair, out_dir)
         sens = sensitivity([log])

@@ -43,7 +43,7 @@ def test_matched_c_recovers_the_ramps_own_c(ramp_log):
 
 
 def test_comparing_a_ramp_with_itself_shows_zero_differences(ramp_log, tmp_path):
-    cmp = compare.compare([ramp_log, ramp_log], tmp_path)
+    cmp = compare.compare([ramp_log, ramp_log])
     assert len(cmp.pairs) == 1
     for v in cmp.pairs[0].diffs["given"].values():
         if math.isfinite(v["abs"]):
@@ -128,8 +128,6 @@ def test_study_produces_every_file_it_promises(short_study):
         "turn_360_25deg_whole.png",
         "turn_360_25deg_xy.png",
         "logs/entry.mcap",
-        "logs/entry.ramp_lsq_turn_rate.mcap",
-        "logs/entry.ramp_bank_at_1s.mcap",
         "logs/turn_360_25deg.mcap",
     ):
         assert (out / f).is_file() and (out / f).stat().st_size > 0, f
@@ -147,9 +145,16 @@ def test_report_numbers_equal_those_from_the_reader_api(short_study):
     m = metrics.run_metrics(metrics.series(log))
     assert float(rows["entry"]["E_1s_real_rad"]) == m.E_1s_rad
     assert float(rows["entry"]["max_tilt_rad"]) == m.max_tilt_rad
-    rl = mcaplog.read_log(out / "logs" / "entry.ramp_lsq_turn_rate.mcap")
-    rm = metrics.run_metrics(metrics.series(rl))
+    # the matched ramp, flown again here from the flight's own log (the study flies it in memory):
+    # its spec written as a ramp log and read back gives the summary's number exactly
+    matched = matching.match(
+        metrics.series(log), matching.METHOD_LSQ, duration_s=metrics.turn_end_s(metrics.series(log))
+    )
+    ramp_log = out.parent / "entry_matched_ramp.mcap"
+    ramp.run_ramp(matched.spec, HorizonParams(), ramp_log)
+    rm = metrics.run_metrics(metrics.series(mcaplog.read_log(ramp_log)))
     assert float(rows["entry"]["E_1s_ramp_rad"]) == rm.E_1s_rad
+    assert not list((out / "logs").glob("*.ramp_*"))  # compare analyses in memory
     # and E at 1 s from the raw columns, independently of metrics.py: interpolate tilt at t0 + 1 s
     fdm, hor = log.topic("/fdm"), log.topic("/horizon")
     e1 = float(np.interp(log.roll_in_start_s + 1.0, fdm["t_s"], hor["tilt_rad"]))
