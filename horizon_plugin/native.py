@@ -39,6 +39,11 @@ from .instrument import HorizonParams
 
 FT_PER_M = 1.0 / 0.3048
 
+#: Frames between runs of the display channel (``<channel execrate>``): 4 at JSBSim's 120 Hz is
+#: 30 Hz, a display's rate. The outputs it computes (degrees, errors, axis tilts, the
+#: apparent-vertical tilt, regime, tumbled, serviceable) hold their last value in between.
+DISPLAY_EXECRATE = 4
+
 
 def _p(name: str) -> str:
     return f"<property>{name}</property>"
@@ -48,12 +53,17 @@ def _v(x: float) -> str:
     return f"<value>{x!r}</value>"
 
 
-def system_xml(params: HorizonParams | None = None, prefix: str = P.OUT_PREFIX) -> str:
+def system_xml(
+    params: HorizonParams | None = None, prefix: str = P.OUT_PREFIX, *, display_rate: int = DISPLAY_EXECRATE
+) -> str:
     """The ``<system>`` XML text for the given instrument parameters.
 
     Written with few components (each costs JSBSim a call per frame): sub-expressions are inlined,
     angle differences are wrapped with ``fmod(d + 3 pi, 2 pi) - pi`` (one evaluation of d).
     """
+    # display_rate: the display channel's execrate (1: every output every frame)
+    if isinstance(display_rate, bool) or not isinstance(display_rate, int) or display_rate < 1:
+        raise ValueError(f"display_rate: got {display_rate!r}, expected an integer >= 1 (frames)")
     p = params if params is not None else HorizonParams()
     eps, alpha = p.eps_per_s, p.alpha_rad
     fmin2 = (p.min_specific_force_m_s2 * FT_PER_M) ** 2
@@ -85,107 +95,115 @@ def system_xml(params: HorizonParams | None = None, prefix: str = P.OUT_PREFIX) 
         f"  Outputs: {prefix}/indicated-roll-deg, indicated-pitch-deg, indicated-roll-rad, indicated-pitch-rad,\n"
         "  roll-error-deg, pitch-error-deg, roll-error-rad, pitch-error-rad, tilt-rad, tilt-deg, tilt-x-rad,\n"
         "  tilt-y-rad, apparent-vertical-tilt-rad, regime (1 I, 2 II, 3 III, 4 IV), tumbled, serviceable.\n"
-        f"  Input: {prefix}/cage (1 holds the gyro erect).\n-->\n"
+        f"  Input: {prefix}/cage (1 holds the gyro erect).\n"
+        f"  Every frame: indicated-roll-rad, indicated-pitch-rad, tilt-rad; every {display_rate} frame(s): the others.\n-->\n"
     )
-    a(f'<system name="gyro-horizon">\n  <property value="0">{prefix}/cage</property>\n')
+    a(
+        f'<system name="gyro-horizon">\n  <property value="0">{prefix}/cage</property>\n'
+        f'  <property value="0">{i}/zero</property>\n'
+    )
+    # Three channels (issue #15 item 4; each component costs JSBSim a call per frame, about four
+    # times an element of an expression, so components are few and sub-expressions are shared only
+    # where it pays):
+    # - "gyro horizon", every frame: the gyro's state and what is read from it each frame (the
+    #   indicated roll and pitch in radians and the tilt E, the study's measure);
+    # - "gyro horizon display", every `display_rate`-th frame (JSBSim's <channel execrate="N">: the
+    #   channel's components run on every Nth frame, and on every frame while trimming; between runs
+    #   their properties hold the last values): what is recomputable from the above and is only
+    #   shown (degrees, errors, the axis tilts, the apparent-vertical tilt, regime, tumbled,
+    #   serviceable);
+    # - "gyro horizon inputs", every frame: stores this frame's attitude for the next frame.
     a('  <channel name="gyro horizon">\n')
     # the inputs of the previous frame, the one whose forces the system sees: the attitude (set by
-    # Propagate, which has already run in this frame) is delayed a frame (read the stored value,
-    # then store the current); the heading rate is FGAuxiliary's, which runs after the systems, so it
-    # still holds the previous frame's value and is read as it is
-    delayed = (
-        (P.ROLL.name, "phi"),
-        (P.PITCH.name, "theta"),
-    )
-    for _src, dst in delayed:
-        a(fn(f"{i}/{dst}", P_(f"{i}/{dst}-stored")))
-    for src, dst in delayed:
-        a(fn(f"{i}/{dst}-stored", P_(src)))
+    # Propagate, which has already run in this frame) is read from internal/phi and internal/theta,
+    # which the last channel sets from attitude/* after every use in this frame (so they hold the
+    # previous frame's attitude here); the heading rate is FGAuxiliary's, which runs after the
+    # systems, so it still holds the previous frame's value and is read as it is
     phi, th, w = P_(f"{i}/phi"), P_(f"{i}/theta"), P_(P.PSI_DOT.name)
     cphi, sphi, cth, sth = f"<cos>{phi}</cos>", f"<sin>{phi}</sin>", f"<cos>{th}</cos>", f"<sin>{th}</sin>"
-    # lbf / slug = ft/s^2: the system works in JSBSim's units; the tilts it computes are ratios
+    # The spin axis s = (sx, sy, 1 + sz-int) is integrated by three <pid> components with only an
+    # integral term of type ab2 (Adams-Bashforth 2: s += dt (3/2 ds/dt - 1/2 previous ds/dt)). They
+    # run first in the frame, on the rate computed in the frame before, so that the rest of the
+    # frame reads the spin axis at the instant of its inputs. This is the predictor of the former
+    # export (trapezoidal integrators, the rate evaluated at the integrated axis carried a frame
+    # ahead with the previous rate), which in exact arithmetic is this same recurrence, with the
+    # indication read at the predicted axis instead of the trapezoidal one (a difference of
+    # dt^2/2 d2s/dt2). The trigger (-cage) resets them to 0 (erect) while caged; pvdot names a
+    # property that is 0, so that the (unused, kd = 0) derivative term is never 0/0 at dt = 0.
+    for ax in ("x", "y", "z"):
+        a(
+            f'    <pid name="{i}/int-s{ax}">\n      <input>{i}/ds{ax}</input>\n'
+            f'      <kp>0</kp>\n      <ki type="ab2">1</ki>\n      <kd>0</kd>\n'
+            f"      <pvdot>{i}/zero</pvdot>\n      <trigger>-{prefix}/cage</trigger>\n    </pid>\n"
+        )
+    sx, sy = P_(f"{i}/int-sx"), P_(f"{i}/int-sy")
+    sz = f"<sum>{_v(1.0)}{P_(f'{i}/int-sz')}</sum>"
+    # the specific force's direction in the level frame, JSBSim's units (lbf; the tilts are ratios,
+    # and the mass divides out of them): v1 (right), h-fwd (forward), up (instrument.apparent_vertical)
+    fx, fy, fz = (P_(f.name) for f in (P.FX_TOTAL, P.FY_TOTAL, P.FZ_TOTAL))
     m = P_(P.MASS.name)
-    fx, fy, fz = (f"<quotient>{P_(f.name)}{m}</quotient>" for f in (P.FX_TOTAL, P.FY_TOTAL, P.FZ_TOTAL))
-    # the specific force in the level frame: v1 (right), h-fwd (forward), up (instrument.apparent_vertical)
+    # vanes erecting: |f|^2 > f_min^2 (the rotation keeps the norm: read in body axes), not caged
+    a(
+        fn(
+            f"{i}/erect",
+            f"<product><gt><sum>{sq(fx)}{sq(fy)}{sq(fz)}</sum><product>{_v(fmin2)}{m}{m}</product></gt>"
+            f"<not>{P_(f'{prefix}/cage')}</not></product>",
+        )
+    )
     a(fn(f"{i}/v1", f"<difference><product>{cphi}{fy}</product><product>{sphi}{fz}</product></difference>"))
     a(fn(f"{i}/v2", f"<sum><product>{sphi}{fy}</product><product>{cphi}{fz}</product></sum>"))
     v1, v2 = P_(f"{i}/v1"), P_(f"{i}/v2")
     a(fn(f"{i}/h-fwd", f"<sum><product>{cth}{fx}</product><product>{sth}{v2}</product></sum>"))
     a(fn(f"{i}/up", f"<difference><product>{sth}{fx}</product><product>{cth}{v2}</product></difference>"))
     hf, up = P_(f"{i}/h-fwd"), P_(f"{i}/up")
-    a(
-        fn(
-            f"{i}/erect",
-            f"<product><gt><sum>{sq(v1)}{sq(hf)}{sq(up)}</sum>{_v(fmin2)}</gt>"
-            f"<not>{P_(f'{prefix}/cage')}</not></product>",
-        )
-    )
-    a(fn(f"{i}/av-x", f"<atan2>{v1}{up}</atan2>"))
-    a(fn(f"{i}/av-y", f"<atan2>{hf}{up}</atan2>"))
-    # the spin axis s = (sx, sy, 1 + sz-int); ds/dt = Omega x s, Omega = (-ry, rx, psi-dot). The
-    # integrators hold s at the instant before the inputs' (their output lags their input by a
-    # frame), so the rate is evaluated at s carried one frame ahead with the rate of the previous
-    # frame (read before it is recomputed below): a predictor, without which the feedback lags a
-    # frame and the orbit's phase drifts by dt * psi-dot per turn radian
-    dt_ = P_(P.DT.name)
-    for ax in ("x", "y", "z"):
-        a(
-            fn(
-                f"{i}/pred-s{ax}",
-                f"<sum>{P_(f'{i}/int-s{ax}')}<product>{dt_}{P_(f'{i}/ds{ax}')}</product></sum>",
-            )
-        )
-    sx, sy = P_(f"{i}/pred-sx"), P_(f"{i}/pred-sy")
-    sz = f"<sum>{_v(1.0)}{P_(f'{i}/pred-sz')}</sum>"
+    # the vane error about each housing axis, apparent vertical minus spin axis, wrapped:
+    # atan2(a, up) - atan2(s, sz) = atan2(a sz - up s, up sz + a s), one atan2 and no wrap;
+    # rx, ry = erect sat(error, alpha), rad (eps multiplies them in the rates)
     erect = P_(f"{i}/erect")
-    avx, avy = P_(f"{i}/av-x"), P_(f"{i}/av-y")
-    dx = f"<difference>{avx}<atan2>{sx}{sz}</atan2></difference>"
-    dy = f"<difference>{avy}<atan2>{sy}{sz}</atan2></difference>"
-    a(fn(f"{i}/rx", f"<product>{_v(eps)}{erect}{sat(wrap(dx))}</product>"))
-    a(fn(f"{i}/ry", f"<product>{_v(eps)}{erect}{sat(wrap(dy))}</product>"))
+
+    def vane(a_: str, s_: str) -> str:
+        err = (
+            f"<atan2><difference><product>{a_}{sz}</product><product>{up}{s_}</product></difference>"
+            f"<sum><product>{up}{sz}</product><product>{a_}{s_}</product></sum></atan2>"
+        )
+        return f"<product>{erect}{sat(err)}</product>"
+
+    a(fn(f"{i}/rx", vane(v1, sx)))
+    a(fn(f"{i}/ry", vane(hf, sy)))
     rx, ry = P_(f"{i}/rx"), P_(f"{i}/ry")
-    a(fn(f"{i}/dsx", f"<difference><product>{rx}{sz}</product><product>{w}{sy}</product></difference>"))
-    a(fn(f"{i}/dsy", f"<sum><product>{w}{sx}</product><product>{ry}{sz}</product></sum>"))
+    e_ = _v(eps)
+    # ds/dt = Omega x s, Omega = (-eps ry, eps rx, psi-dot)
+    a(fn(f"{i}/dsx", f"<difference><product>{e_}{rx}{sz}</product><product>{w}{sy}</product></difference>"))
+    a(fn(f"{i}/dsy", f"<sum><product>{w}{sx}</product><product>{e_}{ry}{sz}</product></sum>"))
     a(
         fn(
             f"{i}/dsz",
-            f"<difference><product>{_v(-1.0)}{ry}{sy}</product><product>{rx}{sx}</product></difference>",
+            f"<product>{_v(-eps)}<sum><product>{ry}{sy}</product><product>{rx}{sx}</product></sum></product>",
         )
     )
-    for ax in ("x", "y", "z"):
-        a(
-            f'    <integrator name="{i}/int-s{ax}">\n      <input>{i}/ds{ax}</input>\n      <c1>1.0</c1>\n'
-            f"      <trigger>{prefix}/cage</trigger>\n    </integrator>\n"
-        )
-    # the indication: the aircraft's attitude measured from the (normalized) integrated spin axis
-    sx, sy = P_(f"{i}/int-sx"), P_(f"{i}/int-sy")
-    sz = f"<sum>{_v(1.0)}{P_(f'{i}/int-sz')}</sum>"
-    a(fn(f"{i}/inv-norm", f"<pow><sum>{sq(sx)}{sq(sy)}{sq(sz)}</sum>{_v(-0.5)}</pow>"))
-    n = P_(f"{i}/inv-norm")
-    a(
-        fn(
-            f"{i}/wz",
-            f"<product>{n}<difference><product>{sth}{sy}</product><product>{cth}{sz}</product>"
-            "</difference></product>",
-        )
-    )
+    # the indication: the aircraft's attitude measured from the spin axis. Both angles are ratios
+    # of its components, so s is not normalized: w = R2(theta) (sy, sz); roll = atan2(-u_y, -u_z)
+    # with u_y = cphi sx + sphi wz, u_z = -sphi sx + cphi wz; pitch = asin(wx / |s|) written as
+    # atan2(wx, sqrt(sx^2 + wz^2)) (|s|^2 = sx^2 + wx^2 + wz^2)
+    a(fn(f"{i}/wz", f"<difference><product>{sth}{sy}</product><product>{cth}{sz}</product></difference>"))
     wz = P_(f"{i}/wz")
-    ux = f"<product>{n}<sum><product>{cth}{sy}</product><product>{sth}{sz}</product></sum></product>"
-    uy = f"<sum><product>{n}{cphi}{sx}</product><product>{sphi}{wz}</product></sum>"
-    uz = f"<sum><product>{_v(-1.0)}{n}{sphi}{sx}</product><product>{cphi}{wz}</product></sum>"
+    wx = f"<sum><product>{cth}{sy}</product><product>{sth}{sz}</product></sum>"
     a(
         fn(
             f"{prefix}/indicated-roll-rad",
-            f"<atan2><product>{_v(-1.0)}{uy}</product><product>{_v(-1.0)}{uz}</product></atan2>",
+            f"<atan2><difference><product>{_v(-1.0)}{cphi}{sx}</product><product>{sphi}{wz}</product></difference>"
+            f"<difference><product>{sphi}{sx}</product><product>{cphi}{wz}</product></difference></atan2>",
         )
     )
-    a(fn(f"{prefix}/indicated-pitch-rad", f"<asin><max>{_v(-1.0)}<min>{_v(1.0)}{ux}</min></max></asin>"))
+    a(fn(f"{prefix}/indicated-pitch-rad", f"<atan2>{wx}<pow><sum>{sq(sx)}{sq(wz)}</sum>{_v(0.5)}</pow></atan2>"))
+    a(fn(f"{prefix}/tilt-rad", f"<atan2><pow><sum>{sq(sx)}{sq(sy)}</sum>{_v(0.5)}</pow>{sz}</atan2>"))
+    a("  </channel>\n")
+    a(f'  <channel name="gyro horizon display" execrate="{display_rate}">\n')
     ir, ip = P_(f"{prefix}/indicated-roll-rad"), P_(f"{prefix}/indicated-pitch-rad")
     a(fn(f"{prefix}/roll-error-rad", wrap(f"<difference>{ir}{phi}</difference>")))
     a(fn(f"{prefix}/pitch-error-rad", f"<difference>{ip}{th}</difference>"))
     a(fn(f"{prefix}/tilt-x-rad", f"<atan2>{sx}{sz}</atan2>"))
     a(fn(f"{prefix}/tilt-y-rad", f"<atan2>{sy}{sz}</atan2>"))
-    a(fn(f"{prefix}/tilt-rad", f"<atan2><pow><sum>{sq(sx)}{sq(sy)}</sum>{_v(0.5)}</pow>{sz}</atan2>"))
     for name in ("indicated-roll", "indicated-pitch", "roll-error", "pitch-error", "tilt"):
         a(fn(f"{prefix}/{name}-deg", f"<product>{_v(deg)}{P_(f'{prefix}/{name}-rad')}</product>"))
     a(
@@ -194,20 +212,15 @@ def system_xml(params: HorizonParams | None = None, prefix: str = P.OUT_PREFIX) 
             f"<atan2><pow><sum>{sq(v1)}{sq(hf)}</sum>{_v(0.5)}</pow>{up}</atan2>",
         )
     )
-    # regime from the saturation flags after the step: I 1, II 2 (y), III 3 (both), IV 4 (x)
-    tx, ty = P_(f"{prefix}/tilt-x-rad"), P_(f"{prefix}/tilt-y-rad")
-    ex_now = wrap(f"<difference>{avx}{tx}</difference>")
-    ey_now = wrap(f"<difference>{avy}{ty}</difference>")
-    xs = f"<product>{erect}<not><lt><abs>{ex_now}</abs>{_v(alpha)}</lt></not></product>"
-    ys = f"<product>{erect}<not><lt><abs>{ey_now}</abs>{_v(alpha)}</lt></not></product>"
-    a(fn(f"{i}/x-sat", xs))
-    a(fn(f"{i}/y-sat", ys))
-    xsp, ysp = P_(f"{i}/x-sat"), P_(f"{i}/y-sat")
+    # regime from the saturation flags at the indicated axis: I 1, II 2 (y), III 3 (both), IV 4 (x);
+    # a port is saturated when |sat(error)| reaches alpha, i.e. |rx| >= alpha (rx is 0 when not erecting)
+    xs = f"<ge><abs>{rx}</abs>{_v(alpha)}</ge>"
+    ys = f"<ge><abs>{ry}</abs>{_v(alpha)}</ge>"
     a(
         fn(
             f"{prefix}/regime",
-            f"<sum>{_v(1.0)}{ysp}<product>{_v(3.0)}{xsp}</product>"
-            f"<product>{_v(-2.0)}{xsp}{ysp}</product></sum>",
+            f"<sum>{_v(1.0)}{ys}<product>{xs}<difference>{_v(3.0)}<product>{_v(2.0)}{ys}</product>"
+            "</difference></product></sum>",
         )
     )
     a(
@@ -218,6 +231,10 @@ def system_xml(params: HorizonParams | None = None, prefix: str = P.OUT_PREFIX) 
         )
     )
     a(fn(f"{prefix}/serviceable", f"<not>{P_(f'{prefix}/tumbled')}</not>"))
+    a("  </channel>\n")
+    a('  <channel name="gyro horizon inputs">\n')
+    a(fn(f"{i}/phi", P_(P.ROLL.name)))
+    a(fn(f"{i}/theta", P_(P.PITCH.name)))
     a("  </channel>\n</system>\n")
     return "".join(out)
 

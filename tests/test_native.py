@@ -14,16 +14,21 @@ from helpers import SCRIPTS
 from horizon_plugin import flight, mcaplog
 from horizon_plugin.native import system_xml
 
-#: The agreement bound, rad (issue #13: 2e-5). Measured after issue #13 over every scenario: at most
-#: 3.0e-7 rad (turn_360_25deg, at its roll-out; 3e-8 to 2.9e-7 on the others, largest at the
-#: roll-in start). Both implementations now step the same frame's state, forces
-#: and heading rate; the remainder is the integration schemes': JSBSim's trapezoidal integrators
-#: with a one-frame predictor (second order, stepping over the kink of the saturation when a vane
-#: port opens or closes) against RK4 split at the regime switch, O(eps dt^2 * d(theta - x)/dt) at
-#: each switch. Before issue #13 it was 2.5e-5 to 9.1e-5 rad: the Python side paired the previous
-#: frame's attitude with the new forces, and the native side lagged its heading rate (FGAuxiliary's)
-#: and its erection feedback by a frame. 2e-5 rad is 70 times the measured remainder and 400 times
-#: finer than the half degree a pilot reads.
+#: The agreement bound, rad (issue #13: 2e-5). Measured after issue #15's leaner export over every
+#: scenario: at most 1.7e-6 rad in indicated roll (turn_entry_25deg_1s_pilot, at the roll-in start;
+#: 1.2e-6 to 1.7e-6 on the others, all at the roll-in start) and 2.0e-7 rad in indicated pitch. The
+#: export integrates the spin axis with Adams-Bashforth 2 (JSBSim <pid> integrators) and reads the
+#: indication at the axis its rate is evaluated at; the former export (trapezoidal integrators with a
+#: one-frame predictor, the same recurrence) read it at the trapezoidal axis and measured 3.0e-7 rad
+#: (turn_360_25deg, at its roll-out). The difference, dt^2/2 d2s/dt2, peaks where the apparent
+#: vertical swings fastest. Both implementations step the same frame's state, forces and heading
+#: rate; the remainder is the integration schemes' (second order, stepping over the kink of the
+#: saturation when a vane port opens or closes, against RK4 split at the regime switch). Before
+#: issue #13 it was 2.5e-5 to 9.1e-5 rad: the Python side paired the previous frame's attitude with
+#: the new forces, and the native side lagged its heading rate (FGAuxiliary's) and its erection
+#: feedback by a frame. 2e-5 rad is 12 times the measured remainder and 500 times finer than the
+#: half degree a pilot reads. Only the indicated roll and pitch are compared: the export computes
+#: the display's outputs (errors, degrees, axis tilts, regime) every 4th frame.
 AGREEMENT_RAD = 2e-5
 
 

@@ -7,94 +7,80 @@
   roll-error-deg, pitch-error-deg, roll-error-rad, pitch-error-rad, tilt-rad, tilt-deg, tilt-x-rad,
   tilt-y-rad, apparent-vertical-tilt-rad, regime (1 I, 2 II, 3 III, 4 IV), tumbled, serviceable.
   Input: instrumentation/gyro-horizon/cage (1 holds the gyro erect).
+  Every frame: indicated-roll-rad, indicated-pitch-rad, tilt-rad; every 4 frame(s): the others.
 -->
 <system name="gyro-horizon">
   <property value="0">instrumentation/gyro-horizon/cage</property>
+  <property value="0">instrumentation/gyro-horizon/internal/zero</property>
   <channel name="gyro horizon">
-    <fcs_function name="instrumentation/gyro-horizon/internal/phi">
-      <function><property>instrumentation/gyro-horizon/internal/phi-stored</property></function>
-    </fcs_function>
-    <fcs_function name="instrumentation/gyro-horizon/internal/theta">
-      <function><property>instrumentation/gyro-horizon/internal/theta-stored</property></function>
-    </fcs_function>
-    <fcs_function name="instrumentation/gyro-horizon/internal/phi-stored">
-      <function><property>attitude/phi-rad</property></function>
-    </fcs_function>
-    <fcs_function name="instrumentation/gyro-horizon/internal/theta-stored">
-      <function><property>attitude/theta-rad</property></function>
+    <pid name="instrumentation/gyro-horizon/internal/int-sx">
+      <input>instrumentation/gyro-horizon/internal/dsx</input>
+      <kp>0</kp>
+      <ki type="ab2">1</ki>
+      <kd>0</kd>
+      <pvdot>instrumentation/gyro-horizon/internal/zero</pvdot>
+      <trigger>-instrumentation/gyro-horizon/cage</trigger>
+    </pid>
+    <pid name="instrumentation/gyro-horizon/internal/int-sy">
+      <input>instrumentation/gyro-horizon/internal/dsy</input>
+      <kp>0</kp>
+      <ki type="ab2">1</ki>
+      <kd>0</kd>
+      <pvdot>instrumentation/gyro-horizon/internal/zero</pvdot>
+      <trigger>-instrumentation/gyro-horizon/cage</trigger>
+    </pid>
+    <pid name="instrumentation/gyro-horizon/internal/int-sz">
+      <input>instrumentation/gyro-horizon/internal/dsz</input>
+      <kp>0</kp>
+      <ki type="ab2">1</ki>
+      <kd>0</kd>
+      <pvdot>instrumentation/gyro-horizon/internal/zero</pvdot>
+      <trigger>-instrumentation/gyro-horizon/cage</trigger>
+    </pid>
+    <fcs_function name="instrumentation/gyro-horizon/internal/erect">
+      <function><product><gt><sum><product><property>forces/fbx-total-lbs</property><property>forces/fbx-total-lbs</property></product><product><property>forces/fby-total-lbs</property><property>forces/fby-total-lbs</property></product><product><property>forces/fbz-total-lbs</property><property>forces/fbz-total-lbs</property></product></sum><product><value>2.69097760417743</value><property>inertia/mass-slugs</property><property>inertia/mass-slugs</property></product></gt><not><property>instrumentation/gyro-horizon/cage</property></not></product></function>
     </fcs_function>
     <fcs_function name="instrumentation/gyro-horizon/internal/v1">
-      <function><difference><product><cos><property>instrumentation/gyro-horizon/internal/phi</property></cos><quotient><property>forces/fby-total-lbs</property><property>inertia/mass-slugs</property></quotient></product><product><sin><property>instrumentation/gyro-horizon/internal/phi</property></sin><quotient><property>forces/fbz-total-lbs</property><property>inertia/mass-slugs</property></quotient></product></difference></function>
+      <function><difference><product><cos><property>instrumentation/gyro-horizon/internal/phi</property></cos><property>forces/fby-total-lbs</property></product><product><sin><property>instrumentation/gyro-horizon/internal/phi</property></sin><property>forces/fbz-total-lbs</property></product></difference></function>
     </fcs_function>
     <fcs_function name="instrumentation/gyro-horizon/internal/v2">
-      <function><sum><product><sin><property>instrumentation/gyro-horizon/internal/phi</property></sin><quotient><property>forces/fby-total-lbs</property><property>inertia/mass-slugs</property></quotient></product><product><cos><property>instrumentation/gyro-horizon/internal/phi</property></cos><quotient><property>forces/fbz-total-lbs</property><property>inertia/mass-slugs</property></quotient></product></sum></function>
+      <function><sum><product><sin><property>instrumentation/gyro-horizon/internal/phi</property></sin><property>forces/fby-total-lbs</property></product><product><cos><property>instrumentation/gyro-horizon/internal/phi</property></cos><property>forces/fbz-total-lbs</property></product></sum></function>
     </fcs_function>
     <fcs_function name="instrumentation/gyro-horizon/internal/h-fwd">
-      <function><sum><product><cos><property>instrumentation/gyro-horizon/internal/theta</property></cos><quotient><property>forces/fbx-total-lbs</property><property>inertia/mass-slugs</property></quotient></product><product><sin><property>instrumentation/gyro-horizon/internal/theta</property></sin><property>instrumentation/gyro-horizon/internal/v2</property></product></sum></function>
+      <function><sum><product><cos><property>instrumentation/gyro-horizon/internal/theta</property></cos><property>forces/fbx-total-lbs</property></product><product><sin><property>instrumentation/gyro-horizon/internal/theta</property></sin><property>instrumentation/gyro-horizon/internal/v2</property></product></sum></function>
     </fcs_function>
     <fcs_function name="instrumentation/gyro-horizon/internal/up">
-      <function><difference><product><sin><property>instrumentation/gyro-horizon/internal/theta</property></sin><quotient><property>forces/fbx-total-lbs</property><property>inertia/mass-slugs</property></quotient></product><product><cos><property>instrumentation/gyro-horizon/internal/theta</property></cos><property>instrumentation/gyro-horizon/internal/v2</property></product></difference></function>
-    </fcs_function>
-    <fcs_function name="instrumentation/gyro-horizon/internal/erect">
-      <function><product><gt><sum><product><property>instrumentation/gyro-horizon/internal/v1</property><property>instrumentation/gyro-horizon/internal/v1</property></product><product><property>instrumentation/gyro-horizon/internal/h-fwd</property><property>instrumentation/gyro-horizon/internal/h-fwd</property></product><product><property>instrumentation/gyro-horizon/internal/up</property><property>instrumentation/gyro-horizon/internal/up</property></product></sum><value>2.69097760417743</value></gt><not><property>instrumentation/gyro-horizon/cage</property></not></product></function>
-    </fcs_function>
-    <fcs_function name="instrumentation/gyro-horizon/internal/av-x">
-      <function><atan2><property>instrumentation/gyro-horizon/internal/v1</property><property>instrumentation/gyro-horizon/internal/up</property></atan2></function>
-    </fcs_function>
-    <fcs_function name="instrumentation/gyro-horizon/internal/av-y">
-      <function><atan2><property>instrumentation/gyro-horizon/internal/h-fwd</property><property>instrumentation/gyro-horizon/internal/up</property></atan2></function>
-    </fcs_function>
-    <fcs_function name="instrumentation/gyro-horizon/internal/pred-sx">
-      <function><sum><property>instrumentation/gyro-horizon/internal/int-sx</property><product><property>simulation/dt</property><property>instrumentation/gyro-horizon/internal/dsx</property></product></sum></function>
-    </fcs_function>
-    <fcs_function name="instrumentation/gyro-horizon/internal/pred-sy">
-      <function><sum><property>instrumentation/gyro-horizon/internal/int-sy</property><product><property>simulation/dt</property><property>instrumentation/gyro-horizon/internal/dsy</property></product></sum></function>
-    </fcs_function>
-    <fcs_function name="instrumentation/gyro-horizon/internal/pred-sz">
-      <function><sum><property>instrumentation/gyro-horizon/internal/int-sz</property><product><property>simulation/dt</property><property>instrumentation/gyro-horizon/internal/dsz</property></product></sum></function>
+      <function><difference><product><sin><property>instrumentation/gyro-horizon/internal/theta</property></sin><property>forces/fbx-total-lbs</property></product><product><cos><property>instrumentation/gyro-horizon/internal/theta</property></cos><property>instrumentation/gyro-horizon/internal/v2</property></product></difference></function>
     </fcs_function>
     <fcs_function name="instrumentation/gyro-horizon/internal/rx">
-      <function><product><value>0.08333333333333333</value><property>instrumentation/gyro-horizon/internal/erect</property><max><value>-0.05235987755982989</value><min><value>0.05235987755982989</value><difference><fmod><sum><difference><property>instrumentation/gyro-horizon/internal/av-x</property><atan2><property>instrumentation/gyro-horizon/internal/pred-sx</property><sum><value>1.0</value><property>instrumentation/gyro-horizon/internal/pred-sz</property></sum></atan2></difference><value>9.42477796076938</value></sum><value>6.283185307179586</value></fmod><value>3.141592653589793</value></difference></min></max></product></function>
+      <function><product><property>instrumentation/gyro-horizon/internal/erect</property><max><value>-0.05235987755982989</value><min><value>0.05235987755982989</value><atan2><difference><product><property>instrumentation/gyro-horizon/internal/v1</property><sum><value>1.0</value><property>instrumentation/gyro-horizon/internal/int-sz</property></sum></product><product><property>instrumentation/gyro-horizon/internal/up</property><property>instrumentation/gyro-horizon/internal/int-sx</property></product></difference><sum><product><property>instrumentation/gyro-horizon/internal/up</property><sum><value>1.0</value><property>instrumentation/gyro-horizon/internal/int-sz</property></sum></product><product><property>instrumentation/gyro-horizon/internal/v1</property><property>instrumentation/gyro-horizon/internal/int-sx</property></product></sum></atan2></min></max></product></function>
     </fcs_function>
     <fcs_function name="instrumentation/gyro-horizon/internal/ry">
-      <function><product><value>0.08333333333333333</value><property>instrumentation/gyro-horizon/internal/erect</property><max><value>-0.05235987755982989</value><min><value>0.05235987755982989</value><difference><fmod><sum><difference><property>instrumentation/gyro-horizon/internal/av-y</property><atan2><property>instrumentation/gyro-horizon/internal/pred-sy</property><sum><value>1.0</value><property>instrumentation/gyro-horizon/internal/pred-sz</property></sum></atan2></difference><value>9.42477796076938</value></sum><value>6.283185307179586</value></fmod><value>3.141592653589793</value></difference></min></max></product></function>
+      <function><product><property>instrumentation/gyro-horizon/internal/erect</property><max><value>-0.05235987755982989</value><min><value>0.05235987755982989</value><atan2><difference><product><property>instrumentation/gyro-horizon/internal/h-fwd</property><sum><value>1.0</value><property>instrumentation/gyro-horizon/internal/int-sz</property></sum></product><product><property>instrumentation/gyro-horizon/internal/up</property><property>instrumentation/gyro-horizon/internal/int-sy</property></product></difference><sum><product><property>instrumentation/gyro-horizon/internal/up</property><sum><value>1.0</value><property>instrumentation/gyro-horizon/internal/int-sz</property></sum></product><product><property>instrumentation/gyro-horizon/internal/h-fwd</property><property>instrumentation/gyro-horizon/internal/int-sy</property></product></sum></atan2></min></max></product></function>
     </fcs_function>
     <fcs_function name="instrumentation/gyro-horizon/internal/dsx">
-      <function><difference><product><property>instrumentation/gyro-horizon/internal/rx</property><sum><value>1.0</value><property>instrumentation/gyro-horizon/internal/pred-sz</property></sum></product><product><property>velocities/psidot-rad_sec</property><property>instrumentation/gyro-horizon/internal/pred-sy</property></product></difference></function>
+      <function><difference><product><value>0.08333333333333333</value><property>instrumentation/gyro-horizon/internal/rx</property><sum><value>1.0</value><property>instrumentation/gyro-horizon/internal/int-sz</property></sum></product><product><property>velocities/psidot-rad_sec</property><property>instrumentation/gyro-horizon/internal/int-sy</property></product></difference></function>
     </fcs_function>
     <fcs_function name="instrumentation/gyro-horizon/internal/dsy">
-      <function><sum><product><property>velocities/psidot-rad_sec</property><property>instrumentation/gyro-horizon/internal/pred-sx</property></product><product><property>instrumentation/gyro-horizon/internal/ry</property><sum><value>1.0</value><property>instrumentation/gyro-horizon/internal/pred-sz</property></sum></product></sum></function>
+      <function><sum><product><property>velocities/psidot-rad_sec</property><property>instrumentation/gyro-horizon/internal/int-sx</property></product><product><value>0.08333333333333333</value><property>instrumentation/gyro-horizon/internal/ry</property><sum><value>1.0</value><property>instrumentation/gyro-horizon/internal/int-sz</property></sum></product></sum></function>
     </fcs_function>
     <fcs_function name="instrumentation/gyro-horizon/internal/dsz">
-      <function><difference><product><value>-1.0</value><property>instrumentation/gyro-horizon/internal/ry</property><property>instrumentation/gyro-horizon/internal/pred-sy</property></product><product><property>instrumentation/gyro-horizon/internal/rx</property><property>instrumentation/gyro-horizon/internal/pred-sx</property></product></difference></function>
-    </fcs_function>
-    <integrator name="instrumentation/gyro-horizon/internal/int-sx">
-      <input>instrumentation/gyro-horizon/internal/dsx</input>
-      <c1>1.0</c1>
-      <trigger>instrumentation/gyro-horizon/cage</trigger>
-    </integrator>
-    <integrator name="instrumentation/gyro-horizon/internal/int-sy">
-      <input>instrumentation/gyro-horizon/internal/dsy</input>
-      <c1>1.0</c1>
-      <trigger>instrumentation/gyro-horizon/cage</trigger>
-    </integrator>
-    <integrator name="instrumentation/gyro-horizon/internal/int-sz">
-      <input>instrumentation/gyro-horizon/internal/dsz</input>
-      <c1>1.0</c1>
-      <trigger>instrumentation/gyro-horizon/cage</trigger>
-    </integrator>
-    <fcs_function name="instrumentation/gyro-horizon/internal/inv-norm">
-      <function><pow><sum><product><property>instrumentation/gyro-horizon/internal/int-sx</property><property>instrumentation/gyro-horizon/internal/int-sx</property></product><product><property>instrumentation/gyro-horizon/internal/int-sy</property><property>instrumentation/gyro-horizon/internal/int-sy</property></product><product><sum><value>1.0</value><property>instrumentation/gyro-horizon/internal/int-sz</property></sum><sum><value>1.0</value><property>instrumentation/gyro-horizon/internal/int-sz</property></sum></product></sum><value>-0.5</value></pow></function>
+      <function><product><value>-0.08333333333333333</value><sum><product><property>instrumentation/gyro-horizon/internal/ry</property><property>instrumentation/gyro-horizon/internal/int-sy</property></product><product><property>instrumentation/gyro-horizon/internal/rx</property><property>instrumentation/gyro-horizon/internal/int-sx</property></product></sum></product></function>
     </fcs_function>
     <fcs_function name="instrumentation/gyro-horizon/internal/wz">
-      <function><product><property>instrumentation/gyro-horizon/internal/inv-norm</property><difference><product><sin><property>instrumentation/gyro-horizon/internal/theta</property></sin><property>instrumentation/gyro-horizon/internal/int-sy</property></product><product><cos><property>instrumentation/gyro-horizon/internal/theta</property></cos><sum><value>1.0</value><property>instrumentation/gyro-horizon/internal/int-sz</property></sum></product></difference></product></function>
+      <function><difference><product><sin><property>instrumentation/gyro-horizon/internal/theta</property></sin><property>instrumentation/gyro-horizon/internal/int-sy</property></product><product><cos><property>instrumentation/gyro-horizon/internal/theta</property></cos><sum><value>1.0</value><property>instrumentation/gyro-horizon/internal/int-sz</property></sum></product></difference></function>
     </fcs_function>
     <fcs_function name="instrumentation/gyro-horizon/indicated-roll-rad">
-      <function><atan2><product><value>-1.0</value><sum><product><property>instrumentation/gyro-horizon/internal/inv-norm</property><cos><property>instrumentation/gyro-horizon/internal/phi</property></cos><property>instrumentation/gyro-horizon/internal/int-sx</property></product><product><sin><property>instrumentation/gyro-horizon/internal/phi</property></sin><property>instrumentation/gyro-horizon/internal/wz</property></product></sum></product><product><value>-1.0</value><sum><product><value>-1.0</value><property>instrumentation/gyro-horizon/internal/inv-norm</property><sin><property>instrumentation/gyro-horizon/internal/phi</property></sin><property>instrumentation/gyro-horizon/internal/int-sx</property></product><product><cos><property>instrumentation/gyro-horizon/internal/phi</property></cos><property>instrumentation/gyro-horizon/internal/wz</property></product></sum></product></atan2></function>
+      <function><atan2><difference><product><value>-1.0</value><cos><property>instrumentation/gyro-horizon/internal/phi</property></cos><property>instrumentation/gyro-horizon/internal/int-sx</property></product><product><sin><property>instrumentation/gyro-horizon/internal/phi</property></sin><property>instrumentation/gyro-horizon/internal/wz</property></product></difference><difference><product><sin><property>instrumentation/gyro-horizon/internal/phi</property></sin><property>instrumentation/gyro-horizon/internal/int-sx</property></product><product><cos><property>instrumentation/gyro-horizon/internal/phi</property></cos><property>instrumentation/gyro-horizon/internal/wz</property></product></difference></atan2></function>
     </fcs_function>
     <fcs_function name="instrumentation/gyro-horizon/indicated-pitch-rad">
-      <function><asin><max><value>-1.0</value><min><value>1.0</value><product><property>instrumentation/gyro-horizon/internal/inv-norm</property><sum><product><cos><property>instrumentation/gyro-horizon/internal/theta</property></cos><property>instrumentation/gyro-horizon/internal/int-sy</property></product><product><sin><property>instrumentation/gyro-horizon/internal/theta</property></sin><sum><value>1.0</value><property>instrumentation/gyro-horizon/internal/int-sz</property></sum></product></sum></product></min></max></asin></function>
+      <function><atan2><sum><product><cos><property>instrumentation/gyro-horizon/internal/theta</property></cos><property>instrumentation/gyro-horizon/internal/int-sy</property></product><product><sin><property>instrumentation/gyro-horizon/internal/theta</property></sin><sum><value>1.0</value><property>instrumentation/gyro-horizon/internal/int-sz</property></sum></product></sum><pow><sum><product><property>instrumentation/gyro-horizon/internal/int-sx</property><property>instrumentation/gyro-horizon/internal/int-sx</property></product><product><property>instrumentation/gyro-horizon/internal/wz</property><property>instrumentation/gyro-horizon/internal/wz</property></product></sum><value>0.5</value></pow></atan2></function>
     </fcs_function>
+    <fcs_function name="instrumentation/gyro-horizon/tilt-rad">
+      <function><atan2><pow><sum><product><property>instrumentation/gyro-horizon/internal/int-sx</property><property>instrumentation/gyro-horizon/internal/int-sx</property></product><product><property>instrumentation/gyro-horizon/internal/int-sy</property><property>instrumentation/gyro-horizon/internal/int-sy</property></product></sum><value>0.5</value></pow><sum><value>1.0</value><property>instrumentation/gyro-horizon/internal/int-sz</property></sum></atan2></function>
+    </fcs_function>
+  </channel>
+  <channel name="gyro horizon display" execrate="4">
     <fcs_function name="instrumentation/gyro-horizon/roll-error-rad">
       <function><difference><fmod><sum><difference><property>instrumentation/gyro-horizon/indicated-roll-rad</property><property>instrumentation/gyro-horizon/internal/phi</property></difference><value>9.42477796076938</value></sum><value>6.283185307179586</value></fmod><value>3.141592653589793</value></difference></function>
     </fcs_function>
@@ -106,9 +92,6 @@
     </fcs_function>
     <fcs_function name="instrumentation/gyro-horizon/tilt-y-rad">
       <function><atan2><property>instrumentation/gyro-horizon/internal/int-sy</property><sum><value>1.0</value><property>instrumentation/gyro-horizon/internal/int-sz</property></sum></atan2></function>
-    </fcs_function>
-    <fcs_function name="instrumentation/gyro-horizon/tilt-rad">
-      <function><atan2><pow><sum><product><property>instrumentation/gyro-horizon/internal/int-sx</property><property>instrumentation/gyro-horizon/internal/int-sx</property></product><product><property>instrumentation/gyro-horizon/internal/int-sy</property><property>instrumentation/gyro-horizon/internal/int-sy</property></product></sum><value>0.5</value></pow><sum><value>1.0</value><property>instrumentation/gyro-horizon/internal/int-sz</property></sum></atan2></function>
     </fcs_function>
     <fcs_function name="instrumentation/gyro-horizon/indicated-roll-deg">
       <function><product><value>57.29577951308232</value><property>instrumentation/gyro-horizon/indicated-roll-rad</property></product></function>
@@ -128,20 +111,22 @@
     <fcs_function name="instrumentation/gyro-horizon/apparent-vertical-tilt-rad">
       <function><atan2><pow><sum><product><property>instrumentation/gyro-horizon/internal/v1</property><property>instrumentation/gyro-horizon/internal/v1</property></product><product><property>instrumentation/gyro-horizon/internal/h-fwd</property><property>instrumentation/gyro-horizon/internal/h-fwd</property></product></sum><value>0.5</value></pow><property>instrumentation/gyro-horizon/internal/up</property></atan2></function>
     </fcs_function>
-    <fcs_function name="instrumentation/gyro-horizon/internal/x-sat">
-      <function><product><property>instrumentation/gyro-horizon/internal/erect</property><not><lt><abs><difference><fmod><sum><difference><property>instrumentation/gyro-horizon/internal/av-x</property><property>instrumentation/gyro-horizon/tilt-x-rad</property></difference><value>9.42477796076938</value></sum><value>6.283185307179586</value></fmod><value>3.141592653589793</value></difference></abs><value>0.05235987755982989</value></lt></not></product></function>
-    </fcs_function>
-    <fcs_function name="instrumentation/gyro-horizon/internal/y-sat">
-      <function><product><property>instrumentation/gyro-horizon/internal/erect</property><not><lt><abs><difference><fmod><sum><difference><property>instrumentation/gyro-horizon/internal/av-y</property><property>instrumentation/gyro-horizon/tilt-y-rad</property></difference><value>9.42477796076938</value></sum><value>6.283185307179586</value></fmod><value>3.141592653589793</value></difference></abs><value>0.05235987755982989</value></lt></not></product></function>
-    </fcs_function>
     <fcs_function name="instrumentation/gyro-horizon/regime">
-      <function><sum><value>1.0</value><property>instrumentation/gyro-horizon/internal/y-sat</property><product><value>3.0</value><property>instrumentation/gyro-horizon/internal/x-sat</property></product><product><value>-2.0</value><property>instrumentation/gyro-horizon/internal/x-sat</property><property>instrumentation/gyro-horizon/internal/y-sat</property></product></sum></function>
+      <function><sum><value>1.0</value><ge><abs><property>instrumentation/gyro-horizon/internal/ry</property></abs><value>0.05235987755982989</value></ge><product><ge><abs><property>instrumentation/gyro-horizon/internal/rx</property></abs><value>0.05235987755982989</value></ge><difference><value>3.0</value><product><value>2.0</value><ge><abs><property>instrumentation/gyro-horizon/internal/ry</property></abs><value>0.05235987755982989</value></ge></product></difference></product></sum></function>
     </fcs_function>
     <fcs_function name="instrumentation/gyro-horizon/tumbled">
       <function><or><gt><abs><property>instrumentation/gyro-horizon/indicated-pitch-rad</property></abs><value>1.0471975511965976</value></gt><gt><abs><property>instrumentation/gyro-horizon/indicated-roll-rad</property></abs><value>1.7453292519943295</value></gt></or></function>
     </fcs_function>
     <fcs_function name="instrumentation/gyro-horizon/serviceable">
       <function><not><property>instrumentation/gyro-horizon/tumbled</property></not></function>
+    </fcs_function>
+  </channel>
+  <channel name="gyro horizon inputs">
+    <fcs_function name="instrumentation/gyro-horizon/internal/phi">
+      <function><property>attitude/phi-rad</property></function>
+    </fcs_function>
+    <fcs_function name="instrumentation/gyro-horizon/internal/theta">
+      <function><property>attitude/theta-rad</property></function>
     </fcs_function>
   </channel>
 </system>
