@@ -3,7 +3,8 @@
 Both variants run the same 120 s turn-entry script (``horizon bench``'s) as a user runs a script
 (``Cosim.load_plain()``, then ``fdm.run()`` in a loop; no Python instrument), alternately in one
 process, each ``--repeats`` times; it prints the medians, the spread (min-max) and the ratio of
-median run times native/bare (also min/min, the least disturbed by other load). It also counts
+median run times native/bare (also min/min, the least disturbed by other load, and the ratio of
+median CPU times of the stepping thread, which leaves out time the thread waits for a core). It also counts
 what the system makes JSBSim evaluate each frame: components (per channel and its ``execrate``),
 property reads, operators and trig calls.
 
@@ -14,6 +15,12 @@ to compare candidate systems in the same run.
 """
 
 from __future__ import annotations
+
+import os
+
+# numpy's OpenBLAS threads spin on a second core after a numpy call; on a 2-core machine they take
+# CPU from JSBSim in both variants (seen in perf as blas_thread_server): one thread, for less noise
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import argparse
 import json
@@ -42,7 +49,14 @@ def counts(xml_text: str) -> dict[str, Any]:
     tot = {"components": 0.0, "property_reads": 0.0, "operators": 0.0, "trig": 0.0}
     for ch in root.iter("channel"):
         rate = int(ch.get("execrate", "1") or 1)
-        c = {"name": ch.get("name"), "execrate": rate, "components": 0, "property_reads": 0, "operators": 0, "trig": 0}
+        c = {
+            "name": ch.get("name"),
+            "execrate": rate,
+            "components": 0,
+            "property_reads": 0,
+            "operators": 0,
+            "trig": 0,
+        }
         for comp in ch:
             c["components"] += 1
             if comp.tag == "fcs_function":
@@ -54,8 +68,8 @@ def counts(xml_text: str) -> dict[str, Any]:
                     elif el.tag != "value":
                         c["operators"] += 1
                         c["trig"] += el.tag in TRIG
-            else:  # integrator, summer...: its <input> elements are property reads
-                c["property_reads"] += len(comp.findall("input"))
+            else:  # integrator, pid...: its <input>, <trigger> and <pvdot> elements are property reads
+                c["property_reads"] += sum(len(comp.findall(t)) for t in ("input", "trigger", "pvdot"))
         out["channels"].append(c)
         for k in tot:
             tot[k] += c[k] / rate
@@ -63,8 +77,9 @@ def counts(xml_text: str) -> dict[str, Any]:
     return out
 
 
-def _time_variant(script: Path, duration_s: float, xml_text: str | None) -> float:
-    """One timed run: bare JSBSim (``xml_text`` None) or JSBSim with that system text."""
+def _time_variant(script: Path, duration_s: float, xml_text: str | None) -> tuple[float, float]:
+    """One timed run, (wall s, this thread's CPU s): bare JSBSim (``xml_text`` None) or JSBSim with
+    that system text."""
     original = native.system_xml
     if xml_text is not None:
         native.system_xml = lambda params=None, prefix=None: xml_text  # type: ignore[assignment]
@@ -75,10 +90,10 @@ def _time_variant(script: Path, duration_s: float, xml_text: str | None) -> floa
             steps = int(round(duration_s / float(fdm.get_delta_t())))
             run = fdm.run
             with flight.captured_output(True):
-                t0 = time.perf_counter()
+                c0, t0 = time.thread_time(), time.perf_counter()
                 for _ in range(steps):
                     run()
-                return time.perf_counter() - t0
+                return time.perf_counter() - t0, time.thread_time() - c0
     finally:
         native.system_xml = original  # type: ignore[assignment]
 
@@ -99,12 +114,21 @@ def main() -> None:
     script = bench.script_120s(work)
     steps = int(round(args.duration_s * 120))
     times: dict[str, list[float]] = {k: [] for k in systems}
+    cpu: dict[str, list[float]] = {k: [] for k in systems}
     _time_variant(script, 5.0, None)  # warm the caches and the JSBSim import
     for _ in range(args.repeats):
         for name, text in systems.items():
-            times[name].append(_time_variant(script, args.duration_s, text))
+            wall_s, cpu_s = _time_variant(script, args.duration_s, text)
+            times[name].append(wall_s)
+            cpu[name].append(cpu_s)
     bare_med, bare_min = statistics.median(times["bare"]), min(times["bare"])
-    res: dict[str, Any] = {"steps": steps, "repeats": args.repeats, "machine": bench.machine(), "variants": {}}
+    bare_cpu = statistics.median(cpu["bare"])
+    res: dict[str, Any] = {
+        "steps": steps,
+        "repeats": args.repeats,
+        "machine": bench.machine(),
+        "variants": {},
+    }
     for name, t in times.items():
         med = statistics.median(t)
         res["variants"][name] = {
@@ -114,6 +138,8 @@ def main() -> None:
             "median_ratio_to_bare": med / bare_med,
             "min_ratio_to_bare": min(t) / bare_min,
             "ratio_spread": [min(t) / bare_med, max(t) / bare_med],
+            "median_cpu_us_per_step": statistics.median(cpu[name]) / steps * 1e6,
+            "cpu_median_ratio_to_bare": statistics.median(cpu[name]) / bare_cpu,
             "counts": counts(systems[name]) if systems[name] is not None else None,
         }
     if args.json:
@@ -124,12 +150,15 @@ def main() -> None:
         line = (
             f"  {name:>10}: median {v['median_us_per_step']:.3f} us/step (min {v['min_us_per_step']:.3f}, "
             f"max {v['max_us_per_step']:.3f}); ratio to bare: median {v['median_ratio_to_bare']:.3f}, "
-            f"min/min {v['min_ratio_to_bare']:.3f}, spread {v['ratio_spread'][0]:.3f}-{v['ratio_spread'][1]:.3f}"
+            f"min/min {v['min_ratio_to_bare']:.3f}, spread {v['ratio_spread'][0]:.3f}-{v['ratio_spread'][1]:.3f}; "
+            f"CPU time: median {v['median_cpu_us_per_step']:.3f} us/step, ratio {v['cpu_median_ratio_to_bare']:.3f}"
         )
         print(line)
         if v["counts"] is not None:
             pf = v["counts"]["per_frame"]
-            chans = ", ".join(f"{c['name']} x{c['execrate']}: {c['components']}" for c in v["counts"]["channels"])
+            chans = ", ".join(
+                f"{c['name']} x{c['execrate']}: {c['components']}" for c in v["counts"]["channels"]
+            )
             print(
                 f"{'':14}components per frame {pf['components']:.2f} ({chans}); property reads "
                 f"{pf['property_reads']:.1f}, operators {pf['operators']:.1f}, trig {pf['trig']:.1f}"

@@ -136,23 +136,19 @@ def system_xml(
             f'      <kp>0</kp>\n      <ki type="ab2">1</ki>\n      <kd>0</kd>\n'
             f"      <pvdot>{i}/zero</pvdot>\n      <trigger>-{prefix}/cage</trigger>\n    </pid>\n"
         )
-    sx, sy = P_(f"{i}/int-sx"), P_(f"{i}/int-sy")
-    sz = f"<sum>{_v(1.0)}{P_(f'{i}/int-sz')}</sum>"
+    # sz = 1 + int-sz once (read by nine expressions)
+    a(fn(f"{i}/sz", f"<sum>{_v(1.0)}{P_(f'{i}/int-sz')}</sum>"))
+    sx, sy, sz = P_(f"{i}/int-sx"), P_(f"{i}/int-sy"), P_(f"{i}/sz")
     # the specific force's direction in the level frame, JSBSim's units (lbf; the tilts are ratios,
     # and the mass divides out of them): v1 (right), h-fwd (forward), up (instrument.apparent_vertical)
     fx, fy, fz = (P_(f.name) for f in (P.FX_TOTAL, P.FY_TOTAL, P.FZ_TOTAL))
     m = P_(P.MASS.name)
-    # vanes erecting: |f|^2 > f_min^2 (the rotation keeps the norm: read in body axes), not caged
-    a(
-        fn(
-            f"{i}/erect",
-            f"<product><gt><sum>{sq(fx)}{sq(fy)}{sq(fz)}</sum><product>{_v(fmin2)}{m}{m}</product></gt>"
-            f"<not>{P_(f'{prefix}/cage')}</not></product>",
-        )
-    )
     a(fn(f"{i}/v1", f"<difference><product>{cphi}{fy}</product><product>{sphi}{fz}</product></difference>"))
     a(fn(f"{i}/v2", f"<sum><product>{sphi}{fy}</product><product>{cphi}{fz}</product></sum>"))
     v1, v2 = P_(f"{i}/v1"), P_(f"{i}/v2")
+    # vanes erecting: |f|^2 > f_min^2 (|f|^2 = fx^2 + v1^2 + v2^2, the roll keeps the norm). Caging
+    # is the integrators' reset (their trigger), which holds the axis erect whatever the rate
+    a(fn(f"{i}/erect", f"<gt><sum>{sq(fx)}{sq(v1)}{sq(v2)}</sum><product>{_v(fmin2)}{m}{m}</product></gt>"))
     a(fn(f"{i}/h-fwd", f"<sum><product>{cth}{fx}</product><product>{sth}{v2}</product></sum>"))
     a(fn(f"{i}/up", f"<difference><product>{sth}{fx}</product><product>{cth}{v2}</product></difference>"))
     hf, up = P_(f"{i}/h-fwd"), P_(f"{i}/up")
@@ -182,25 +178,20 @@ def system_xml(
         )
     )
     # the indication: the aircraft's attitude measured from the spin axis. Both angles are ratios
-    # of its components, so s is not normalized: w = R2(theta) (sy, sz); roll = atan2(-u_y, -u_z)
-    # with u_y = cphi sx + sphi wz, u_z = -sphi sx + cphi wz; pitch = asin(wx / |s|) written as
-    # atan2(wx, sqrt(sx^2 + wz^2)) (|s|^2 = sx^2 + wx^2 + wz^2)
-    a(fn(f"{i}/wz", f"<difference><product>{sth}{sy}</product><product>{cth}{sz}</product></difference>"))
-    wz = P_(f"{i}/wz")
+    # of its components, so s is not normalized. (wx, -nwz) = R2(theta) (sy, sz), the gyro's up
+    # rotated by the pitch; u = R1(phi) (sx, -nwz), and roll = atan2(-u_y, -u_z) = phi - g with
+    # g = atan2(sx, nwz) (wrapped), so the roll error is -g; pitch = asin(wx / |s|) written as
+    # atan2(wx, sqrt(sx^2 + nwz^2)) (|s|^2 = sx^2 + wx^2 + nwz^2)
+    a(fn(f"{i}/nwz", f"<difference><product>{cth}{sz}</product><product>{sth}{sy}</product></difference>"))
+    nwz = P_(f"{i}/nwz")
     wx = f"<sum><product>{cth}{sy}</product><product>{sth}{sz}</product></sum>"
-    a(
-        fn(
-            f"{prefix}/indicated-roll-rad",
-            f"<atan2><difference><product>{_v(-1.0)}{cphi}{sx}</product><product>{sphi}{wz}</product></difference>"
-            f"<difference><product>{sphi}{sx}</product><product>{cphi}{wz}</product></difference></atan2>",
-        )
-    )
-    a(fn(f"{prefix}/indicated-pitch-rad", f"<atan2>{wx}<pow><sum>{sq(sx)}{sq(wz)}</sum>{_v(0.5)}</pow></atan2>"))
-    a(fn(f"{prefix}/tilt-rad", f"<atan2><pow><sum>{sq(sx)}{sq(sy)}</sum>{_v(0.5)}</pow>{sz}</atan2>"))
+    a(fn(f"{prefix}/indicated-roll-rad", wrap(f"<difference>{phi}<atan2>{sx}{nwz}</atan2></difference>")))
+    a(fn(f"{prefix}/indicated-pitch-rad", f"<atan2>{wx}<sqrt><sum>{sq(sx)}{sq(nwz)}</sum></sqrt></atan2>"))
+    a(fn(f"{prefix}/tilt-rad", f"<atan2><sqrt><sum>{sq(sx)}{sq(sy)}</sum></sqrt>{sz}</atan2>"))
     a("  </channel>\n")
     a(f'  <channel name="gyro horizon display" execrate="{display_rate}">\n')
     ir, ip = P_(f"{prefix}/indicated-roll-rad"), P_(f"{prefix}/indicated-pitch-rad")
-    a(fn(f"{prefix}/roll-error-rad", wrap(f"<difference>{ir}{phi}</difference>")))
+    a(fn(f"{prefix}/roll-error-rad", f"<atan2><product>{_v(-1.0)}{sx}</product>{nwz}</atan2>"))
     a(fn(f"{prefix}/pitch-error-rad", f"<difference>{ip}{th}</difference>"))
     a(fn(f"{prefix}/tilt-x-rad", f"<atan2>{sx}{sz}</atan2>"))
     a(fn(f"{prefix}/tilt-y-rad", f"<atan2>{sy}{sz}</atan2>"))
@@ -209,7 +200,7 @@ def system_xml(
     a(
         fn(
             f"{prefix}/apparent-vertical-tilt-rad",
-            f"<atan2><pow><sum>{sq(v1)}{sq(hf)}</sum>{_v(0.5)}</pow>{up}</atan2>",
+            f"<atan2><sqrt><sum>{sq(v1)}{sq(hf)}</sum></sqrt>{up}</atan2>",
         )
     )
     # regime from the saturation flags at the indicated axis: I 1, II 2 (y), III 3 (both), IV 4 (x);

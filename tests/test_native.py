@@ -12,7 +12,7 @@ import pytest
 from helpers import SCRIPTS
 
 from horizon_plugin import flight, mcaplog
-from horizon_plugin.native import system_xml
+from horizon_plugin.native import DISPLAY_EXECRATE, system_xml
 
 #: The agreement bound, rad (issue #13: 2e-5). Measured after issue #15's leaner export over every
 #: scenario: at most 1.7e-6 rad in indicated roll (turn_entry_25deg_1s_pilot, at the roll-in start;
@@ -27,8 +27,10 @@ from horizon_plugin.native import system_xml
 #: issue #13 it was 2.5e-5 to 9.1e-5 rad: the Python side paired the previous frame's attitude with
 #: the new forces, and the native side lagged its heading rate (FGAuxiliary's) and its erection
 #: feedback by a frame. 2e-5 rad is 12 times the measured remainder and 500 times finer than the
-#: half degree a pilot reads. Only the indicated roll and pitch are compared: the export computes
-#: the display's outputs (errors, degrees, axis tilts, regime) every 4th frame.
+#: half degree a pilot reads. The indicated roll and pitch and the tilt are compared on every frame;
+#: the outputs the export computes every DISPLAY_EXECRATE-th frame (errors, axis tilts, the
+#: apparent-vertical tilt, regime) on the frames it computes them (measured: within 1.6e-6 rad, the
+#: apparent-vertical tilt within 3e-16, the regime equal on every one).
 AGREEMENT_RAD = 2e-5
 
 
@@ -44,11 +46,28 @@ def test_native_agrees_with_python_instrument(script):
     ta = np.array([s.t_s for s in ca.fdm[:n]])
     tb = np.array([s.t_s for s in cb.fdm[:n]])
     np.testing.assert_array_equal(ta, tb)
-    for field in ("indicated_roll_rad", "indicated_pitch_rad"):
+    for field in ("indicated_roll_rad", "indicated_pitch_rad", "tilt_rad"):
         xa = np.array([getattr(o, field) for o in ca.out[:n]])
         xb = np.array([getattr(o, field) for o in cb.out[:n]])
         worst = float(np.max(np.abs(xa - xb)))
         assert worst <= AGREEMENT_RAD, f"{script} {field}: {worst:.3g} rad"
+    # the display channel's outputs, on the frames it runs (every DISPLAY_EXECRATE-th; its phase is
+    # the one where they agree): same bound, and the same regime on every one of those frames
+    display = ("roll_error_rad", "pitch_error_rad", "tilt_x_rad", "tilt_y_rad", "apparent_vertical_tilt_rad")
+    phases = []
+    for phase in range(DISPLAY_EXECRATE):
+        oa, ob = ca.out[phase:n:DISPLAY_EXECRATE], cb.out[phase:n:DISPLAY_EXECRATE]
+        worst = {
+            f: float(
+                np.max(np.abs(np.array([getattr(o, f) for o in oa]) - np.array([getattr(o, f) for o in ob])))
+            )
+            for f in display
+        }
+        regimes = sum(x.regime != y.regime for x, y in zip(oa, ob))
+        phases.append((max(worst.values()), phase, worst, regimes))
+    top, phase, worst, regimes = min(phases)
+    assert top <= AGREEMENT_RAD, f"{script} display outputs (phase {phase}): {worst}"
+    assert regimes == 0, f"{script}: {regimes} display frames with another regime (phase {phase})"
 
 
 def test_stock_aircraft_carries_the_exported_system_and_shows_turn_error(tmp_path):
