@@ -12,18 +12,25 @@ import pytest
 from helpers import SCRIPTS
 
 from horizon_plugin import flight, mcaplog
-from horizon_plugin.native import system_xml
+from horizon_plugin.native import DISPLAY_EXECRATE, system_xml
 
-#: The agreement bound, rad (issue #13: 2e-5). Measured after issue #13 over every scenario: at most
-#: 3.0e-7 rad (turn_360_25deg, at its roll-out; 3e-8 to 2.9e-7 on the others, largest at the
-#: roll-in start). Both implementations now step the same frame's state, forces
-#: and heading rate; the remainder is the integration schemes': JSBSim's trapezoidal integrators
-#: with a one-frame predictor (second order, stepping over the kink of the saturation when a vane
-#: port opens or closes) against RK4 split at the regime switch, O(eps dt^2 * d(theta - x)/dt) at
-#: each switch. Before issue #13 it was 2.5e-5 to 9.1e-5 rad: the Python side paired the previous
-#: frame's attitude with the new forces, and the native side lagged its heading rate (FGAuxiliary's)
-#: and its erection feedback by a frame. 2e-5 rad is 70 times the measured remainder and 400 times
-#: finer than the half degree a pilot reads.
+#: The agreement bound, rad (issue #13: 2e-5). Measured after issue #15's leaner export over every
+#: scenario: at most 1.7e-6 rad in indicated roll (turn_entry_25deg_1s_pilot, at the roll-in start;
+#: 1.2e-6 to 1.7e-6 on the others, all at the roll-in start) and 2.0e-7 rad in indicated pitch. The
+#: export integrates the spin axis with Adams-Bashforth 2 (JSBSim <pid> integrators) and reads the
+#: indication at the axis its rate is evaluated at; the former export (trapezoidal integrators with a
+#: one-frame predictor, the same recurrence) read it at the trapezoidal axis and measured 3.0e-7 rad
+#: (turn_360_25deg, at its roll-out). The difference, dt^2/2 d2s/dt2, peaks where the apparent
+#: vertical swings fastest. Both implementations step the same frame's state, forces and heading
+#: rate; the remainder is the integration schemes' (second order, stepping over the kink of the
+#: saturation when a vane port opens or closes, against RK4 split at the regime switch). Before
+#: issue #13 it was 2.5e-5 to 9.1e-5 rad: the Python side paired the previous frame's attitude with
+#: the new forces, and the native side lagged its heading rate (FGAuxiliary's) and its erection
+#: feedback by a frame. 2e-5 rad is 12 times the measured remainder and 500 times finer than the
+#: half degree a pilot reads. The indicated roll and pitch and the tilt are compared on every frame;
+#: the outputs the export computes every DISPLAY_EXECRATE-th frame (errors, axis tilts, the
+#: apparent-vertical tilt, regime) on the frames it computes them (measured: within 1.6e-6 rad, the
+#: apparent-vertical tilt within 3e-16, the regime equal on every one).
 AGREEMENT_RAD = 2e-5
 
 
@@ -39,11 +46,28 @@ def test_native_agrees_with_python_instrument(script):
     ta = np.array([s.t_s for s in ca.fdm[:n]])
     tb = np.array([s.t_s for s in cb.fdm[:n]])
     np.testing.assert_array_equal(ta, tb)
-    for field in ("indicated_roll_rad", "indicated_pitch_rad"):
+    for field in ("indicated_roll_rad", "indicated_pitch_rad", "tilt_rad"):
         xa = np.array([getattr(o, field) for o in ca.out[:n]])
         xb = np.array([getattr(o, field) for o in cb.out[:n]])
         worst = float(np.max(np.abs(xa - xb)))
         assert worst <= AGREEMENT_RAD, f"{script} {field}: {worst:.3g} rad"
+    # the display channel's outputs, on the frames it runs (every DISPLAY_EXECRATE-th; its phase is
+    # the one where they agree): same bound, and the same regime on every one of those frames
+    display = ("roll_error_rad", "pitch_error_rad", "tilt_x_rad", "tilt_y_rad", "apparent_vertical_tilt_rad")
+    phases = []
+    for phase in range(DISPLAY_EXECRATE):
+        oa, ob = ca.out[phase:n:DISPLAY_EXECRATE], cb.out[phase:n:DISPLAY_EXECRATE]
+        worst = {
+            f: float(
+                np.max(np.abs(np.array([getattr(o, f) for o in oa]) - np.array([getattr(o, f) for o in ob])))
+            )
+            for f in display
+        }
+        regimes = sum(x.regime != y.regime for x, y in zip(oa, ob))
+        phases.append((max(worst.values()), phase, worst, regimes))
+    top, phase, worst, regimes = min(phases)
+    assert top <= AGREEMENT_RAD, f"{script} display outputs (phase {phase}): {worst}"
+    assert regimes == 0, f"{script}: {regimes} display frames with another regime (phase {phase})"
 
 
 def test_stock_aircraft_carries_the_exported_system_and_shows_turn_error(tmp_path):
