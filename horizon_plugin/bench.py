@@ -226,11 +226,12 @@ def run_bench(
     res["logged_over_jsbsim_csv"] = d / c
     res["native_over_bare"] = a / v["g_native_bare"]["steps_per_s"]
     res["targets"] = {
-        "coupled_over_bare<=1.3": a / b <= 1.3,
-        "logged_over_bare<=2.0": a / c <= 2.0,
+        # issue #15's targets
+        "coupled_over_bare<=1.35": a / b <= 1.35,
+        "logged_over_bare<=2.2": a / c <= 2.2,
         "logged_faster_than_jsbsim_csv": c > d,
-        "batch_10000_under_20ns": batch.get("10000", {}).get("ns_per_set_step", math.inf) < 20,
-        "native_over_bare<=1.2": res["native_over_bare"] <= 1.2,
+        "batch_10000_under_120ns": batch.get("10000", {}).get("ns_per_set_step", math.inf) <= 120,
+        "native_over_bare<=1.25": res["native_over_bare"] <= 1.25,
     }
     return res
 

@@ -7,10 +7,13 @@ publishes the same properties as the Python plugin (``instrumentation/gyro-horiz
 The model is :mod:`horizon_plugin.instrument`'s: the spin axis (right, forward, up) in the level
 frame that turns with the heading; ds/dt = Omega x s with Omega = (-r_y, r_x, psi-dot) and
 r = eps sat(apparent vertical - tilt, alpha) per housing axis; the indicated roll and pitch are the
-aircraft's attitude measured from the spin axis. JSBSim's integrators are trapezoidal; their output
-lags their input by a frame, so the rate is evaluated at the spin axis carried one frame ahead with
-the previous frame's rate (a predictor-corrector, second order); the Python instrument is a
-fourth-order Runge-Kutta step that splits a step at a regime switch.
+aircraft's attitude measured from the spin axis. The spin axis is integrated by three ``<pid>``
+components doing second-order Adams-Bashforth steps (a JSBSim integrator's output lags its input
+by a frame; the rate is extrapolated from this frame's and the previous one's); the Python
+instrument is a fourth-order Runge-Kutta step that splits a step at a regime switch. The
+indicated attitude and the tilt are computed every frame; the display-only outputs (degrees,
+errors, tilt components, apparent-vertical tilt, regime, tumbled, serviceable) in a channel with
+``execrate`` = ``display_rate`` (default 4: 30 Hz at 120 Hz), holding their values in between.
 
 Timing: JSBSim runs Propagate first, then the systems, then the forces. Inside ``run()`` k the
 system therefore sees the forces of frame k-1 (summed from frame k-1's state in the previous
@@ -20,7 +23,7 @@ which runs after the systems, so it still holds frame k-1's value), and steps th
 k-1's state and forces. After ``run()`` k its outputs refer to frame k-1, one frame behind the state
 JSBSim then holds (the Python plugin's published outputs refer to frame k); ``horizon run --native``
 logs them beside frame k-1's truth. Measured against the Python instrument over every scenario:
-within 3e-7 rad (``tests/test_native.py``).
+within 1.7e-6 rad (``tests/test_native.py``).
 
 Differences from the Python instrument, documented: the gimbal stops only set ``tumbled`` (the
 spin axis is not dragged by the stop), and ``tumbled`` is not latched. ``<prefix>/cage`` = 1
