@@ -45,6 +45,7 @@ __all__ = [
     "HorizonOutput",
     "HorizonParams",
     "apparent_vertical",
+    "bad_input_message",
     "indicated_attitude",
     "regime_name",
 ]
@@ -489,6 +490,10 @@ _INPUT_FIELDS = (
 
 
 def bad_input_message(*values: float) -> str:
+    """The one-line error for a step's inputs: the first non-finite one, named (or the step's dt).
+
+    Shared by the compiled step so that both implementations refuse bad input in the same words.
+    """
     for name, value in zip(_INPUT_FIELDS, values):
         if not math.isfinite(value):
             return f"instrument input {name} = {value!r}: expected a finite number"

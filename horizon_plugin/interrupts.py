@@ -49,10 +49,6 @@ def check() -> None:
         raise KeyboardInterrupt()
 
 
-def requested() -> bool:
-    return bool(_pending)
-
-
 def _watch_parent(parent_pid: int, grace_s: float) -> None:
     import os
     import time

@@ -233,7 +233,7 @@ class RunMetrics:
     peak_sideslip_deg: float
     E_1s_rad: float
     E_10s_rad: float
-    E_after_deg: dict[str, float]
+    tilt_after_turn_rad: dict[str, float]
     roll_error_after_deg: dict[str, float]
     pitch_error_after_deg: dict[str, float]
     peak_roll_error_deg: float
@@ -285,7 +285,7 @@ def run_metrics(s: Series) -> RunMetrics:
         peak_sideslip_deg=math.degrees(float(np.max(np.abs(s.beta_rad[after])))) if after.any() else math.nan,
         E_1s_rad=value_at(s, s.tilt_rad, 1.0),
         E_10s_rad=value_at(s, s.tilt_rad, 10.0),
-        E_after_deg=e_after,
+        tilt_after_turn_rad=e_after,
         roll_error_after_deg=re_after,
         pitch_error_after_deg=pe_after,
         peak_roll_error_deg=math.degrees(float(s.roll_error_rad[kr])),
@@ -324,8 +324,11 @@ def differences(real: RunMetrics, ramp: RunMetrics) -> dict[str, dict[str, float
         "peak_roll_error_deg": (real.peak_roll_error_deg, ramp.peak_roll_error_deg),
         "peak_pitch_error_deg": (real.peak_pitch_error_deg, ramp.peak_pitch_error_deg),
     }
-    for mark in real.E_after_deg:
-        pairs[f"E_after_{mark}deg_rad"] = (real.E_after_deg[mark], ramp.E_after_deg.get(mark, math.nan))
+    for mark in real.tilt_after_turn_rad:
+        pairs[f"E_after_{mark}deg_rad"] = (
+            real.tilt_after_turn_rad[mark],
+            ramp.tilt_after_turn_rad.get(mark, math.nan),
+        )
     for key, (a, b) in pairs.items():
         d = a - b
         rel = d / b if b not in (0.0,) and math.isfinite(b) else math.nan

@@ -16,6 +16,7 @@ __all__ = [
     "sensitivity_figure",
     "steady_turn_figure",
     "summary_figure",
+    "sweep_figure",
 ]
 
 if TYPE_CHECKING:
@@ -351,3 +352,35 @@ def sensitivity_figure(table: list[dict[str, Any]], path: Path) -> Path:
     a1.legend(fontsize=7)
     fig.suptitle("Sensitivity to the instrument's parameters (replays of the logged flights)")
     return _save(plt, fig, path)
+
+
+def sweep_figure(rows: list[dict[str, Any]], path: Path) -> Path:
+    """A sweep's points side by side: E at 1 s and the largest tilt of each finished point.
+
+    Parameters
+    ----------
+    rows
+        The rows of the sweep's ``results.csv``.
+    path
+        The PNG to write.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
+    plt = _pyplot()
+    ok = [r for r in rows if r["status"] == "ok"]
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 4.5))
+    labels = [f"{r['point']}" for r in ok]
+    a1.bar(range(len(ok)), [r["E_1s_rad"] * 1e3 for r in ok])
+    a1.set_ylabel("E at 1 s, mrad")
+    a2.bar(range(len(ok)), [math.degrees(r["max_tilt_rad"]) for r in ok], color="C3")
+    a2.set_ylabel("max tilt, deg")
+    for a in (a1, a2):
+        a.set_xticks(range(len(ok)), labels, fontsize=7)
+        a.set_xlabel("point")
+        a.grid(alpha=0.3, axis="y")
+    failed = len(rows) - len(ok)
+    fig.suptitle(f"sweep: {len(ok)} points" + (f", {failed} failed" if failed else ""))
+    return _save(plt, fig, path, dpi=90)

@@ -15,6 +15,7 @@ __all__ = [
     "CENTRE_AT_FIXED_POINT_RAD",
     "LIMIT_CYCLE_SPAN_TOL_RAD",
     "VISIBLE_DEG",
+    "comparison_body",
     "comparison_markdown",
     "diff_table",
     "long_turn_section",
@@ -58,7 +59,7 @@ def metrics_table(rows: list[RunMetrics]) -> str:
     )
     lines = []
     for m in rows:
-        after = " / ".join(_deg(m.E_after_deg.get(k)) for k in ("90", "180", "270", "360"))
+        after = " / ".join(_deg(m.tilt_after_turn_rad.get(k)) for k in ("90", "180", "270", "360"))
         regimes = ", ".join(f"{r}@{t:.2f}" for r, t in m.regime_history[:6])
         c = f"{m.matched_c_rad_s2:.4f} ({m.matched_c_method})" if m.matched_c_rad_s2 is not None else "-"
         lines.append(
@@ -257,7 +258,27 @@ def comparison_markdown(cmp: Comparison, figures: dict[str, list[str]]) -> str:
     str
         The document.
     """
-    parts = ["# Realistic roll-ins against the paper's linear ramp", ""]
+    return "\n".join(
+        ["# Realistic roll-ins against the paper's linear ramp", "", comparison_body(cmp, figures)]
+    )
+
+
+def comparison_body(cmp: Comparison, figures: dict[str, list[str]]) -> str:
+    """The comparison's text without its title: what the errors are, then a section per flight.
+
+    Parameters
+    ----------
+    cmp
+        What the comparison found.
+    figures
+        The figure files of each flight, by flight name (linked by file name).
+
+    Returns
+    -------
+    str
+        The markdown.
+    """
+    parts = []
     parts.append(
         "Errors are the gyro's tilt from the true vertical (E, the paper's sqrt(x^2 + y^2)) and the "
         "indicated - true roll and pitch. Times are from the roll-in start. The matched ramps fly the "
@@ -326,7 +347,7 @@ def summary_rows(cmp: Comparison) -> list[dict[str, Any]]:
                 "E_1s_ramp_rad": rm.E_1s_rad,
                 "E_1s_diff_rel": (m.E_1s_rad - rm.E_1s_rad) / rm.E_1s_rad if rm.E_1s_rad else math.nan,
                 "c_lsq_rad_s2": rm.matched_c_rad_s2,
-                "tilt_180_rad": m.E_after_deg.get("180", math.nan),
+                "tilt_180_rad": m.tilt_after_turn_rad.get("180", math.nan),
                 "max_tilt_rad": m.max_tilt_rad,
                 "verdict": verdict(m.E_1s_rad),
             }

@@ -26,7 +26,7 @@ from .instrument import HorizonParams
 from .mcaplog import read_log
 from .metrics import ANALYSIS_TOPICS, run_metrics, series
 from .replay import run_instrument
-from .report import VISIBLE_DEG, comparison_markdown, long_turn_section, summary_markdown, summary_rows
+from .report import VISIBLE_DEG, comparison_body, long_turn_section, summary_markdown, summary_rows
 
 #: Instrument parameter sets of the sensitivity study (the paper's calibration in the middle).
 PARAM_SETS: dict[str, HorizonParams] = {
@@ -115,7 +115,7 @@ def _sens_row(scenario: str, name: str, params: HorizonParams, m: Any) -> dict[s
         "eps_per_s": params.eps_per_s,
         "alpha_deg": math.degrees(params.alpha_rad),
         "E_1s_rad": m.E_1s_rad,
-        "tilt_180_rad": m.E_after_deg.get("180", math.nan),
+        "tilt_180_rad": m.tilt_after_turn_rad.get("180", math.nan),
         "max_tilt_rad": m.max_tilt_rad,
         "peak_roll_error_deg": m.peak_roll_error_deg,
         "peak_pitch_error_deg": m.peak_pitch_error_deg,
@@ -359,7 +359,7 @@ def study_markdown(
     parts += ["", "![summary](summary.png)", "", "## Summary", "", summary_markdown(rows)]
     if rows:
         e = [r["E_1s_real_rad"] for r in rows]
-        d = [r["E_1s_diff_rel"] for r in rows if r["E_1s_diff_rel"] == r["E_1s_diff_rel"]]
+        d = [r["E_1s_diff_rel"] for r in rows if not math.isnan(r["E_1s_diff_rel"])]
         parts.append(
             f"E at 1 s ranges over {min(e) * 1e3:.2f}-{max(e) * 1e3:.2f} mrad "
             f"({math.degrees(min(e)):.3f}-{math.degrees(max(e)):.3f} deg) for the realistic roll-ins; against "
@@ -400,5 +400,5 @@ def study_markdown(
             long_turn_section(long),
         ]
     if cmp is not None:
-        parts += ["", "## Scenario by scenario", "", comparison_markdown(cmp, figures).split("\n", 2)[2]]
+        parts += ["", "## Scenario by scenario", "", comparison_body(cmp, figures)]
     return "\n".join(parts) + "\n"

@@ -287,17 +287,18 @@ def run_point(params: dict[str, Any], log_dir: str | None = None, root: str | No
                     duration_s=float(params["duration_s"]),
                     root=root_dir,
                 )
-            m = run_metrics(series(read_log(log, topics=ANALYSIS_TOPICS)))
+            flown = series(read_log(log, topics=ANALYSIS_TOPICS))
+            m = run_metrics(flown)
             out.update(
                 status="ok",
                 bank_at_1s_deg=m.bank_at_1s_deg,
                 E_1s_rad=m.E_1s_rad,
                 E_10s_rad=m.E_10s_rad,
-                tilt_180_rad=m.E_after_deg.get("180", math.nan),
+                tilt_180_rad=m.tilt_after_turn_rad.get("180", math.nan),
                 max_tilt_rad=m.max_tilt_rad,
                 peak_roll_error_deg=m.peak_roll_error_deg,
                 peak_pitch_error_deg=m.peak_pitch_error_deg,
-                steps=int(round(float(params["duration_s"]) * 120)),
+                steps=len(flown.t_s) - 1,
                 log=str(log) if log_dir else None,
             )
         except HorizonError as exc:
@@ -519,28 +520,8 @@ def write_results(points: list[Point], out_dir: Path) -> list[dict[str, Any]]:
                 {k: (repr(v) if isinstance(v, float) else ("" if v is None else v)) for k, v in r.items()}
             )
     os.replace(tmp, out_dir / "results.csv")
+    from .plots import sweep_figure
+
     with contextlib.suppress(Exception):
-        _summary_figure(rows, out_dir / "summary.png")
+        sweep_figure(rows, out_dir / "summary.png")
     return rows
-
-
-def _summary_figure(rows: list[dict[str, Any]], path: Path) -> None:
-    from .plots import _pyplot
-
-    plt = _pyplot()
-    ok = [r for r in rows if r["status"] == "ok"]
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 4.5))
-    labels = [f"{r['point']}" for r in ok]
-    a1.bar(range(len(ok)), [r["E_1s_rad"] * 1e3 for r in ok])
-    a1.set_ylabel("E at 1 s, mrad")
-    a2.bar(range(len(ok)), [math.degrees(r["max_tilt_rad"]) for r in ok], color="C3")
-    a2.set_ylabel("max tilt, deg")
-    for a in (a1, a2):
-        a.set_xticks(range(len(ok)), labels, fontsize=7)
-        a.set_xlabel("point")
-        a.grid(alpha=0.3, axis="y")
-    failed = len(rows) - len(ok)
-    fig.suptitle(f"sweep: {len(ok)} points" + (f", {failed} failed" if failed else ""))
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)

@@ -17,14 +17,27 @@ PKG = REPO / "horizon_plugin"
 
 #: The layers, lowest first: a module may import from its own layer or below, never above.
 LAYERS: tuple[frozenset[str], ...] = (
-    frozenset({"__init__", "errors", "samples", "properties", "layout", "interrupts", "limits", "ownership"}),
+    frozenset(
+        {
+            "__init__",
+            "errors",
+            "samples",
+            "properties",
+            "layout",
+            "interrupts",
+            "limits",
+            "ownership",
+            "outputs",
+        }
+    ),
     frozenset({"instrument", "kernel", "paper"}),
+    frozenset({"compiled"}),
     frozenset({"runner", "native", "batch", "paper_tables", "paper_report"}),
     frozenset({"log", "mcaplog"}),
     frozenset({"ramp", "replay", "flight"}),
     frozenset({"metrics", "matching", "compare", "info"}),
     frozenset({"report", "plots"}),
-    frozenset({"study", "sweep", "bench"}),
+    frozenset({"study", "sweep", "bench", "scheduler"}),
     frozenset({"cli", "__main__"}),
 )
 LAYER = {name: i for i, names in enumerate(LAYERS) for name in names}
