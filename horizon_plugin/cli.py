@@ -169,7 +169,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
         _print_json(
             {
                 "report": str(out / "report.md"),
-                "summary": rows,
+                "summary": [r.to_dict() for r in rows],
                 "runs": [p.real_metrics.to_dict() for p in cmp.pairs],
                 "differences": {p.real.name: p.diffs for p in cmp.pairs},
             }
@@ -201,7 +201,9 @@ def cmd_study(args: argparse.Namespace) -> int:
         args.out, scripts=scripts, aircraft=args.aircraft, quiet=args.json, root=root, force=args.force
     )
     if args.json:
-        _print_json({"out": str(res.out), "summary": res.summary, "failures": res.failures})
+        _print_json(
+            {"out": str(res.out), "summary": [r.to_dict() for r in res.summary], "failures": res.failures}
+        )
     else:
         sys.stdout.write(summary_text(res.summary))
         sys.stdout.write(f"report: {res.out / 'report.md'}\n")

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -34,6 +34,23 @@ from .metrics import (
     steady_bank_rad,
 )
 from .ramp import RampSpec
+
+__all__ = [
+    "METHOD_BANK_1S",
+    "METHOD_LSQ",
+    "Comparison",
+    "LongTurn",
+    "Pair",
+    "SensitivityRow",
+    "SteadyTurn",
+    "SummaryRow",
+    "compare",
+    "long_turn",
+    "output_files",
+    "pattern_verdict",
+    "steady_turn",
+    "unique_names",
+]
 
 
 @dataclass(frozen=True)
@@ -287,6 +304,49 @@ def pattern_verdict(st: SteadyTurn) -> list[tuple[str, str]]:
             )
         )
     return out
+
+
+@dataclass(frozen=True)
+class SummaryRow:
+    """One flight of a study against its least-squares matched ramp: the numbers of the summary table."""
+
+    scenario: str
+    bank_reached_deg: float
+    bank_at_1s_deg: float
+    time_to_bank_s: float
+    peak_sideslip_deg: float
+    E_1s_real_rad: float
+    E_1s_ramp_rad: float
+    #: (real - ramp) / ramp, NaN without a ramp
+    E_1s_diff_rel: float
+    c_lsq_rad_s2: float
+    tilt_180_rad: float
+    max_tilt_rad: float
+    #: the paper's conclusion checked on this flight (text)
+    verdict: str
+
+    def to_dict(self) -> dict[str, Any]:
+        """The row as the study's CSV and JSON hold it."""
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class SensitivityRow:
+    """One flight replayed with one instrument parameter set (the study's sensitivity table)."""
+
+    scenario: str
+    param_set: str
+    eps_per_s: float
+    alpha_deg: float
+    E_1s_rad: float
+    tilt_180_rad: float
+    max_tilt_rad: float
+    peak_roll_error_deg: float
+    peak_pitch_error_deg: float
+
+    def to_dict(self) -> dict[str, Any]:
+        """The row as the study's CSV and JSON hold it."""
+        return asdict(self)
 
 
 def unique_names(logs: list[str] | list[str | Path]) -> list[str]:

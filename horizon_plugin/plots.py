@@ -20,6 +20,7 @@ __all__ = [
 ]
 
 if TYPE_CHECKING:
+    from .compare import SensitivityRow, SummaryRow
     from .paper_tables import PaperReproduction
 
 
@@ -267,7 +268,7 @@ def steady_turn_figure(pair: Any, path: Path) -> Path:
     return _save(plt, fig, path)
 
 
-def summary_figure(rows: list[dict[str, Any]], path: Path) -> Path:
+def summary_figure(rows: list[SummaryRow], path: Path) -> Path:
     """E at 1 s (realistic vs ramp) and the tilt after 180 deg, one bar group per scenario.
 
     Parameters
@@ -283,11 +284,11 @@ def summary_figure(rows: list[dict[str, Any]], path: Path) -> Path:
         ``path``.
     """
     plt = _pyplot()
-    names = [r["scenario"].replace("turn_entry_", "").replace("turn_", "") for r in rows]
+    names = [r.scenario.replace("turn_entry_", "").replace("turn_", "") for r in rows]
     x = np.arange(len(rows))
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(14, 5))
-    a1.bar(x - 0.2, [r["E_1s_real_rad"] * 1e3 for r in rows], 0.4, label="JSBSim")
-    a1.bar(x + 0.2, [r["E_1s_ramp_rad"] * 1e3 for r in rows], 0.4, label="matched linear ramp (lsq c)")
+    a1.bar(x - 0.2, [r.E_1s_real_rad * 1e3 for r in rows], 0.4, label="JSBSim")
+    a1.bar(x + 0.2, [r.E_1s_ramp_rad * 1e3 for r in rows], 0.4, label="matched linear ramp (lsq c)")
     from .instrument import HorizonParams
     from .paper_tables import PAPER_E_1S
 
@@ -302,7 +303,7 @@ def summary_figure(rows: list[dict[str, Any]], path: Path) -> Path:
     a1.set_title("Error one second after the roll-in start")
     a2.bar(
         x,
-        [np.degrees(r["tilt_180_rad"]) if r["tilt_180_rad"] == r["tilt_180_rad"] else 0 for r in rows],
+        [np.degrees(r.tilt_180_rad) if not math.isnan(r.tilt_180_rad) else 0 for r in rows],
         0.5,
         color="C3",
     )
@@ -314,7 +315,7 @@ def summary_figure(rows: list[dict[str, Any]], path: Path) -> Path:
     return _save(plt, fig, path)
 
 
-def sensitivity_figure(table: list[dict[str, Any]], path: Path) -> Path:
+def sensitivity_figure(table: list[SensitivityRow], path: Path) -> Path:
     """E at 1 s and max tilt for each instrument parameter set, by scenario.
 
     Parameters
@@ -330,15 +331,15 @@ def sensitivity_figure(table: list[dict[str, Any]], path: Path) -> Path:
         ``path``.
     """
     plt = _pyplot()
-    sets = list(dict.fromkeys(r["param_set"] for r in table))
-    scen = list(dict.fromkeys(r["scenario"] for r in table))
+    sets = list(dict.fromkeys(r.param_set for r in table))
+    scen = list(dict.fromkeys(r.scenario for r in table))
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(14, 5))
     width = 0.8 / max(len(sets), 1)
     for i, ps in enumerate(sets):
-        vals = {r["scenario"]: r for r in table if r["param_set"] == ps}
+        vals = {r.scenario: r for r in table if r.param_set == ps}
         xs = np.arange(len(scen)) + i * width - 0.4 + width / 2
-        a1.bar(xs, [vals[s]["E_1s_rad"] * 1e3 for s in scen], width, label=ps)
-        a2.bar(xs, [np.degrees(vals[s]["max_tilt_rad"]) for s in scen], width, label=ps)
+        a1.bar(xs, [vals[s].E_1s_rad * 1e3 for s in scen], width, label=ps)
+        a2.bar(xs, [np.degrees(vals[s].max_tilt_rad) for s in scen], width, label=ps)
     for a, lab in ((a1, "E at 1 s, mrad"), (a2, "max tilt over the flight, deg")):
         a.set_xticks(
             np.arange(len(scen)),

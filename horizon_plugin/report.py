@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from .compare import Comparison, LongTurn, Pair, pattern_verdict
+from .compare import Comparison, LongTurn, Pair, SummaryRow, pattern_verdict
 from .metrics import LimitCycle, RunMetrics
 
 __all__ = [
@@ -321,12 +321,12 @@ def verdict(e1_rad: float) -> str:
     )
 
 
-def summary_rows(cmp: Comparison) -> list[dict[str, Any]]:
+def summary_rows(cmp: Comparison) -> list[SummaryRow]:
     """One summary row per compared flight, against its least-squares matched ramp (if it has one).
 
     Returns
     -------
-    list of dict
+    list of SummaryRow
         Per scenario: bank (deg), time to bank (s), peak sideslip (deg), E at 1 s of both (rad) and
         their relative difference, c (rad/s^2), the tilt after 180 deg and the max tilt (rad), the
         verdict.
@@ -337,25 +337,25 @@ def summary_rows(cmp: Comparison) -> list[dict[str, Any]]:
         ramp = pair.ramps.get("lsq_turn_rate") or next(iter(pair.ramps.values()))
         rm = ramp[1]
         rows.append(
-            {
-                "scenario": pair.real.name,
-                "bank_reached_deg": abs(m.steady_bank_deg),
-                "bank_at_1s_deg": m.bank_at_1s_deg,
-                "time_to_bank_s": m.time_to_bank_s,
-                "peak_sideslip_deg": m.peak_sideslip_deg,
-                "E_1s_real_rad": m.E_1s_rad,
-                "E_1s_ramp_rad": rm.E_1s_rad,
-                "E_1s_diff_rel": (m.E_1s_rad - rm.E_1s_rad) / rm.E_1s_rad if rm.E_1s_rad else math.nan,
-                "c_lsq_rad_s2": rm.matched_c_rad_s2,
-                "tilt_180_rad": m.tilt_after_turn_rad.get("180", math.nan),
-                "max_tilt_rad": m.max_tilt_rad,
-                "verdict": verdict(m.E_1s_rad),
-            }
+            SummaryRow(
+                scenario=pair.real.name,
+                bank_reached_deg=abs(m.steady_bank_deg),
+                bank_at_1s_deg=m.bank_at_1s_deg,
+                time_to_bank_s=m.time_to_bank_s,
+                peak_sideslip_deg=m.peak_sideslip_deg,
+                E_1s_real_rad=m.E_1s_rad,
+                E_1s_ramp_rad=rm.E_1s_rad,
+                E_1s_diff_rel=(m.E_1s_rad - rm.E_1s_rad) / rm.E_1s_rad if rm.E_1s_rad else math.nan,
+                c_lsq_rad_s2=rm.matched_c_rad_s2,
+                tilt_180_rad=m.tilt_after_turn_rad.get("180", math.nan),
+                max_tilt_rad=m.max_tilt_rad,
+                verdict=verdict(m.E_1s_rad),
+            )
         )
     return rows
 
 
-def summary_text(rows: list[dict[str, Any]]) -> str:
+def summary_text(rows: list[SummaryRow]) -> str:
     """The summary rows as a plain-text table for a terminal.
 
     Returns
@@ -370,14 +370,14 @@ def summary_text(rows: list[dict[str, Any]]) -> str:
     lines = [head, "-" * len(head)]
     for r in rows:
         lines.append(
-            f"{r['scenario']:<34} {r['bank_reached_deg']:5.1f}° {_f(r['time_to_bank_s'], '6.2f')}s "
-            f"{r['E_1s_real_rad'] * 1e3:7.3f}mr {r['E_1s_ramp_rad'] * 1e3:7.3f}mr "
-            f"{_f(r['E_1s_diff_rel'], '+6.0%')} {_deg(r['tilt_180_rad']):>8}°  {r['verdict']}"
+            f"{r.scenario:<34} {r.bank_reached_deg:5.1f}° {_f(r.time_to_bank_s, '6.2f')}s "
+            f"{r.E_1s_real_rad * 1e3:7.3f}mr {r.E_1s_ramp_rad * 1e3:7.3f}mr "
+            f"{_f(r.E_1s_diff_rel, '+6.0%')} {_deg(r.tilt_180_rad):>8}°  {r.verdict}"
         )
     return "\n".join(lines) + "\n"
 
 
-def summary_markdown(rows: list[dict[str, Any]]) -> str:
+def summary_markdown(rows: list[SummaryRow]) -> str:
     """The summary rows as a markdown table.
 
     Returns
@@ -392,10 +392,10 @@ def summary_markdown(rows: list[dict[str, Any]]) -> str:
     ]
     for r in rows:
         out.append(
-            f"| {r['scenario']} | {r['bank_reached_deg']:.1f} deg | {_f(r['time_to_bank_s'], '.2f')} s | "
-            f"{r['E_1s_real_rad'] * 1e3:.3f} mrad ({math.degrees(r['E_1s_real_rad']) * 60:.1f}') | "
-            f"{r['E_1s_ramp_rad'] * 1e3:.3f} mrad | {_f(r['E_1s_diff_rel'], '+.0%')} | "
-            f"{_deg(r['tilt_180_rad'])} deg | {r['verdict']} |"
+            f"| {r.scenario} | {r.bank_reached_deg:.1f} deg | {_f(r.time_to_bank_s, '.2f')} s | "
+            f"{r.E_1s_real_rad * 1e3:.3f} mrad ({math.degrees(r.E_1s_real_rad) * 60:.1f}') | "
+            f"{r.E_1s_ramp_rad * 1e3:.3f} mrad | {_f(r.E_1s_diff_rel, '+.0%')} | "
+            f"{_deg(r.tilt_180_rad)} deg | {r.verdict} |"
         )
     return "\n".join(out) + "\n"
 

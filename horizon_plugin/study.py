@@ -20,7 +20,7 @@ import numpy as np
 import orjson
 
 from . import plots
-from .compare import Comparison, LongTurn, Pair, compare, long_turn
+from .compare import Comparison, LongTurn, Pair, SensitivityRow, SummaryRow, compare, long_turn
 from .errors import HorizonError, UserInputError
 from .instrument import HorizonParams
 from .mcaplog import read_log
@@ -56,8 +56,8 @@ OWNED = (
 class StudyResult:
     out: Path
     comparison: Comparison | None
-    summary: list[dict[str, Any]]
-    sensitivity: list[dict[str, Any]]
+    summary: list[SummaryRow]
+    sensitivity: list[SensitivityRow]
     failures: list[tuple[str, str]] = field(default_factory=list)
     long_turn: LongTurn | None = None
 
@@ -79,7 +79,7 @@ def _long_turn(pairs: list[Pair]) -> LongTurn | None:
     return None
 
 
-def sensitivity(logs: Iterable[Path], sets: dict[str, HorizonParams] = PARAM_SETS) -> list[dict[str, Any]]:
+def sensitivity(logs: Iterable[Path], sets: dict[str, HorizonParams] = PARAM_SETS) -> list[SensitivityRow]:
     """Replay each flight with each parameter set (no flying again): E at 1 s, tilt after 180 deg, max tilt."""
     rows = []
     for path in logs:
@@ -108,18 +108,18 @@ def sensitivity(logs: Iterable[Path], sets: dict[str, HorizonParams] = PARAM_SET
     return rows
 
 
-def _sens_row(scenario: str, name: str, params: HorizonParams, m: Any) -> dict[str, Any]:
-    return {
-        "scenario": scenario,
-        "param_set": name,
-        "eps_per_s": params.eps_per_s,
-        "alpha_deg": math.degrees(params.alpha_rad),
-        "E_1s_rad": m.E_1s_rad,
-        "tilt_180_rad": m.tilt_after_turn_rad.get("180", math.nan),
-        "max_tilt_rad": m.max_tilt_rad,
-        "peak_roll_error_deg": m.peak_roll_error_deg,
-        "peak_pitch_error_deg": m.peak_pitch_error_deg,
-    }
+def _sens_row(scenario: str, name: str, params: HorizonParams, m: Any) -> SensitivityRow:
+    return SensitivityRow(
+        scenario=scenario,
+        param_set=name,
+        eps_per_s=params.eps_per_s,
+        alpha_deg=math.degrees(params.alpha_rad),
+        E_1s_rad=m.E_1s_rad,
+        tilt_180_rad=m.tilt_after_turn_rad.get("180", math.nan),
+        max_tilt_rad=m.max_tilt_rad,
+        peak_roll_error_deg=m.peak_roll_error_deg,
+        peak_pitch_error_deg=m.peak_pitch_error_deg,
+    )
 
 
 def _write_csv(path: Path, rows: list[dict[str, Any]]) -> None:
@@ -270,26 +270,30 @@ def _run_study(
         plots.summary_figure(rows, out_dir / "summary.png")
     if sens:
         plots.sensitivity_figure(sens, out_dir / "sensitivity.png")
-    _write_csv(out_dir / "summary.csv", rows)
-    _write_csv(out_dir / "sensitivity.csv", sens)
+    _write_csv(out_dir / "summary.csv", [r.to_dict() for r in rows])
+    _write_csv(out_dir / "sensitivity.csv", [r.to_dict() for r in sens])
     lt = _long_turn(pairs)
     (out_dir / "report.md").write_text(
         study_markdown(cmp if pairs else None, rows, sens, figures, failures, lt)
     )
     (out_dir / "study.json").write_bytes(
         orjson.dumps(
-            {"summary": rows, "sensitivity": sens, "failures": failures},
+            {
+                "summary": [r.to_dict() for r in rows],
+                "sensitivity": [r.to_dict() for r in sens],
+                "failures": failures,
+            },
             option=orjson.OPT_INDENT_2 | orjson.OPT_SERIALIZE_NUMPY,
         )
     )
     return StudyResult(out_dir, cmp if pairs else None, rows, sens, failures, lt)
 
 
-def _answer(cmp: Comparison | None, rows: list[dict[str, Any]], sens: list[dict[str, Any]]) -> list[str]:
+def _answer(cmp: Comparison | None, rows: list[SummaryRow], sens: list[SensitivityRow]) -> list[str]:
     """A few sentences for a pilot, an instrument engineer or a historian, from the numbers."""
     if not rows or cmp is None:
         return ["No scenario was flown; see the failures below."]
-    e = [r["E_1s_real_rad"] for r in rows]
+    e = [r.E_1s_real_rad for r in rows]
     out = [
         f"- **The first second**: the horizon is off by {math.degrees(min(e)):.2f}-{math.degrees(max(e)):.2f} deg "
         "one second into the roll-in - as the paper said, too little to see on the instrument. The paper's "
@@ -324,13 +328,13 @@ def _answer(cmp: Comparison | None, rows: list[dict[str, Any]], sens: list[dict[
                 f"{st.rollout_roll_error_deg:+.1f} deg of bank and {st.rollout_pitch_error_deg:+.1f} deg of "
                 f"pitch; it takes {rec} to come back within half a degree."
             )
-    fast = [r for r in sens if r["param_set"].startswith("30 deg in 1 min")]
-    slow = [r for r in sens if r["param_set"].startswith("30 deg in 4 min")]
+    fast = [r for r in sens if r.param_set.startswith("30 deg in 1 min")]
+    slow = [r for r in sens if r.param_set.startswith("30 deg in 4 min")]
     if fast and slow:
         out.append(
             f"- **The instrument's setting**: a horizon that erects twice as fast (30 deg in 1 min) tilts "
-            f"up to {max(math.degrees(r['max_tilt_rad']) for r in fast):.1f} deg in these turns, one that "
-            f"erects twice as slowly (4 min) {max(math.degrees(r['max_tilt_rad']) for r in slow):.1f} deg: "
+            f"up to {max(math.degrees(r.max_tilt_rad) for r in fast):.1f} deg in these turns, one that "
+            f"erects twice as slowly (4 min) {max(math.degrees(r.max_tilt_rad) for r in slow):.1f} deg: "
             "the steady-turn error scales with the erection rate."
         )
     return out
@@ -338,8 +342,8 @@ def _answer(cmp: Comparison | None, rows: list[dict[str, Any]], sens: list[dict[
 
 def study_markdown(
     cmp: Comparison | None,
-    rows: list[dict[str, Any]],
-    sens: list[dict[str, Any]],
+    rows: list[SummaryRow],
+    sens: list[SensitivityRow],
     figures: dict[str, list[str]],
     failures: list[tuple[str, str]],
     long: LongTurn | None = None,
@@ -358,8 +362,8 @@ def study_markdown(
     parts += ["", "## The answer in brief", "", *_answer(cmp, rows, sens)]
     parts += ["", "![summary](summary.png)", "", "## Summary", "", summary_markdown(rows)]
     if rows:
-        e = [r["E_1s_real_rad"] for r in rows]
-        d = [r["E_1s_diff_rel"] for r in rows if not math.isnan(r["E_1s_diff_rel"])]
+        e = [r.E_1s_real_rad for r in rows]
+        d = [r.E_1s_diff_rel for r in rows if not math.isnan(r.E_1s_diff_rel)]
         parts.append(
             f"E at 1 s ranges over {min(e) * 1e3:.2f}-{max(e) * 1e3:.2f} mrad "
             f"({math.degrees(min(e)):.3f}-{math.degrees(max(e)):.3f} deg) for the realistic roll-ins; against "
@@ -384,13 +388,13 @@ def study_markdown(
             "|---|---|---|---|---|",
         ]
         for r in sens:
-            t180 = r["tilt_180_rad"]
+            t180 = r.tilt_180_rad
             parts.append(
-                f"| {r['scenario']} | {r['param_set']} | {r['E_1s_rad'] * 1e3:.3f} | "
-                f"{math.degrees(t180):.2f} | {math.degrees(r['max_tilt_rad']):.2f} |"
-                if t180 == t180
-                else f"| {r['scenario']} | {r['param_set']} | {r['E_1s_rad'] * 1e3:.3f} | - | "
-                f"{math.degrees(r['max_tilt_rad']):.2f} |"
+                f"| {r.scenario} | {r.param_set} | {r.E_1s_rad * 1e3:.3f} | "
+                f"{math.degrees(t180):.2f} | {math.degrees(r.max_tilt_rad):.2f} |"
+                if not math.isnan(t180)
+                else f"| {r.scenario} | {r.param_set} | {r.E_1s_rad * 1e3:.3f} | - | "
+                f"{math.degrees(r.max_tilt_rad):.2f} |"
             )
     if long is not None:
         parts += [
