@@ -19,7 +19,7 @@ import time
 
 from horizon_plugin.batch import prepare, replay_batch
 from horizon_plugin.instrument import GyroHorizon, HorizonParams
-from horizon_plugin.mcaplog import iter_fdm_samples, read_log
+from horizon_plugin.log import iter_fdm_samples, read_log
 from horizon_plugin.ramp import RampSpec, samples
 from horizon_plugin.samples import FdmSample
 

@@ -126,7 +126,7 @@ def run_bench(
     from .batch import prepare, replay_batch
     from .flight import Cosim, captured_output
     from .instrument import HorizonParams
-    from .mcaplog import iter_fdm_samples, read_log
+    from .log import iter_fdm_samples, read_log
     from .ramp import RampSpec, run_ramp
     from .replay import run_instrument
 

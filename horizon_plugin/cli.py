@@ -557,7 +557,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
 
 
 def cmd_recover(args: argparse.Namespace) -> int:
-    from .mcaplog import recover
+    from .log import recover
 
     out = _log_out(args.out, args.force)
     rep = recover(args.log, out, force=args.force)

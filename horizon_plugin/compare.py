@@ -17,8 +17,8 @@ import numpy as np
 
 from .errors import UserInputError
 from .instrument import HorizonParams
+from .log import read_log
 from .matching import METHOD_BANK_1S, METHOD_LSQ, MatchedRamp, match, run_matched
-from .mcaplog import read_log
 from .metrics import (
     ANALYSIS_TOPICS,
     LimitCycle,

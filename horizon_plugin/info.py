@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from .mcaplog import NS_PER_S, TOPIC_FDM, TOPIC_HORIZON, read_log
+from .log import NS_PER_S, TOPIC_FDM, TOPIC_HORIZON, read_log
 from .runner import summarize
 
 __all__ = ["describe", "to_text"]

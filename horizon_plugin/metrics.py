@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from .instrument import HorizonOutput
-from .mcaplog import LogData
+from .log import LogData
 from .samples import FdmSample
 
 __all__ = [

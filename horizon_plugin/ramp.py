@@ -253,7 +253,7 @@ def run_ramp(
     RollInSummary
         Bank and tilt one second after the roll-in start, and the largest tilt.
     """
-    from .mcaplog import LogWriter
+    from .log import LogWriter
 
     params = params if params is not None else HorizonParams()
     from .kernel import make_instrument

@@ -13,7 +13,7 @@ import numpy as np
 
 from .errors import UserInputError
 from .instrument import HorizonOutput, HorizonParams
-from .mcaplog import (
+from .log import (
     HORIZON_FLOAT_FIELDS,
     TOPIC_FDM,
     TOPIC_HORIZON,

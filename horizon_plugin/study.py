@@ -23,7 +23,7 @@ from . import plots
 from .compare import Comparison, LongTurn, Pair, compare, long_turn
 from .errors import HorizonError, UserInputError
 from .instrument import HorizonParams
-from .mcaplog import read_log
+from .log import read_log
 from .metrics import ANALYSIS_TOPICS, run_metrics, series
 from .replay import run_instrument
 from .report import VISIBLE_DEG, comparison_markdown, long_turn_section, summary_markdown, summary_rows

@@ -246,7 +246,7 @@ def run_point(params: dict[str, Any], log_dir: str | None = None, root: str | No
     ``root``: a user's JSBSim root for the point's aircraft and initialization file.
     """
     from .instrument import HorizonParams
-    from .mcaplog import read_log
+    from .log import read_log
     from .metrics import ANALYSIS_TOPICS, run_metrics, series
 
     pid = Point(0, params).id

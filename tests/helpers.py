@@ -11,7 +11,7 @@ from types import ModuleType
 
 from mcap.writer import Writer
 
-from horizon_plugin import mcaplog
+from horizon_plugin import log as hlog
 
 #: The repository's root and its JSBSim scripts, for tests that run the shipped files.
 REPO = Path(__file__).resolve().parent.parent
@@ -49,7 +49,7 @@ def rewrite_log(
     extra_attachments: list[tuple[str, bytes]] = (),
 ) -> None:
     """Copy a log through the plain mcap writer with the given changes."""
-    res = mcaplog.scan_bytes(src) if isinstance(src, bytes) else mcaplog.scan(src)
+    res = hlog.scan_bytes(src) if isinstance(src, bytes) else hlog.scan(src)
     with open(dst, "wb") as fh:
         w = Writer(fh)
         w.start(profile="horizon_plugin", library="test")

@@ -9,7 +9,8 @@ import shutil
 
 from helpers import INIT_FILE, REPO, SCRIPTS, horizon
 
-from horizon_plugin import __version__, mcaplog
+from horizon_plugin import __version__
+from horizon_plugin import log as hlog
 from horizon_plugin.cli import build_parser
 
 
@@ -37,7 +38,7 @@ def test_native_is_passed_on_by_the_cli(tmp_path):
         "run", str(SCRIPTS / "turn_entry_25deg_1s_case_b.xml"), "--native", "--out", str(out), "--json"
     )
     assert p.returncode == 0, p.stderr
-    run = json.loads(mcaplog.read_log(out).attachments["run.json"])
+    run = json.loads(hlog.read_log(out).attachments["run.json"])
     assert run["instrument_implementation"].startswith("native")
     py = horizon("run", str(SCRIPTS / "turn_entry_25deg_1s_case_b.xml"), "--duration-s", "7", "--json")
     # the native system and the Python instrument: close, not the same code (test_native.py
@@ -76,7 +77,7 @@ def test_a_roll_in_that_never_happens_fails_in_one_line(tmp_path):
     assert p.returncode == 1
     line = p.stderr.strip()
     assert len(line.splitlines()) == 1 and "roll-in never happened" in line and "horizon_autopilot" in line
-    log = mcaplog.read_log(out)
+    log = hlog.read_log(out)
     assert log.status == "incomplete" and "roll-in never happened" in log.metadata["reason"]
     # the README's stock-aircraft example moves the controls itself, and flies
     ok = horizon("run", "scripts/turn_entry_25deg_1s_pilot.xml", "--aircraft", "t6texan2", "--json")
@@ -103,5 +104,5 @@ def test_a_script_with_its_own_initialization_file_beside_it(tmp_path):
     out = tmp_path / "s.mcap"
     p = horizon("run", str(tmp_path / "s.xml"), "--out", str(out), "--duration-s", "2")
     assert p.returncode == 0, p.stderr
-    alt = mcaplog.read_log(out).topic("/fdm")["altitude_m"]
+    alt = hlog.read_log(out).topic("/fdm")["altitude_m"]
     assert abs(float(alt[0]) - 1000.0) < 5.0

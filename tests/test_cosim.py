@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 from helpers import INIT_FILE, REPO, SCRIPTS, horizon
 
-from horizon_plugin import flight, mcaplog
+from horizon_plugin import flight
+from horizon_plugin import log as hlog
 from horizon_plugin import properties as P
 from horizon_plugin.errors import RunFailedError, UserInputError
 from horizon_plugin.instrument import HorizonParams
@@ -187,7 +188,7 @@ def test_same_script_twice_gives_identical_logs(tmp_path):
     paths = [tmp_path / "a.mcap", tmp_path / "b.mcap"]
     for p in paths:
         flight.run_script(SCRIPTS / "turn_entry_25deg_1s_case_b.xml", p, duration_s=12.0)
-    a, b = (mcaplog.scan(p) for p in paths)
+    a, b = (hlog.scan(p) for p in paths)
     topic = {cid: ch.topic for cid, ch in a.channels.items()}
     for name in ("/fdm", "/horizon"):
         ma = [m.data for m in a.messages if topic[m.channel_id] == name]
@@ -203,7 +204,7 @@ def test_stock_t6texan2_flies_a_scenario(tmp_path):
     assert res.aircraft == "t6texan2" and res.status == "complete"
     assert res.trim is not None and "JSBSim trim" in res.trim.method
     assert res.summary.bank_at_1s_deg > 15.0  # the aileron step rolls it
-    log = mcaplog.read_log(out)
+    log = hlog.read_log(out)
     assert log.metadata["aircraft"] == "t6texan2"
     assert "aircraft/t6texan2.xml" in log.attachments
 
@@ -221,7 +222,7 @@ def test_cli_run_json_is_clean_and_nothing_else_is_written(tmp_path):
     assert obj["roll_in_start_s"] == 5.0 and obj["bank_at_1s_deg"] > 24.5
     assert set(Path.cwd().iterdir()) == before  # nothing in the working directory
     assert sorted(x.name for x in out.parent.iterdir()) == ["x.mcap"]
-    log = mcaplog.read_log(out)
+    log = hlog.read_log(out)
     assert log.metadata["source"] == "jsbsim" and log.status == "complete"
     for name in (
         "script/turn_entry_25deg_1s_case_b.xml",
@@ -323,7 +324,7 @@ def test_run_into_the_ground_is_reported_and_the_log_marked_incomplete(tmp_path)
     out = tmp_path / "dive.mcap"
     p = horizon("run", str(tmp_path / "dive.xml"), "--out", str(out))
     _one_line_error(p, 1, "hit the ground")
-    log = mcaplog.read_log(out)
+    log = hlog.read_log(out)
     assert log.status == "incomplete" and "hit the ground" in log.metadata["reason"]
     assert float(log.metadata["stopped_at_s"]) > 2.0
 

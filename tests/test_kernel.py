@@ -24,7 +24,8 @@ from helpers import SCRIPTS
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from horizon_plugin import batch, kernel, mcaplog, ramp
+from horizon_plugin import batch, kernel, ramp
+from horizon_plugin import log as hlog
 from horizon_plugin.instrument import GyroHorizon, HorizonOutput, HorizonParams
 from horizon_plugin.runner import step_instrument
 
@@ -96,8 +97,8 @@ def case_b_log(tmp_path_factory: pytest.TempPathFactory) -> Path:
 )
 def test_flight_inputs_equal_reference(case_b_log, params):
     # the /fdm inputs of `horizon run scripts/turn_entry_25deg_1s_case_b.xml`, replayed through both
-    log = mcaplog.read_log(case_b_log, topics=("/fdm",))
-    ref, comp = run_both(params, mcaplog.iter_fdm_samples(log), log.dt_s)
+    log = hlog.read_log(case_b_log, topics=("/fdm",))
+    ref, comp = run_both(params, hlog.iter_fdm_samples(log), log.dt_s)
     assert len(ref) > 8000
     assert max_diff(ref, comp) <= TOL_RAD
     if params.pitch_limit_rad < 0.1:
@@ -260,8 +261,8 @@ def test_kernel_imports_no_io():
 
 
 def test_batch_equals_compiled_scalar_and_reference_fallback(case_b_log, monkeypatch):
-    log = mcaplog.read_log(case_b_log, topics=("/fdm",))
-    samples = list(mcaplog.iter_fdm_samples(log))[:2400]
+    log = hlog.read_log(case_b_log, topics=("/fdm",))
+    samples = list(hlog.iter_fdm_samples(log))[:2400]
     sets = [
         HorizonParams(),
         HorizonParams(eps_per_s=0.3, alpha_rad=0.01),

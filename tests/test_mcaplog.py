@@ -19,9 +19,11 @@ import pytest
 from helpers import REPO, rewrite_log
 from mcap.reader import SeekingReader
 
-from horizon_plugin import mcaplog, paper, paper_tables, ramp
+from horizon_plugin import log as hlog
+from horizon_plugin import paper, paper_tables, ramp
+from horizon_plugin.errors import UserInputError
 from horizon_plugin.instrument import HorizonParams
-from horizon_plugin.mcaplog import NS_PER_S, read_log
+from horizon_plugin.log import NS_PER_S, read_log
 from horizon_plugin.replay import replay
 from horizon_plugin.runner import Collector
 
@@ -44,7 +46,7 @@ def ramp_log(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Collector,
 
     params = HorizonParams()
     gh = GyroHorizon(params)
-    with mcaplog.LogWriter(path, ramp.run_description(spec, params)) as w:
+    with hlog.LogWriter(path, ramp.run_description(spec, params)) as w:
         for k, s in enumerate(ramp.samples(spec)):
             out = step_instrument(gh, k, spec.dt_s, s)
             w.write_step(k, s, out)
@@ -78,7 +80,7 @@ def test_round_trip_of_every_field(ramp_log):
         fdm["specific_force_body_m_s2"], [s.specific_force_body_m_s2 for s in col.fdm]
     )
     assert "controls.aileron" not in fdm  # absent for ramps (DESIGN.md)
-    for name in mcaplog.HORIZON_FLOAT_FIELDS:
+    for name in hlog.HORIZON_FLOAT_FIELDS:
         np.testing.assert_array_equal(hor[name], [getattr(o, name) for o in col.out], err_msg=name)
     assert list(hor["regime"]) == [o.regime for o in col.out]
     assert list(hor["tumbled"]) == [o.tumbled for o in col.out]
@@ -107,7 +109,7 @@ def test_metadata_and_attachments(ramp_log):
     log = read_log(path)
     m = log.metadata
     assert m["status"] == "complete" and m["source"] == "ramp"
-    assert m["schema_version"] == str(mcaplog.SCHEMA_VERSION)
+    assert m["schema_version"] == str(hlog.SCHEMA_VERSION)
     for key in (
         "version",
         "aircraft",
@@ -123,7 +125,7 @@ def test_metadata_and_attachments(ramp_log):
     assert float(m["dt_s"]) == spec.dt_s
     assert HorizonParams.from_dict(json.loads(m["instrument"])) == HorizonParams()
     run = json.loads(log.attachments["run.json"])
-    assert run["c_rad_s2"] == 0.05 and run["schema_version"] == mcaplog.SCHEMA_VERSION
+    assert run["c_rad_s2"] == 0.05 and run["schema_version"] == hlog.SCHEMA_VERSION
 
 
 def test_indexed_reader_summary_is_consistent(ramp_log):
@@ -260,7 +262,7 @@ def test_replay_is_bit_exact(ramp_log, tmp_path):
     out = tmp_path / "same.mcap"
     res2 = replay(path, out_path=out)
     a, b = read_log(path), read_log(out)
-    for name in mcaplog.HORIZON_FLOAT_FIELDS:
+    for name in hlog.HORIZON_FLOAT_FIELDS:
         np.testing.assert_array_equal(a.topic("/horizon")[name], b.topic("/horizon")[name])
     assert res2.max_abs_diff_rad == 0.0
 
@@ -301,17 +303,17 @@ def test_truncation_at_many_cut_points_recovers_every_whole_chunk(ramp_log, tmp_
     for cut in cuts:
         src = tmp_path / f"cut{cut}.mcap"
         src.write_bytes(data[:cut])
-        with pytest.raises(mcaplog.TruncatedLogError) as ei:
+        with pytest.raises(hlog.TruncatedLogError) as ei:
             read_log(src)
         assert "messages could be read" in str(ei.value)
         complete_chunks = [e for e in ends if e <= cut]
         expect_last_ns = per_chunk[complete_chunks[-1]] if complete_chunks else None
         dst = tmp_path / f"rec{cut}.mcap"
         if expect_last_ns is None:
-            rep = mcaplog.recover(src, dst)
+            rep = hlog.recover(src, dst)
             assert rep.messages == 0
             continue
-        rep = mcaplog.recover(src, dst)
+        rep = hlog.recover(src, dst)
         rec = read_log(dst)
         n_expect = int(np.count_nonzero(full.log_time_ns["/fdm"] <= expect_last_ns))
         assert len(rec.topic("/fdm")["t_s"]) == n_expect, cut
@@ -370,11 +372,11 @@ def test_newer_schema_and_missing_fdm_are_clear_errors(ramp_log, tmp_path):
 def test_writer_refuses_a_second_writer_on_the_same_path(tmp_path):
     target = tmp_path / "x.mcap"
     run = {"source": "ramp", "dt_s": 0.01, "roll_in_start_s": 0.0, "instrument": HorizonParams().to_dict()}
-    w1 = mcaplog.LogWriter(target, run)
-    with pytest.raises(mcaplog.UserInputError, match="another run is writing it"):
-        mcaplog.LogWriter(target, run)
+    w1 = hlog.LogWriter(target, run)
+    with pytest.raises(UserInputError, match="another run is writing it"):
+        hlog.LogWriter(target, run)
     w1.close()
-    assert target.exists() and not mcaplog.partial_path(target).exists()
+    assert target.exists() and not hlog.partial_path(target).exists()
 
 
 def test_interrupted_run_is_a_finished_log_marked_incomplete(tmp_path):
@@ -386,7 +388,7 @@ def test_interrupted_run_is_a_finished_log_marked_incomplete(tmp_path):
     gh = GyroHorizon()
     with (
         pytest.raises(KeyboardInterrupt),
-        mcaplog.LogWriter(target, ramp.run_description(spec, HorizonParams())) as w,
+        hlog.LogWriter(target, ramp.run_description(spec, HorizonParams())) as w,
     ):
         for k, s in enumerate(ramp.samples(spec)):
             w.write_step(k, s, step_instrument(gh, k, spec.dt_s, s))
@@ -400,14 +402,15 @@ def test_interrupted_run_is_a_finished_log_marked_incomplete(tmp_path):
 
 CHILD = textwrap.dedent("""
     import os, sys
-    from horizon_plugin import mcaplog, ramp
+    from horizon_plugin import ramp
+    from horizon_plugin import log as hlog
     from horizon_plugin.instrument import GyroHorizon, HorizonParams
     from horizon_plugin.runner import step_instrument
     target, progress = sys.argv[1], sys.argv[2]
     spec = ramp.RampSpec(0.05, 'a', 25.0, duration_s=3600.0)
     gh = GyroHorizon()
     fd = os.open(progress, os.O_WRONLY | os.O_CREAT | os.O_TRUNC)
-    w = mcaplog.LogWriter(target, ramp.run_description(spec, HorizonParams()))
+    w = hlog.LogWriter(target, ramp.run_description(spec, HorizonParams()))
     for k, s in enumerate(ramp.samples(spec)):
         w.write_step(k, s, step_instrument(gh, k, spec.dt_s, s))
         os.pwrite(fd, repr(s.t_s).ljust(32).encode(), 0)
@@ -432,26 +435,39 @@ def test_killed_writer_loses_at_most_the_last_second(tmp_path):
             child.kill()
     reached = float(progress.read_text())
     assert not target.exists()  # never renamed: it was not finished
-    partial = mcaplog.partial_path(target)
+    partial = hlog.partial_path(target)
     p = horizon("info", str(partial))
     assert p.returncode == 2 and "truncated" in p.stderr
-    rep = mcaplog.recover(partial, tmp_path / "fixed.mcap")
+    rep = hlog.recover(partial, tmp_path / "fixed.mcap")
     assert rep.last_time_s >= reached - 1.0 - 2 / 120, (rep.last_time_s, reached)
     assert read_log(tmp_path / "fixed.mcap").status == "incomplete"
 
 
-def test_fast_message_path_writes_the_plain_writers_bytes(ramp_log):
-    # the hot path packs message records itself; the file must be the plain mcap writer's, byte for byte
+#: sha256 and size of a 3 s ramp log (c = 0.05 rad/s^2, case a, 25 deg; default instrument) written to a
+#: BytesIO by the code before the log package (commit 0f83677, horizon_plugin/mcaplog.py with its fast
+#: writer reaching into mcap's private chunk builder), by this script run at that commit:
+#:   spec = ramp.RampSpec(0.05, "a", 25.0, duration_s=3.0); gh = GyroHorizon(HorizonParams())
+#:   w = LogWriter(None, ramp.run_description(spec, HorizonParams()), stream=buf)
+#:   for k, s in enumerate(ramp.samples(spec)): w.write_step(k, s, step_instrument(gh, k, spec.dt_s, s))
+#:   w.close(); hashlib.sha256(buf.getvalue()).hexdigest()
+OLD_JSON_LOG = (79864, "85557cbce3ae3162dabc450d6817f78862dbeeb8aaada28daecd2e2e5fabad43")
+
+
+def test_json_log_is_byte_identical_to_the_previous_writers():
+    # the log package writes through mcap's public Writer.add_message; a JSON log must be the old
+    # fast writer's file byte for byte
+    import hashlib
     import io
 
-    _path, col, spec = ramp_log
-    files = []
-    for fast in (False, True):
-        buf = io.BytesIO()
-        w = mcaplog.LogWriter(None, ramp.run_description(spec, HorizonParams()), stream=buf, fast=fast)
-        for k, (s, o) in enumerate(zip(col.fdm, col.out)):
-            w.write_step(k, s, o)
-        w.close()
-        files.append(buf.getvalue())
-    assert files[0] == files[1]
-    assert mcaplog.LogWriter(None, {"dt_s": 0.01}, stream=io.BytesIO())._w.fast  # the fast path is in use
+    from horizon_plugin.instrument import GyroHorizon
+    from horizon_plugin.runner import step_instrument
+
+    spec = ramp.RampSpec(0.05, "a", 25.0, duration_s=3.0)
+    gh = GyroHorizon(HorizonParams())
+    buf = io.BytesIO()
+    w = hlog.LogWriter(None, ramp.run_description(spec, HorizonParams()), stream=buf)
+    for k, s in enumerate(ramp.samples(spec)):
+        w.write_step(k, s, step_instrument(gh, k, spec.dt_s, s))
+    w.close()
+    data = buf.getvalue()
+    assert (len(data), hashlib.sha256(data).hexdigest()) == OLD_JSON_LOG

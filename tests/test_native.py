@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 from helpers import SCRIPTS
 
-from horizon_plugin import flight, mcaplog
+from horizon_plugin import flight
+from horizon_plugin import log as hlog
 from horizon_plugin.native import system_xml
 
 #: The agreement bound, rad (issue #13: 2e-5). Measured after issue #13 over every scenario: at most
@@ -58,7 +59,7 @@ def test_stock_aircraft_carries_the_exported_system_and_shows_turn_error(tmp_pat
         duration_s=40.0,
     )
     assert res.status == "complete"
-    log = mcaplog.read_log(out)
+    log = hlog.read_log(out)
     assert log.run["instrument_implementation"].startswith("native")
     hor = log.topic("/horizon")
     t = log.topic("/fdm")["t_s"]

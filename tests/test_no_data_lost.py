@@ -20,7 +20,8 @@ from pathlib import Path
 import pytest
 from helpers import INIT_FILE, SCRIPTS, horizon, rewrite_log
 
-from horizon_plugin import interrupts, mcaplog, ramp
+from horizon_plugin import interrupts, ramp
+from horizon_plugin import log as hlog
 from horizon_plugin.instrument import HorizonParams
 
 ENTRY = SCRIPTS / "turn_entry_25deg_1s_case_b.xml"
@@ -129,7 +130,7 @@ def test_two_studies_on_one_folder_the_second_is_refused(tmp_path):
 
 def test_recover_refuses_a_path_a_live_run_is_writing(seed, tmp_path):
     live = tmp_path / "LIVE.mcap"
-    partial = mcaplog.partial_path(live)
+    partial = hlog.partial_path(live)
     partial.write_bytes(seed.read_bytes()[:20_000])  # a run still writing LIVE
     before = partial.read_bytes()
     one_line(horizon("recover", str(seed), "--out", str(live)), 2, "another run is writing it")
@@ -138,12 +139,12 @@ def test_recover_refuses_a_path_a_live_run_is_writing(seed, tmp_path):
 
 def test_recover_of_x_partial_into_x_never_touches_its_input(seed, tmp_path):
     x = tmp_path / "X.mcap"
-    src = mcaplog.partial_path(x)
+    src = hlog.partial_path(x)
     src.write_bytes(seed.read_bytes()[:30_000])
     before = src.read_bytes()
     p = horizon("recover", str(src), "--out", str(x))
     assert p.returncode == 0, p.stderr
-    assert src.read_bytes() == before and mcaplog.read_log(x).status == "incomplete"
+    assert src.read_bytes() == before and hlog.read_log(x).status == "incomplete"
 
 
 @pytest.fixture(scope="module")
@@ -152,7 +153,7 @@ def big_partial(tmp_path_factory: pytest.TempPathFactory) -> bytes:
     d = tmp_path_factory.mktemp("killed")
     out = d / "long.mcap"
     proc = _start(*RAMP, "--duration-s", "3600", "--out", str(out))
-    partial = mcaplog.partial_path(out)
+    partial = hlog.partial_path(out)
     _wait_for(lambda: partial.exists() and partial.stat().st_size > 1_500_000)
     proc.kill()
     proc.communicate(timeout=30)
@@ -162,7 +163,7 @@ def big_partial(tmp_path_factory: pytest.TempPathFactory) -> bytes:
 @pytest.mark.parametrize("how", ["sigkill", "double_ctrl_c"])
 def test_killed_or_double_interrupted_recovery_loses_nothing(big_partial, tmp_path, how):
     x = tmp_path / "X.mcap"
-    src = mcaplog.partial_path(x)
+    src = hlog.partial_path(x)
     src.write_bytes(big_partial)
     proc = _start("recover", str(src), "--out", str(x))
     time.sleep(1.0)
@@ -176,7 +177,7 @@ def test_killed_or_double_interrupted_recovery_loses_nothing(big_partial, tmp_pa
     assert src.read_bytes() == big_partial  # the input, whole
     assert "Traceback" not in err
     if x.exists():  # finished before the signal: then whole
-        assert mcaplog.read_log(x).metadata["recovered_from"] == src.name
+        assert hlog.read_log(x).metadata["recovered_from"] == src.name
     p = horizon("recover", str(src), "--out", str(tmp_path / "again.mcap"))
     assert p.returncode == 0, p.stderr
 
@@ -201,7 +202,7 @@ def test_finished_outputs_are_refused_without_force(seed, tmp_path):
     assert sysf.read_text() == "mine"
     assert horizon("export-system", "--out", str(sysf), "--force").returncode == 0
     assert horizon("replay", str(seed), "--out", str(log), "--force").returncode == 0
-    assert mcaplog.read_log(log).run["source"] == "replay"
+    assert hlog.read_log(log).run["source"] == "replay"
     assert horizon("paper", "--out", str(tmp_path / "p")).returncode == 0
     one_line(horizon("paper", "--out", str(tmp_path / "p")), 2, "pass --force")
     bench = tmp_path / "b.json"
@@ -328,7 +329,7 @@ def test_study_interrupted_leaves_no_unmarked_partial(tmp_path):
     _wait_for(lambda: not _session_alive(proc.pid), 30)
     assert not list((out / "logs").glob("*.partial"))
     for log in (out / "logs").glob("*.mcap"):
-        assert mcaplog.read_log(log).status == "incomplete"
+        assert hlog.read_log(log).status == "incomplete"
     assert json.loads((out / ".horizon-study.json").read_text())["state"] == "interrupted"
 
 
@@ -341,7 +342,7 @@ def test_an_interrupt_before_the_first_step_leaves_no_log(tmp_path):
             ramp.run_ramp(ramp.RampSpec(0.05, "b", 25.0, duration_s=3.0), HorizonParams(), out)
     finally:
         interrupts.restore(previous)
-    assert not out.exists() and not mcaplog.partial_path(out).exists()
+    assert not out.exists() and not hlog.partial_path(out).exists()
 
 
 # -- damaged summaries ------------------------------------------------------------------------
@@ -359,7 +360,7 @@ def test_damaged_summaries_are_never_complete(seed, tmp_path):
     for name, data in _damaged(seed).items():
         f = tmp_path / f"{name}.mcap"
         f.write_bytes(data)
-        assert not mcaplog.scan(f).complete, name
+        assert not hlog.scan(f).complete, name
         for args in (["info", str(f)], ["replay", str(f)], ["compare", str(f), "--out", str(tmp_path / "c")]):
             p = horizon(*args)
             one_line(p, 2, "damaged")
@@ -368,7 +369,7 @@ def test_damaged_summaries_are_never_complete(seed, tmp_path):
 
 # -- tracebacks -------------------------------------------------------------------------------
 def _hostile_logs(seed: Path, d: Path) -> list[Path]:
-    res = mcaplog.scan(seed)
+    res = hlog.scan(seed)
     fdm = next(m.data for m in res.messages if res.channels[m.channel_id].topic == "/fdm")
     obj = json.loads(fdm)
     out = []
@@ -400,7 +401,7 @@ def test_hostile_logs_get_one_line(seed, tmp_path):
 def test_horizon_shorter_than_fdm_and_missing_dt(seed, tmp_path):
     import mcap.writer
 
-    res = mcaplog.scan(seed)
+    res = hlog.scan(seed)
     for name in ("short", "no_dt"):
         f = tmp_path / f"{name}.mcap"
         with open(f, "wb") as fh:

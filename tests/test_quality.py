@@ -52,7 +52,7 @@ def test_ruff_clean():
 def test_foxglove_layout_refers_to_logged_fields():
     import json
 
-    from horizon_plugin.mcaplog import FDM_SCHEMA, HORIZON_SCHEMA
+    from horizon_plugin.log import FDM_SCHEMA, HORIZON_SCHEMA
 
     layout = json.loads((REPO / "foxglove" / "horizon_layout.json").read_text())
     fields = {"/fdm": set(FDM_SCHEMA["properties"]), "/horizon": set(HORIZON_SCHEMA["properties"])}
@@ -67,10 +67,11 @@ def test_foxglove_layout_refers_to_logged_fields():
 def test_public_functions_have_docstrings():
     import inspect
 
-    from horizon_plugin import instrument, matching, mcaplog, metrics, native, paper, ramp
+    from horizon_plugin import instrument, matching, metrics, native, paper, ramp
+    from horizon_plugin.log import frames, reader, recover, schema, writer
 
     missing = []
-    for mod in (instrument, paper, ramp, mcaplog, matching, metrics, native):
+    for mod in (instrument, paper, ramp, schema, frames, writer, reader, recover, matching, metrics, native):
         for name, obj in vars(mod).items():
             if name.startswith("_") or getattr(obj, "__module__", None) != mod.__name__:
                 continue

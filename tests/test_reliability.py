@@ -17,7 +17,8 @@ from helpers import INIT_FILE, SCRIPTS, horizon, rewrite_log
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from horizon_plugin import info, mcaplog, ramp
+from horizon_plugin import info, ramp
+from horizon_plugin import log as hlog
 from horizon_plugin.errors import HorizonError, RunFailedError
 from horizon_plugin.instrument import GyroHorizon, HorizonParams
 from horizon_plugin.replay import replay
@@ -36,14 +37,14 @@ def small_log(tmp_path_factory: pytest.TempPathFactory) -> bytes:
 # -- hostile and damaged logs ---------------------------------------------------------------
 def _exercise(path: Path, out: Path) -> None:
     """info, replay and recover on a file: each must succeed or raise a HorizonError, nothing else."""
-    for fn in (lambda: info.describe(path), lambda: replay(path), lambda: mcaplog.recover(path, out)):
+    for fn in (lambda: info.describe(path), lambda: replay(path), lambda: hlog.recover(path, out)):
         try:
             fn()
         except HorizonError as exc:
             msg = str(exc)
             assert msg and "\n" not in msg.strip(), msg
         finally:
-            for stray in (out, mcaplog.partial_path(out)):
+            for stray in (out, hlog.partial_path(out)):
                 if stray.exists():
                     stray.unlink()
 
@@ -124,7 +125,7 @@ def test_nothing_from_a_log_is_used_as_a_path(small_log, tmp_path):
 # -- disk full and I/O errors ----------------------------------------------------------------
 def test_disk_full_while_logging_stops_with_one_line_and_removes_the_partial_file(tmp_path, monkeypatch):
     written = {"n": 0}
-    real_write = mcaplog._GuardedFile.write
+    real_write = hlog.writer.GuardedFile.write
 
     def failing_write(self, b):  # the disk fills after 200 kB
         written["n"] += len(b)
@@ -133,13 +134,13 @@ def test_disk_full_while_logging_stops_with_one_line_and_removes_the_partial_fil
             raise RunFailedError(f"{self._name}: writing the log failed: no space left on device")
         return real_write(self, b)
 
-    monkeypatch.setattr(mcaplog._GuardedFile, "write", failing_write)
+    monkeypatch.setattr(hlog.writer.GuardedFile, "write", failing_write)
     other = tmp_path / "other.txt"
     other.write_text("keep me")
     target = tmp_path / "full.mcap"
     with pytest.raises(RunFailedError, match="no space left on device"):
         ramp.run_ramp(ramp.RampSpec(0.05, "b", 25.0, duration_s=60.0), HorizonParams(), target)
-    assert not target.exists() and not mcaplog.partial_path(target).exists()
+    assert not target.exists() and not hlog.partial_path(target).exists()
     assert other.read_text() == "keep me"
 
 
@@ -166,7 +167,7 @@ def test_enospc_from_the_os_is_reported_as_disk_full(tmp_path):
     from horizon_plugin.runner import step_instrument
 
     with pytest.raises(RunFailedError, match="no space left on device"):
-        with mcaplog.LogWriter(None, run, stream=Full()) as w:  # type: ignore[arg-type]
+        with hlog.LogWriter(None, run, stream=Full()) as w:  # type: ignore[arg-type]
             for k, s in enumerate(ramp.samples(spec)):
                 w.write_step(k, s, step_instrument(gh, k, spec.dt_s, s))
 
@@ -199,7 +200,7 @@ def _start_ramp(out: Path, duration_s: int) -> subprocess.Popen[str]:
 def test_interrupted_run_finishes_a_valid_log_marked_incomplete(tmp_path, sig):
     out = tmp_path / "long.mcap"
     proc = _start_ramp(out, 3600)
-    partial = mcaplog.partial_path(out)
+    partial = hlog.partial_path(out)
     deadline = time.time() + 60
     while time.time() < deadline and not (partial.exists() and partial.stat().st_size > 300_000):
         time.sleep(0.1)
@@ -207,7 +208,7 @@ def test_interrupted_run_finishes_a_valid_log_marked_incomplete(tmp_path, sig):
     _out, err = proc.communicate(timeout=60)
     assert proc.returncode != 0
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err and "incomplete" in err
-    log = mcaplog.read_log(out)
+    log = hlog.read_log(out)
     assert log.status == "incomplete" and log.metadata["reason"] == "interrupted"
     assert float(log.metadata["stopped_at_s"]) > 1.0
     assert not partial.exists()
@@ -217,7 +218,7 @@ def test_interrupted_run_finishes_a_valid_log_marked_incomplete(tmp_path, sig):
 def test_two_runs_on_the_same_path_never_interleave(tmp_path):
     out = tmp_path / "same.mcap"
     first = _start_ramp(out, 600)
-    partial = mcaplog.partial_path(out)
+    partial = hlog.partial_path(out)
     deadline = time.time() + 60
     while time.time() < deadline and not partial.exists():
         time.sleep(0.05)
@@ -227,7 +228,7 @@ def test_two_runs_on_the_same_path_never_interleave(tmp_path):
     assert second.returncode == 2 and "another run is writing it" in second.stderr
     first.communicate(timeout=120)
     assert first.returncode == 0
-    assert mcaplog.read_log(out).run["c_rad_s2"] == 0.05  # the first run's, whole
+    assert hlog.read_log(out).run["c_rad_s2"] == 0.05  # the first run's, whole
 
 
 # -- instrument input ---------------------------------------------------------------------------

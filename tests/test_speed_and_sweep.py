@@ -14,7 +14,8 @@ import numpy as np
 import pytest
 from helpers import SCRIPTS
 
-from horizon_plugin import batch, mcaplog, ramp
+from horizon_plugin import batch, ramp
+from horizon_plugin import log as hlog
 from horizon_plugin.instrument import HorizonParams
 from horizon_plugin.replay import run_instrument
 from horizon_plugin.sweep import load_config, run_sweep
@@ -32,8 +33,8 @@ def flight_log(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def test_batch_replay_equals_scalar_replay_for_every_set(flight_log):
     # issue #6: the batch replay equals the scalar replay for every set to 1e-12 rad (the same
     # arithmetic over arrays; only transcendental functions may differ in the last bit).
-    log = mcaplog.read_log(flight_log, topics=("/fdm", "/horizon"))
-    samples = list(mcaplog.iter_fdm_samples(log))
+    log = hlog.read_log(flight_log, topics=("/fdm", "/horizon"))
+    samples = list(hlog.iter_fdm_samples(log))
     sets = [
         HorizonParams(eps_per_s=e, alpha_rad=math.radians(a))
         for e in (1 / 6, 1 / 12, 1 / 24)

@@ -14,7 +14,8 @@ import numpy as np
 import pytest
 from helpers import INIT_FILE, SCRIPTS
 
-from horizon_plugin import compare, matching, mcaplog, metrics, ramp, report
+from horizon_plugin import compare, matching, metrics, ramp, report
+from horizon_plugin import log as hlog
 from horizon_plugin.instrument import GyroHorizon, HorizonParams
 from horizon_plugin.runner import Collector, drive, instrument_step
 
@@ -34,7 +35,7 @@ def ramp_log(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def test_matched_c_recovers_the_ramps_own_c(ramp_log):
     # A ramp's own turn rate is exactly c t over the roll-in: the least-squares c recovers it
     # (to 1e-4, the sampling of the roll-in's end), and so does the bank-at-1-s c (eq. 6 inverted).
-    s = metrics.series(mcaplog.read_log(ramp_log))
+    s = metrics.series(hlog.read_log(ramp_log))
     m = matching.match(s)
     assert m.c_lsq_rad_s2 == pytest.approx(0.045, rel=1e-4)
     assert m.c_bank_1s_rad_s2 == pytest.approx(0.045, rel=1e-9)
@@ -55,7 +56,7 @@ def test_steady_turn_analysis_of_a_long_ramp(tmp_path):
     # x = y = eps alpha / Omega (4.56 deg, PAPER_NOTES.md), to 3 % (exact vs small-angle geometry).
     path = tmp_path / "long.mcap"
     ramp.run_ramp(ramp.RampSpec(0.05, "b", 25.0, duration_s=600.0, dt_s=1 / 60), HorizonParams(), path)
-    s = metrics.series(mcaplog.read_log(path, topics=metrics.ANALYSIS_TOPICS))
+    s = metrics.series(hlog.read_log(path, topics=metrics.ANALYSIS_TOPICS))
     st = compare.steady_turn(s)
     assert st is not None
     assert math.degrees(st.fixed_point_saturated_rad) == pytest.approx(4.56, abs=0.02)
@@ -143,11 +144,11 @@ def test_study_produces_every_file_it_promises(short_study):
 def test_report_numbers_equal_those_from_the_reader_api(short_study):
     out = short_study
     rows = {r["scenario"]: r for r in csv.DictReader(open(out / "summary.csv"))}
-    log = mcaplog.read_log(out / "logs" / "entry.mcap")
+    log = hlog.read_log(out / "logs" / "entry.mcap")
     m = metrics.run_metrics(metrics.series(log))
     assert float(rows["entry"]["E_1s_real_rad"]) == m.E_1s_rad
     assert float(rows["entry"]["max_tilt_rad"]) == m.max_tilt_rad
-    rl = mcaplog.read_log(out / "logs" / "entry.ramp_lsq_turn_rate.mcap")
+    rl = hlog.read_log(out / "logs" / "entry.ramp_lsq_turn_rate.mcap")
     rm = metrics.run_metrics(metrics.series(rl))
     assert float(rows["entry"]["E_1s_ramp_rad"]) == rm.E_1s_rad
     # and E at 1 s from the raw columns, independently of metrics.py: interpolate tilt at t0 + 1 s

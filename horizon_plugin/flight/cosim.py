@@ -411,7 +411,7 @@ class Cosim:
         CosimResult
             The summary, the scenario, the trim, the status and (``keep_all``) the collector.
         """
-        from ..mcaplog import LogWriter
+        from ..log import LogWriter
 
         wall0 = time.perf_counter()
         if self.fdm is None:

@@ -1,0 +1,536 @@
+"""Reading a log: a linear scan that stops cleanly at a cut or damage, the summary checks, the log
+as numpy columns (:class:`LogData`, :func:`read_log`), the samples it recorded, and the errors."""
+
+from __future__ import annotations
+
+import io
+import math
+import struct
+import zlib
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import IO, Any
+
+import numpy as np
+import orjson
+import zstandard
+from mcap.exceptions import McapError
+from mcap.records import Attachment, Channel, Chunk, Footer, Message, Metadata, Schema, Statistics
+from mcap.stream_reader import CRCValidationError, StreamReader, breakup_chunk
+
+from ..errors import UserInputError
+from ..samples import CONTROL_FIELDS, FDM_REQUIRED, FDM_SCALAR_FIELDS, FdmSample
+from .schema import (
+    HORIZON_FLOAT_FIELDS,
+    MAX_CHUNK_BYTES,
+    METADATA_NAME,
+    NS_PER_S,
+    PROFILE,
+    RUN_ATTACHMENT,
+    SCHEMA_VERSION,
+    TOPIC_FDM,
+    TOPIC_HORIZON,
+)
+
+__all__ = [
+    "LogData",
+    "LogError",
+    "ScanResult",
+    "TruncatedLogError",
+    "check_run",
+    "iter_fdm_samples",
+    "meta_value",
+    "read_log",
+    "run_description",
+    "scan",
+    "scan_bytes",
+]
+
+
+class LogError(UserInputError):
+    """A log that cannot be read as asked (exit status 2)."""
+
+
+class TruncatedLogError(LogError):
+    """A log cut mid-write or damaged: ``messages`` could be read, up to ``last_time_s``."""
+
+    def __init__(self, message: str, messages: int, last_time_s: float) -> None:
+        super().__init__(message)
+        self.messages = messages
+        self.last_time_s = last_time_s
+
+
+class _StrictStream:
+    """A read stream that raises on a short read instead of returning fewer bytes."""
+
+    def __init__(self, fh: IO[bytes], size: int) -> None:
+        self._fh = fh
+        self.size = size
+
+    def read(self, n: int = -1) -> bytes:
+        data = self._fh.read(n)
+        if n is not None and n > 0 and len(data) != n:
+            raise EOFError(f"short read: wanted {n} bytes, got {len(data)}")
+        return data
+
+    def tell(self) -> int:
+        return self._fh.tell()
+
+
+@dataclass
+class ScanResult:
+    """Everything a linear scan of a log found, and where it stopped."""
+
+    schemas: dict[int, Schema] = field(default_factory=dict)
+    channels: dict[int, Channel] = field(default_factory=dict)
+    messages: list[Message] = field(default_factory=list)
+    attachments: list[Attachment] = field(default_factory=list)
+    metadata: list[Metadata] = field(default_factory=list)
+    complete: bool = False
+    error: str | None = None
+    profile: str | None = None
+    #: What could not be checked in a log read as complete (e.g. a summary written without a CRC).
+    unverified: list[str] = field(default_factory=list)
+
+
+_READ_ERRORS = (
+    McapError,
+    EOFError,
+    struct.error,
+    CRCValidationError,
+    zstandard.ZstdError,
+    zlib.error,
+    ValueError,
+    UnicodeDecodeError,
+    KeyError,
+    IndexError,
+    OverflowError,
+    MemoryError,
+)
+
+
+def scan(path: str | Path) -> ScanResult:
+    """Read every record of a log in order, stopping cleanly at a cut or damage.
+
+    Record lengths are bounded by the file's size and chunk sizes by :data:`MAX_CHUNK_BYTES`, so a
+    damaged length field cannot make the reader allocate without bound; CRCs are checked.
+    """
+    p = Path(path)
+    try:
+        size = p.stat().st_size
+        fh = open(p, "rb")  # noqa: SIM115
+    except OSError as exc:
+        raise LogError(f"{p}: cannot open: {exc.strerror}") from None
+    with fh:
+        return _scan_stream(fh, size, str(p))
+
+
+def scan_bytes(data: bytes) -> ScanResult:
+    """:func:`scan` of a log held in memory."""
+    return _scan_stream(io.BytesIO(data), len(data), "<bytes>")
+
+
+def _scan_stream(fh: IO[bytes], size: int, p: str) -> ScanResult:
+    res = ScanResult()
+    if size == 0:
+        raise LogError(f"{p}: empty file, expected an MCAP log")
+    head = fh.read(8)
+    fh.seek(0)
+    if head != b"\x89MCAP0\r\n"[: len(head)] or len(head) < 8:
+        raise LogError(f"{p}: not an MCAP file (bad magic), expected an MCAP log")
+    reader = StreamReader(
+        _StrictStream(fh, size),  # type: ignore[arg-type]
+        emit_chunks=True,
+        validate_crcs=True,  # type: ignore[arg-type]
+        record_size_limit=size,
+    )
+    footer: Footer | None = None
+    stats: Statistics | None = None
+    try:
+        for rec in reader.records:
+            if isinstance(rec, Chunk):
+                limit = min(MAX_CHUNK_BYTES, 100 * len(rec.data) + (1 << 20))
+                if rec.uncompressed_size > limit:
+                    raise ValueError(
+                        f"chunk claims {rec.uncompressed_size} bytes uncompressed from "
+                        f"{len(rec.data)} compressed (more than {limit})"
+                    )
+                inner = breakup_chunk(rec, validate_crc=True)
+                new_schemas = {}
+                new_channels = {}
+                new_msgs = []
+                for r in inner:
+                    if isinstance(r, Message):
+                        new_msgs.append(r)
+                    elif isinstance(r, Schema):
+                        new_schemas[r.id] = r
+                    elif isinstance(r, Channel):
+                        new_channels[r.id] = r
+                # a chunk counts whole or not at all
+                res.schemas.update(new_schemas)
+                res.channels.update(new_channels)
+                res.messages.extend(new_msgs)
+            elif isinstance(rec, Message):
+                res.messages.append(rec)
+            elif isinstance(rec, Schema):
+                res.schemas[rec.id] = rec
+            elif isinstance(rec, Channel):
+                res.channels[rec.id] = rec
+            elif isinstance(rec, Attachment):
+                res.attachments.append(rec)
+            elif isinstance(rec, Metadata):
+                res.metadata.append(rec)
+            elif isinstance(rec, Footer):
+                res.complete = True
+                footer = rec
+            elif isinstance(rec, Statistics):
+                stats = rec
+            elif res.profile is None and hasattr(rec, "profile"):
+                res.profile = rec.profile  # type: ignore[attr-defined]
+    except _READ_ERRORS as exc:
+        res.complete = False
+        res.error = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
+    if res.complete and footer is not None:
+        damage = _check_summary(fh, size, footer, stats, len(res.messages), res.unverified)
+        if damage is not None:
+            res.complete = False
+            res.error = f"damaged summary: {damage}"
+    return res
+
+
+_MAGIC = b"\x89MCAP0\r\n"
+#: A footer record: opcode, length, summary_start, summary_offset_start, summary_crc.
+_FOOTER = struct.Struct("<BQQQI")
+
+
+def _check_summary(
+    fh: IO[bytes], size: int, footer: Footer, stats: Statistics | None, messages: int, unverified: list[str]
+) -> str | None:
+    """Why a log whose records read to the footer is still not whole, or None.
+
+    The footer must be the file's last record (closing magic at the very end: nothing appended, no
+    second copy), its summary CRC must match the summary bytes, and the summary's statistics must
+    count the messages read. What cannot be checked (a summary written without a CRC, no summary
+    at all) is appended to ``unverified``.
+    """
+    end = fh.tell()
+    if end != size:
+        return f"{size - end} bytes follow the footer's closing magic (data appended, or a doubled file)"
+    footer_at = size - len(_MAGIC) - _FOOTER.size
+    fh.seek(footer_at)
+    raw = fh.read(_FOOTER.size)
+    if len(raw) != _FOOTER.size:
+        return "the footer is not at the end of the file"
+    op, length, summary_start, offset_start, crc = _FOOTER.unpack(raw)
+    if op != 0x02 or length != 20 or summary_start != footer.summary_start or crc != footer.summary_crc:
+        return "the footer is not at the end of the file"
+    if summary_start == 0:
+        unverified.append("no summary section: the index and statistics cannot be checked")
+        return None
+    if not (len(_MAGIC) <= summary_start <= footer_at) or not (
+        offset_start == 0 or summary_start <= offset_start <= footer_at
+    ):
+        return f"summary offset {summary_start} is outside the file"
+    if crc == 0:
+        unverified.append("the summary has no CRC: its bytes cannot be checked")
+    else:
+        fh.seek(summary_start)
+        got = zlib.crc32(fh.read(footer_at + _FOOTER.size - 4 - summary_start))
+        if got != crc:
+            return f"summary CRC mismatch (recorded {crc:#010x}, computed {got:#010x})"
+    if stats is None:
+        unverified.append("no statistics record: the message count cannot be checked")
+    elif stats.message_count != messages:
+        return f"the summary counts {stats.message_count} messages, the data section holds {messages}"
+    return None
+
+
+@dataclass(frozen=True)
+class LogData:
+    """A log read back: the run's description, the metadata and every topic as columns."""
+
+    path: Path
+    run: dict[str, Any]
+    metadata: dict[str, str]
+    topics: dict[str, dict[str, np.ndarray]]
+    message_counts: dict[str, int]
+    log_time_ns: dict[str, np.ndarray]
+    attachments: dict[str, bytes]
+    complete: bool
+    #: What the reader could not verify of a complete log (see :class:`ScanResult`).
+    unverified: tuple[str, ...] = ()
+
+    def topic(self, name: str) -> dict[str, np.ndarray]:
+        """A topic's columns, named as the fields; raises a one-line error if absent."""
+        if name not in self.topics or self.message_counts.get(name, 0) == 0:
+            raise LogError(f"{self.path}: no {name} messages in this log")
+        return self.topics[name]
+
+    @property
+    def dt_s(self) -> float:
+        return float(self.run["dt_s"])
+
+    @property
+    def roll_in_start_s(self) -> float:
+        return float(self.run.get("roll_in_start_s", 0.0))
+
+    @property
+    def status(self) -> str:
+        return self.metadata.get("status", "incomplete")
+
+
+def _columns(payloads: list[dict[str, Any]]) -> dict[str, np.ndarray]:
+    """Turn a list of JSON objects into columns; nested objects become ``parent.child``."""
+    if not payloads:
+        return {}
+    keys: list[str] = []
+    for p in payloads[:1] + payloads[-1:]:
+        for k in p:
+            if k not in keys:
+                keys.append(k)
+    cols: dict[str, np.ndarray] = {}
+    for k in keys:
+        vals = [p.get(k) for p in payloads]
+        first = next((v for v in vals if v is not None), None)
+        if isinstance(first, dict):
+            sub = _columns([v if isinstance(v, dict) else {} for v in vals])
+            for sk, sv in sub.items():
+                cols[f"{k}.{sk}"] = sv
+        elif isinstance(first, list):
+            width = len(first)
+            cols[k] = np.array(
+                [v if isinstance(v, list) and len(v) == width else [np.nan] * width for v in vals],
+                dtype=float,
+            )
+        elif isinstance(first, bool):
+            cols[k] = np.array([bool(v) for v in vals])
+        elif isinstance(first, str):
+            cols[k] = np.array([v if isinstance(v, str) else "" for v in vals])
+        else:
+            cols[k] = np.array([np.nan if v is None else v for v in vals], dtype=float)
+    return cols
+
+
+def _check_schema_version(p: Path, run: dict[str, Any]) -> None:
+    v = run.get("schema_version", SCHEMA_VERSION)
+    try:
+        v_int = int(v)
+    except (TypeError, ValueError):
+        raise LogError(f"{p}: schema_version {v!r} is not a number") from None
+    if v_int > SCHEMA_VERSION:
+        raise LogError(
+            f"{p}: log schema version {v_int} is newer than this horizon_plugin reads "
+            f"(version {SCHEMA_VERSION}); upgrade horizon_plugin"
+        )
+
+
+def run_description(p: Path, res: ScanResult) -> tuple[dict[str, Any], dict[str, str]]:
+    """The run description (``run.json``) and the ``horizon_plugin`` metadata a scan found.
+
+    Parameters
+    ----------
+    p
+        The log's path (for error messages).
+    res
+        The log's scan.
+
+    Raises
+    ------
+    LogError
+        If the file is not a horizon_plugin log, or is from a newer schema version.
+    """
+    meta: dict[str, str] = {}
+    for m in res.metadata:
+        if m.name == METADATA_NAME:
+            meta = dict(m.metadata)
+    run: dict[str, Any] = {}
+    for a in res.attachments:
+        if a.name == RUN_ATTACHMENT:
+            try:
+                obj = orjson.loads(a.data)
+            except orjson.JSONDecodeError:
+                raise LogError(f"{p}: attachment {RUN_ATTACHMENT} is not valid JSON") from None
+            if not isinstance(obj, dict):
+                raise LogError(f"{p}: attachment {RUN_ATTACHMENT} is not a JSON object")
+            run = obj
+    if not run:
+        if res.profile is not None and res.profile != PROFILE and not meta:
+            raise LogError(f"{p}: not a horizon_plugin log (profile {res.profile!r}, no {RUN_ATTACHMENT})")
+        if not meta:
+            raise LogError(f"{p}: not a horizon_plugin log (no {RUN_ATTACHMENT} attachment, no metadata)")
+    if "schema_version" in meta:
+        _check_schema_version(p, {"schema_version": meta["schema_version"]})
+    _check_schema_version(p, run)
+    return run, meta
+
+
+def _decode_messages(
+    p: Path, res: ScanResult, topics: Sequence[str] | None
+) -> tuple[dict[str, dict[str, np.ndarray]], dict[str, int], dict[str, np.ndarray]]:
+    by_topic: dict[str, list[dict[str, Any]]] = {}
+    times: dict[str, list[int]] = {}
+    counts: dict[str, int] = {}
+    for m in res.messages:
+        ch = res.channels.get(m.channel_id)
+        if ch is None:
+            raise LogError(f"{p}: message on unknown channel id {m.channel_id}")
+        counts[ch.topic] = counts.get(ch.topic, 0) + 1
+        times.setdefault(ch.topic, []).append(m.log_time)
+        if topics is not None and ch.topic not in topics:
+            continue
+        if ch.message_encoding != "json":
+            raise LogError(f"{p}: channel {ch.topic} has encoding {ch.message_encoding!r}, expected 'json'")
+        try:
+            obj = orjson.loads(m.data)
+        except orjson.JSONDecodeError:
+            raise LogError(
+                f"{p}: a {ch.topic} message at log time {m.log_time} ns is not valid JSON"
+            ) from None
+        if not isinstance(obj, dict):
+            raise LogError(f"{p}: a {ch.topic} message at log time {m.log_time} ns is not a JSON object")
+        by_topic.setdefault(ch.topic, []).append(obj)
+    cols = {t: _columns(v) for t, v in by_topic.items()}
+    return cols, counts, {t: np.array(v, dtype=np.int64) for t, v in times.items()}
+
+
+def _truncation_message(p: Path, res: ScanResult) -> str:
+    last = max((m.log_time for m in res.messages), default=None)
+    upto = f"up to t = {last / NS_PER_S:.3f} s" if last is not None else "none"
+    why = f" ({res.error})" if res.error else ""
+    return (
+        f"{p}: truncated or damaged log{why}: {len(res.messages)} messages could be read, {upto}; "
+        f"run 'horizon recover {p} --out FIXED.mcap' to save them"
+    )
+
+
+def read_log(path: str | Path, topics: Sequence[str] | None = None, allow_truncated: bool = False) -> LogData:
+    """Read a log: the run description, metadata, attachments and topics as numpy columns.
+
+    Parameters
+    ----------
+    path
+        The log file.
+    topics
+        Decode only these topics (all are counted); ``None`` decodes every topic.
+    allow_truncated
+        Return what a cut or damaged log holds instead of raising :class:`TruncatedLogError`.
+
+    Raises
+    ------
+    TruncatedLogError
+        If the file was cut or damaged (unless ``allow_truncated``).
+    LogError
+        If the file is not a horizon_plugin MCAP log, or is from a newer schema version.
+    """
+    p = Path(path)
+    res = scan(p)
+    if not res.complete and not allow_truncated:
+        last = max((m.log_time for m in res.messages), default=0)
+        raise TruncatedLogError(_truncation_message(p, res), len(res.messages), last / NS_PER_S)
+    run, meta = run_description(p, res)
+    if not run:
+        # a complete log whose run.json attachment was lost: rebuild from metadata
+        run = {k: meta_value(v) for k, v in meta.items()}
+    check_run(p, run)
+    cols, counts, times = _decode_messages(p, res, topics)
+    _check_columns(p, cols, res.complete)
+    atts = {a.name: a.data for a in res.attachments}
+    return LogData(p, run, meta, cols, counts, times, atts, res.complete, tuple(res.unverified))
+
+
+def check_run(p: Path, run: dict[str, Any]) -> None:
+    """Check the run description's numbers a reader relies on: a positive finite step, a finite roll-in.
+
+    Parameters
+    ----------
+    p
+        The log's path (for the error message).
+    run
+        The run description (``run.json``).
+
+    Raises
+    ------
+    LogError
+        If ``dt_s`` or ``roll_in_start_s`` is missing, not a number or out of range.
+    """
+    dt = run.get("dt_s")
+    if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not (math.isfinite(dt) and dt > 0):
+        raise LogError(f"{p}: {RUN_ATTACHMENT} dt_s = {dt!r}, expected a positive step in seconds")
+    t0 = run.get("roll_in_start_s", 0.0)
+    if isinstance(t0, bool) or not isinstance(t0, (int, float)) or not math.isfinite(t0):
+        raise LogError(f"{p}: {RUN_ATTACHMENT} roll_in_start_s = {t0!r}, expected a time in seconds")
+
+
+def _check_columns(p: Path, cols: dict[str, dict[str, np.ndarray]], complete: bool) -> None:
+    """/fdm and /horizon as decoded: numeric fields numeric and finite, one message of each per step."""
+    wanted = {
+        TOPIC_FDM: (*FDM_SCALAR_FIELDS, "specific_force_body_m_s2"),
+        TOPIC_HORIZON: ("t_s", *HORIZON_FLOAT_FIELDS),
+    }
+    for topic, fields in wanted.items():
+        c = cols.get(topic)
+        if not c:
+            continue
+        for k in fields:
+            v = c.get(k)
+            if v is None:
+                raise LogError(f"{p}: {topic} has no field {k!r}")
+            if v.dtype.kind != "f":
+                raise LogError(f"{p}: {topic} field {k} holds {v.dtype.name} values, expected numbers")
+            bad = np.flatnonzero(~np.isfinite(v.reshape(v.shape[0], -1)).all(axis=1))
+            if bad.size:
+                raise LogError(
+                    f"{p}: {topic} field {k} is null or not finite in message {int(bad[0])}, expected a number"
+                )
+    if cols.get(TOPIC_FDM) and cols.get(TOPIC_HORIZON):
+        n_fdm, n_hor = len(cols[TOPIC_FDM]["t_s"]), len(cols[TOPIC_HORIZON]["t_s"])
+        if abs(n_fdm - n_hor) > (0 if complete else 1):
+            raise LogError(
+                f"{p}: /horizon has {n_hor} messages but /fdm has {n_fdm}, expected one of each per step"
+            )
+
+
+def meta_value(v: str) -> Any:
+    """A metadata string as the value it was written from: JSON if it parses, else the string itself."""
+    try:
+        return orjson.loads(v)
+    except orjson.JSONDecodeError:
+        return v
+
+
+def iter_fdm_samples(log: LogData) -> Iterator[FdmSample]:
+    """The log's /fdm messages as the samples the instrument consumed."""
+    fdm = log.topic(TOPIC_FDM)
+    n = len(fdm["t_s"])
+    for k in FDM_REQUIRED:
+        if k not in fdm:
+            raise LogError(f"{log.path}: /fdm has no field {k!r}")
+    f = fdm["specific_force_body_m_s2"]
+    if f.ndim != 2 or f.shape[1] != 3:
+        raise LogError(f"{log.path}: /fdm specific_force_body_m_s2 is not a 3-vector")
+    has_controls = "controls.aileron" in fdm
+    cols = [fdm[k].tolist() for k in FDM_SCALAR_FIELDS]
+    fl = f.tolist()
+    ctrl = None
+    if has_controls:
+        ctrl = list(zip(*(fdm[f"controls.{k}"].tolist() for k in CONTROL_FIELDS)))
+    for i in range(n):
+        t, roll, pitch, hdg, p, q, r, w, tas, alt, a, b, nz = (c[i] for c in cols)
+        yield FdmSample(
+            t,
+            roll,
+            pitch,
+            hdg,
+            p,
+            q,
+            r,
+            w,
+            tuple(fl[i]),
+            tas,
+            alt,
+            a,
+            b,
+            nz,  # type: ignore[arg-type]
+            ctrl[i] if ctrl is not None else None,
+        )

@@ -1,0 +1,338 @@
+"""Writing a log: :class:`LogWriter` (a context manager that always finishes the file), the partial
+file renamed into place when finished, and the guarded file that turns write errors into one line.
+
+Writing goes to ``<name>.partial`` next to the requested path, created exclusively (a second writer
+aimed at the same path is refused), and is renamed to the requested path when finished. Chunks are
+closed at least once per simulated second, so a writer killed mid-way loses at most about a second:
+``horizon recover`` rebuilds a valid log from the ``.partial`` file. Only mcap's public API is used.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import errno
+import io
+import math
+import os
+from collections.abc import Sequence
+from pathlib import Path
+from typing import IO, Any
+
+import orjson
+from mcap.writer import CompressionType, IndexType, Writer
+
+from .. import __version__
+from ..errors import RunFailedError, UserInputError
+from ..instrument import HorizonOutput
+from ..samples import FdmSample
+from .frames import aircraft_quaternion, frame_transform, gyro_quaternion
+from .schema import (
+    CHUNK_SIZE_BYTES,
+    FDM_SCHEMA,
+    FRAME_AIRCRAFT,
+    FRAME_GYRO,
+    FRAME_TRANSFORM_SCHEMA,
+    HORIZON_SCHEMA,
+    METADATA_NAME,
+    NS_PER_S,
+    PROFILE,
+    RUN_ATTACHMENT,
+    SCHEMA_VERSION,
+    TOPIC_FDM,
+    TOPIC_HORIZON,
+    TOPIC_TF,
+    metadata_record,
+)
+
+__all__ = ["GuardedFile", "LogWriter", "partial_path"]
+
+
+def partial_path(path: Path) -> Path:
+    """Where a log is written until it is finished."""
+    return path.with_name(path.name + ".partial")
+
+
+class GuardedFile(io.RawIOBase):
+    """A file wrapper that turns any write error into one ``RunFailedError`` naming the file."""
+
+    def __init__(self, fh: IO[bytes], name: str) -> None:
+        self._fh = fh
+        self._name = name
+        self.failed: OSError | None = None
+
+    def writable(self) -> bool:
+        """Always True: the wrapper is for writing."""
+        return True
+
+    def write(self, b: Any) -> int:  # type: ignore[override]
+        """Write ``b`` to the file; an ``OSError`` becomes one ``RunFailedError`` naming the file."""
+        try:
+            return self._fh.write(b)
+        except OSError as exc:
+            self.failed = exc
+            why = "no space left on device" if exc.errno == errno.ENOSPC else (exc.strerror or str(exc))
+            raise RunFailedError(f"{self._name}: writing the log failed: {why}") from None
+
+    def tell(self) -> int:
+        """The file's position."""
+        return self._fh.tell()
+
+    def flush(self) -> None:
+        """Flush the file; an ``OSError`` becomes one ``RunFailedError`` naming the file."""
+        try:
+            self._fh.flush()
+        except OSError as exc:
+            self.failed = exc
+            raise RunFailedError(f"{self._name}: writing the log failed: {exc.strerror or exc}") from None
+
+
+class LogWriter:
+    """Writes one run's log. A context manager that always finishes the file.
+
+    Parameters
+    ----------
+    path
+        The log's final path. Written as ``<path>.partial`` (created exclusively) and renamed when
+        finished.
+    run
+        The run's description (JSON-ready dict: ``source``, ``dt_s``, ``roll_in_start_s``,
+        ``instrument``, ...), attached as ``run.json`` and repeated in the metadata.
+    attachments
+        Further ``(name, media_type, data)`` attachments (the script, the aircraft file).
+    stream
+        Write to this binary stream instead of a file (tests; no rename then).
+    partial
+        Write here (created exclusively) instead of ``<path>.partial`` until finished (recovery of
+        ``X.partial`` into ``X`` must not use its own input's name).
+    """
+
+    def __init__(
+        self,
+        path: str | Path | None,
+        run: dict[str, Any],
+        attachments: Sequence[tuple[str, str, bytes]] = (),
+        stream: IO[bytes] | None = None,
+        partial: str | Path | None = None,
+    ) -> None:
+        self.path = Path(path) if path is not None else None
+        self.run = dict(run)
+        dt_s = float(run["dt_s"])
+        if not (math.isfinite(dt_s) and dt_s > 0):
+            raise UserInputError(f"dt_s = {dt_s!r}: expected a positive step")
+        self.dt_ns = int(round(dt_s * NS_PER_S))
+        self._last_t_s = math.nan
+        self._last_step = -1
+        self._raw_messages = 0
+        self._closed = False
+        self.status = "incomplete"
+        self._tmp: Path | None = None
+        if stream is None:
+            if self.path is None:
+                raise UserInputError("a log needs a path or a stream")
+            self._tmp = Path(partial) if partial is not None else partial_path(self.path)
+            if self.path.parent and not self.path.parent.exists():
+                raise UserInputError(f"{self.path}: folder {self.path.parent} does not exist")
+            if self.path.exists() and self.path.is_dir():
+                raise UserInputError(f"{self.path}: is a directory, expected a log file path")
+            try:
+                fd = os.open(self._tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644)
+            except FileExistsError:
+                raise UserInputError(
+                    f"{self.path}: another run is writing it ({self._tmp.name} exists; remove it if that run "
+                    "is dead, or recover it with 'horizon recover')"
+                ) from None
+            except OSError as exc:
+                raise UserInputError(f"{self.path}: cannot write here: {exc.strerror}") from None
+            self._fh: IO[bytes] = os.fdopen(fd, "wb", buffering=0)
+        else:
+            self._fh = stream
+        self._guard = GuardedFile(self._fh, str(self.path) if self.path else "log stream")
+        self._buf = io.BufferedWriter(self._guard, buffer_size=1 << 16)
+        self._w = Writer(
+            self._buf,
+            chunk_size=CHUNK_SIZE_BYTES,
+            compression=CompressionType.ZSTD,
+            index_types=IndexType.ALL,
+            enable_crcs=True,
+            enable_data_crcs=True,
+        )
+        self._add = self._w.add_message
+        w = self._w
+        w.start(profile=PROFILE, library=f"horizon_plugin {__version__}")
+        dumps = orjson.dumps
+        s_fdm = w.register_schema("horizon_plugin.Fdm", "jsonschema", dumps(FDM_SCHEMA))
+        s_hor = w.register_schema("horizon_plugin.Horizon", "jsonschema", dumps(HORIZON_SCHEMA))
+        s_tf = w.register_schema("foxglove.FrameTransform", "jsonschema", dumps(FRAME_TRANSFORM_SCHEMA))
+        self._ch_fdm = w.register_channel(TOPIC_FDM, "json", s_fdm)
+        self._ch_hor = w.register_channel(TOPIC_HORIZON, "json", s_hor)
+        self._ch_tf = w.register_channel(TOPIC_TF, "json", s_tf)
+        self._channel_of = {TOPIC_FDM: self._ch_fdm, TOPIC_HORIZON: self._ch_hor, TOPIC_TF: self._ch_tf}
+        run_json = orjson.dumps({"schema_version": SCHEMA_VERSION, **self.run}, option=orjson.OPT_INDENT_2)
+        w.add_attachment(0, 0, RUN_ATTACHMENT, "application/json", run_json)
+        for name, media, data in attachments:
+            w.add_attachment(0, 0, name, media, data)
+        self._next_flush_ns = NS_PER_S
+
+    def __enter__(self) -> LogWriter:
+        return self
+
+    def __exit__(self, exc_type: Any, exc: BaseException | None, tb: Any) -> None:
+        if self._closed:
+            return
+        if exc is None:
+            self.close("complete")
+        elif isinstance(exc, KeyboardInterrupt) and self._last_step < 0 and self._raw_messages == 0:
+            self.abort()  # interrupted before the first step: no empty log at the final path
+        else:
+            reason = "interrupted" if isinstance(exc, KeyboardInterrupt) else f"{exc}"
+            self.close("incomplete", reason=reason)
+
+    @property
+    def steps_written(self) -> int:
+        return self._last_step + 1
+
+    def write_step(self, step: int, fdm: FdmSample, out: HorizonOutput) -> None:
+        """Write one step on every channel (log time ``step * dt_ns``).
+
+        Parameters
+        ----------
+        step
+            The step's index from the run's start; it must grow from call to call.
+        fdm
+            The truth and inputs the instrument consumed at this step (``/fdm``).
+        out
+            The instrument's output at this step (``/horizon`` and the gyro's frame on ``/tf``).
+        """
+        spin_axis = out.spin_axis
+        if step <= self._last_step:
+            raise ValueError(f"step {step} after step {self._last_step}: log time must grow")
+        t_ns = step * self.dt_ns
+        f = fdm.specific_force_body_m_s2
+        msg_fdm: dict[str, Any] = {
+            "t_s": fdm.t_s,
+            "roll_rad": fdm.roll_rad,
+            "pitch_rad": fdm.pitch_rad,
+            "heading_rad": fdm.heading_rad,
+            "p_rad_s": fdm.p_rad_s,
+            "q_rad_s": fdm.q_rad_s,
+            "r_rad_s": fdm.r_rad_s,
+            "turn_rate_rad_s": fdm.turn_rate_rad_s,
+            "specific_force_body_m_s2": [f[0], f[1], f[2]],
+            "tas_m_s": fdm.tas_m_s,
+            "altitude_m": fdm.altitude_m,
+            "alpha_rad": fdm.alpha_rad,
+            "beta_rad": fdm.beta_rad,
+            "load_factor": fdm.load_factor,
+        }
+        if fdm.controls is not None:
+            c = fdm.controls
+            msg_fdm["controls"] = {"aileron": c[0], "elevator": c[1], "rudder": c[2], "throttle": c[3]}
+        msg_hor: dict[str, Any] = {
+            "t_s": fdm.t_s,
+            "indicated_roll_rad": out.indicated_roll_rad,
+            "indicated_pitch_rad": out.indicated_pitch_rad,
+            "roll_error_rad": out.roll_error_rad,
+            "pitch_error_rad": out.pitch_error_rad,
+            "tilt_rad": out.tilt_rad,
+            "tilt_x_rad": out.tilt_x_rad,
+            "tilt_y_rad": out.tilt_y_rad,
+            "apparent_vertical_tilt_rad": out.apparent_vertical_tilt_rad,
+            "regime": out.regime,
+            "tumbled": out.tumbled,
+        }
+        msg_hor["spin_axis"] = [spin_axis[0], spin_axis[1], spin_axis[2]]
+        sec, nsec = divmod(t_ns, NS_PER_S)
+        stamp = {"sec": sec, "nsec": nsec}
+        tf_air = frame_transform(
+            stamp, FRAME_AIRCRAFT, aircraft_quaternion(fdm.roll_rad, fdm.pitch_rad, fdm.heading_rad)
+        )
+        dumps = orjson.dumps
+        add = self._add
+        add(self._ch_fdm, t_ns, dumps(msg_fdm), t_ns, step)
+        add(self._ch_hor, t_ns, dumps(msg_hor), t_ns, step)
+        add(self._ch_tf, t_ns, dumps(tf_air), t_ns, 2 * step)
+        tf_gyro = frame_transform(stamp, FRAME_GYRO, gyro_quaternion(spin_axis, fdm.heading_rad))
+        add(self._ch_tf, t_ns, dumps(tf_gyro), t_ns, 2 * step + 1)
+        self._last_step = step
+        self._last_t_s = fdm.t_s
+        self._maybe_flush(t_ns)
+
+    def _maybe_flush(self, t_ns: int) -> None:
+        if t_ns >= self._next_flush_ns:
+            # close the chunk once per simulated second: a killed run loses at most ~1 s
+            self._w.flush()
+            self._next_flush_ns = (t_ns // NS_PER_S + 1) * NS_PER_S
+
+    def write_raw(self, topic: str, log_time_ns: int, data: bytes, sequence: int) -> None:
+        """Copy an already encoded message (recovery). Messages must come in whole steps, in time order.
+
+        Parameters
+        ----------
+        topic
+            The message's topic (``/fdm``, ``/horizon`` or ``/tf``).
+        log_time_ns
+            Its log time (and publish time), integer nanoseconds.
+        data
+            The encoded message.
+        sequence
+            Its sequence number.
+        """
+        self._maybe_flush(log_time_ns)
+        self._add(self._channel_of[topic], log_time_ns, data, log_time_ns, sequence)
+        self._raw_messages += 1
+        self._last_t_s = log_time_ns / NS_PER_S
+
+    def close(self, status: str = "complete", reason: str | None = None, **extra: Any) -> None:
+        """Write the metadata record, finish the file and move it to its final path.
+
+        Parameters
+        ----------
+        status
+            ``complete``, or ``incomplete`` for a run that was interrupted or failed.
+        reason
+            Why an incomplete run stopped.
+        **extra
+            Further metadata entries.
+        """
+        if self._closed:
+            return
+        self._closed = True
+        self.status = status
+        meta = metadata_record(
+            self.run,
+            status=status,
+            reason=reason,
+            stopped_at_s=None if status == "complete" else self._last_t_s,
+            **extra,
+        )
+        try:
+            self._w.add_metadata(METADATA_NAME, meta)
+            self._w.finish()
+            self._buf.flush()
+            if self._tmp is not None:
+                self._fh.flush()
+                os.fsync(self._fh.fileno())
+                self._fh.close()
+                assert self.path is not None
+                os.replace(self._tmp, self.path)
+        except (RunFailedError, OSError) as exc:
+            # the log cannot be finished (disk full, I/O error): remove the partial file
+            if self._tmp is not None:
+                with contextlib.suppress(OSError):
+                    self._fh.close()
+                with contextlib.suppress(OSError):
+                    self._tmp.unlink()
+            if isinstance(exc, RunFailedError):
+                raise
+            raise RunFailedError(f"{self.path}: finishing the log failed: {exc.strerror or exc}") from None
+
+    def abort(self) -> None:
+        """Drop the log: close and remove the partial file (for a run that failed before any step)."""
+        if self._closed:
+            return
+        self._closed = True
+        if self._tmp is not None:
+            with contextlib.suppress(Exception):
+                self._fh.close()
+            with contextlib.suppress(OSError):
+                self._tmp.unlink()
