@@ -180,10 +180,10 @@ def test_independent_reader_validates_summary_and_crcs(ramp_log):
     assert v["statisticsCounts"] == v["indexedCounts"] == v["linearCounts"] == want
     assert v["chunkIndexes"] == v["chunkCount"] >= 12 and v["footer"] and v["logTimeOrdered"]
     assert v["dataSectionCrc"] not in (None, 0)
-    assert {s["name"] for s in v["schemas"]} == {
-        "horizon_plugin.Fdm",
-        "horizon_plugin.Horizon",
-        "foxglove.FrameTransform",
+    assert {(s["name"], s["encoding"]) for s in v["schemas"]} == {
+        ("horizon_plugin_msgs/msg/Fdm", "ros2msg"),
+        ("horizon_plugin_msgs/msg/Horizon", "ros2msg"),
+        ("foxglove_msgs/msg/FrameTransform", "ros2msg"),
     }
 
 
@@ -444,7 +444,7 @@ def test_killed_writer_loses_at_most_the_last_second(tmp_path):
 
 
 #: sha256 and size of a 3 s ramp log (c = 0.05 rad/s^2, case a, 25 deg; default instrument) written to a
-#: BytesIO by the code before the log package (commit 0f83677, horizon_plugin/mcaplog.py with its fast
+#: BytesIO as JSON (``encoding="json"``; the only encoding then) by the code before the log package (commit 0f83677, horizon_plugin/mcaplog.py with its fast
 #: writer reaching into mcap's private chunk builder), by this script run at that commit:
 #:   spec = ramp.RampSpec(0.05, "a", 25.0, duration_s=3.0); gh = GyroHorizon(HorizonParams())
 #:   w = LogWriter(None, ramp.run_description(spec, HorizonParams()), stream=buf)
@@ -465,9 +465,72 @@ def test_json_log_is_byte_identical_to_the_previous_writers():
     spec = ramp.RampSpec(0.05, "a", 25.0, duration_s=3.0)
     gh = GyroHorizon(HorizonParams())
     buf = io.BytesIO()
-    w = hlog.LogWriter(None, ramp.run_description(spec, HorizonParams()), stream=buf)
+    w = hlog.LogWriter(None, ramp.run_description(spec, HorizonParams()), stream=buf, encoding="json")
     for k, s in enumerate(ramp.samples(spec)):
         w.write_step(k, s, step_instrument(gh, k, spec.dt_s, s))
     w.close()
     data = buf.getvalue()
     assert (len(data), hashlib.sha256(data).hexdigest()) == OLD_JSON_LOG
+
+
+def test_cdr_log_decodes_with_mcap_ros2_to_the_readers_values(ramp_log):
+    # a standard reader (mcap with mcap-ros2-support) decodes every message of a CDR log from its
+    # ros2msg schemas, to the values the project's reader gives as numpy columns
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    path, _col, _spec = ramp_log
+    log = read_log(path)
+    assert log.metadata["schema_version"] == "2"
+    fdm, hor, tf = log.topic("/fdm"), log.topic("/horizon"), log.topic("/tf")
+    seen = {"/fdm": 0, "/horizon": 0, "/tf": 0}
+    with open(path, "rb") as fh:
+        reader = make_reader(fh, decoder_factories=[DecoderFactory()])
+        for schema, ch, msg, m in reader.iter_decoded_messages():
+            i = seen[ch.topic]
+            seen[ch.topic] += 1
+            assert schema.encoding == "ros2msg" and ch.message_encoding == "cdr"
+            assert msg.log_time == msg.publish_time == log.log_time_ns[ch.topic][i]
+            if ch.topic == "/fdm":
+                for k in ("t_s", "roll_rad", "heading_rad", "turn_rate_rad_s", "load_factor"):
+                    assert getattr(m, k) == fdm[k][i], k
+                f = m.specific_force_body_m_s2
+                assert [f.x, f.y, f.z] == fdm["specific_force_body_m_s2"][i].tolist()
+                assert m.has_controls is False  # ramps have no controls
+            elif ch.topic == "/horizon":
+                for k in ("t_s", *hlog.HORIZON_FLOAT_FIELDS):
+                    assert getattr(m, k) == hor[k][i], k
+                assert ("I", "II", "III", "IV")[m.regime - 1] == hor["regime"][i]
+                assert m.tumbled == hor["tumbled"][i]
+                s = m.spin_axis
+                assert [s.x, s.y, s.z] == hor["spin_axis"][i].tolist()
+            else:
+                assert schema.name == "foxglove_msgs/msg/FrameTransform"
+                assert m.parent_frame_id == "world" and m.child_frame_id == tf["child_frame_id"][i]
+                assert m.timestamp.sec * NS_PER_S + m.timestamp.nanosec == msg.log_time
+                q = m.rotation
+                assert [q.x, q.y, q.z, q.w] == [tf[f"rotation.{a}"][i] for a in "xyzw"]
+    assert seen == log.message_counts
+
+
+def test_json_logs_still_read_replay_and_recover(tmp_path, ramp_log):
+    # logs written before the binary format (JSON, schema version 1) keep working
+    _path, col, spec = ramp_log
+    old = tmp_path / "old.mcap"
+    with hlog.LogWriter(old, ramp.run_description(spec, HorizonParams()), encoding="json") as w:
+        for k, (s, o) in enumerate(zip(col.fdm, col.out)):
+            w.write_step(k, s, o)
+    log = read_log(old)
+    assert log.metadata["schema_version"] == "1" and log.run["schema_version"] == 1
+    new = read_log(_path)
+    for t in ("/fdm", "/horizon"):
+        for k, v in new.topic(t).items():
+            assert np.array_equal(log.topic(t)[k], v), (t, k)
+    res = replay(old, out_path=tmp_path / "re.mcap")
+    assert res.max_abs_diff_rad == 0.0
+    cut = tmp_path / "cut.mcap"
+    cut.write_bytes(old.read_bytes()[: old.stat().st_size * 2 // 3])
+    rep = hlog.recover(cut, tmp_path / "fixed.mcap")
+    fixed = read_log(tmp_path / "fixed.mcap")
+    assert rep.messages > 0 and fixed.metadata["schema_version"] == "1"
+    assert {c.message_encoding for c in hlog.scan(tmp_path / "fixed.mcap").channels.values()} == {"json"}

@@ -96,10 +96,26 @@ def test_fuzz_damaged_logs_long(small_log, tmp_path, data):
 
 
 def test_wrong_schema_messages_are_a_clear_error(small_log, tmp_path):
-    # a log whose /fdm messages are not what the schema says (a JSON array; then a missing field)
-    for payload, needle in ((b"[1, 2, 3]", "not a JSON object"), (b'{"t_s": 1.0}', "has no field")):
+    # a log whose /fdm messages are not what the schema says: a CDR record of the wrong size or
+    # encapsulation; in a JSON log, a JSON array, then a missing field
+    from horizon_plugin.instrument import GyroHorizon, HorizonParams
+    from horizon_plugin.runner import step_instrument
+
+    json_log = tmp_path / "json.mcap"
+    spec = ramp.RampSpec(0.05, "a", 25.0, duration_s=3.0)
+    gh = GyroHorizon()
+    with hlog.LogWriter(json_log, ramp.run_description(spec, HorizonParams()), encoding="json") as w:
+        for k, s in enumerate(ramp.samples(spec)):
+            w.write_step(k, s, step_instrument(gh, k, spec.dt_s, s))
+    cases = (
+        (small_log, b"\x00\x01\x00\x00" + bytes(5), "not a 165-byte little-endian CDR record"),
+        (small_log, b"\x01\x00\x00\x00" + bytes(161), "not a 165-byte little-endian CDR record"),
+        (json_log, b"[1, 2, 3]", "not a JSON object"),
+        (json_log, b'{"t_s": 1.0}', "has no field"),
+    )
+    for src, payload, needle in cases:
         path = tmp_path / "wrong.mcap"
-        rewrite_log(small_log, path, payload={"/fdm": payload})
+        rewrite_log(src, path, payload={"/fdm": payload})
         p = horizon("replay", str(path))
         assert p.returncode == 2 and needle in p.stderr and "Traceback" not in p.stderr, p.stderr
 

@@ -6,9 +6,17 @@ from __future__ import annotations
 import math
 from typing import Any
 
+import numpy as np
+
 from .schema import FRAME_WORLD
 
-__all__ = ["aircraft_quaternion", "frame_transform", "gyro_quaternion"]
+__all__ = [
+    "aircraft_quaternion",
+    "aircraft_quaternions",
+    "frame_transform",
+    "gyro_quaternion",
+    "gyro_quaternions",
+]
 
 
 def _quat_mul(
@@ -87,3 +95,58 @@ def frame_transform(stamp: dict[str, int], child: str, q: tuple[float, ...]) -> 
         "translation": {"x": 0.0, "y": 0.0, "z": 0.0},
         "rotation": {"x": q[0], "y": q[1], "z": q[2], "w": q[3]},
     }
+
+
+def _quat_mul_arrays(a: tuple[np.ndarray, ...], b: tuple[np.ndarray, ...]) -> tuple[np.ndarray, ...]:
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    return (
+        aw * bx + ax * bw + ay * bz - az * by,
+        aw * by - ax * bz + ay * bw + az * bx,
+        aw * bz + ax * by - ay * bx + az * bw,
+        aw * bw - ax * bx - ay * by - az * bz,
+    )
+
+
+def aircraft_quaternions(roll_rad: np.ndarray, pitch_rad: np.ndarray, heading_rad: np.ndarray) -> tuple:
+    """:func:`aircraft_quaternion` of whole arrays of steps, as four arrays (x, y, z, w).
+
+    Parameters
+    ----------
+    roll_rad, pitch_rad, heading_rad
+        The aircraft's Euler angles, one per step.
+    """
+    zero = np.zeros_like(roll_rad)
+    yaw = 0.5 * math.pi - heading_rad
+    qz = (zero, zero, np.sin(0.5 * yaw), np.cos(0.5 * yaw))
+    qy = (zero, np.sin(-0.5 * pitch_rad), zero, np.cos(-0.5 * pitch_rad))
+    qx = (np.sin(0.5 * roll_rad), zero, zero, np.cos(0.5 * roll_rad))
+    return _quat_mul_arrays(_quat_mul_arrays(qz, qy), qx)
+
+
+def gyro_quaternions(spin_axis: np.ndarray, heading_rad: np.ndarray) -> tuple:
+    """:func:`gyro_quaternion` of whole arrays of steps, as four arrays (x, y, z, w).
+
+    Parameters
+    ----------
+    spin_axis
+        The unit spin axes, shape ``(n, 3)`` (right, forward, up).
+    heading_rad
+        The aircraft's heading, one per step.
+    """
+    vx, vy, vz = spin_axis[:, 1], -spin_axis[:, 0], spin_axis[:, 2]
+    s = np.hypot(vx, vy)
+    ang = np.arctan2(s, vz)
+    tilted = s > 0.0
+    h = np.where(tilted, np.sin(0.5 * ang) / np.where(tilted, s, 1.0), 0.0)
+    flip = ~tilted & (vz < 0)
+    zero = np.zeros_like(vx)
+    q_tilt = (
+        np.where(tilted, -vy * h, np.where(flip, 1.0, 0.0)),
+        vx * h,
+        zero,
+        np.where(tilted, np.cos(0.5 * ang), np.where(flip, 0.0, 1.0)),
+    )
+    yaw = 0.5 * math.pi - heading_rad
+    qz = (zero, zero, np.sin(0.5 * yaw), np.cos(0.5 * yaw))
+    return _quat_mul_arrays(qz, q_tilt)

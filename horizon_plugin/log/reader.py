@@ -21,6 +21,7 @@ from mcap.stream_reader import CRCValidationError, StreamReader, breakup_chunk
 
 from ..errors import UserInputError
 from ..samples import CONTROL_FIELDS, FDM_REQUIRED, FDM_SCALAR_FIELDS, FdmSample
+from . import cdr
 from .schema import (
     HORIZON_FLOAT_FIELDS,
     MAX_CHUNK_BYTES,
@@ -31,6 +32,7 @@ from .schema import (
     SCHEMA_VERSION,
     TOPIC_FDM,
     TOPIC_HORIZON,
+    TOPIC_TF,
 )
 
 __all__ = [
@@ -369,6 +371,7 @@ def _decode_messages(
     p: Path, res: ScanResult, topics: Sequence[str] | None
 ) -> tuple[dict[str, dict[str, np.ndarray]], dict[str, int], dict[str, np.ndarray]]:
     by_topic: dict[str, list[dict[str, Any]]] = {}
+    cdr_payloads: dict[str, list[bytes]] = {}
     times: dict[str, list[int]] = {}
     counts: dict[str, int] = {}
     for m in res.messages:
@@ -379,8 +382,13 @@ def _decode_messages(
         times.setdefault(ch.topic, []).append(m.log_time)
         if topics is not None and ch.topic not in topics:
             continue
+        if ch.message_encoding == "cdr":
+            cdr_payloads.setdefault(ch.topic, []).append(m.data)
+            continue
         if ch.message_encoding != "json":
-            raise LogError(f"{p}: channel {ch.topic} has encoding {ch.message_encoding!r}, expected 'json'")
+            raise LogError(
+                f"{p}: channel {ch.topic} has encoding {ch.message_encoding!r}, expected 'cdr' or 'json'"
+            )
         try:
             obj = orjson.loads(m.data)
         except orjson.JSONDecodeError:
@@ -391,7 +399,52 @@ def _decode_messages(
             raise LogError(f"{p}: a {ch.topic} message at log time {m.log_time} ns is not a JSON object")
         by_topic.setdefault(ch.topic, []).append(obj)
     cols = {t: _columns(v) for t, v in by_topic.items()}
+    for t, payloads in cdr_payloads.items():
+        if t in cols:
+            raise LogError(f"{p}: topic {t} holds both CDR and JSON messages")
+        cols[t] = _decode_cdr(p, t, payloads)
     return cols, counts, {t: np.array(v, dtype=np.int64) for t, v in times.items()}
+
+
+def _decode_cdr(p: Path, topic: str, payloads: list[bytes]) -> dict[str, np.ndarray]:
+    """A CDR topic's columns: its fixed-size payloads joined and read by one ``np.frombuffer``."""
+    n = len(payloads)
+    if topic == TOPIC_TF:
+        by_child = {cdr.TF_DTYPES[c].itemsize: c for c in cdr.TF_DTYPES}
+        sizes = np.fromiter((len(d) for d in payloads), dtype=np.int64, count=n)
+        out: dict[str, np.ndarray] = {}
+        for size, child in by_child.items():
+            where = np.flatnonzero(sizes == size)
+            part = cdr.decode_tf(b"".join(payloads[i] for i in where), len(where), child)
+            for k, v in part.items():
+                col = out.setdefault(k, np.empty(n, dtype=v.dtype if v.dtype.kind != "U" else "U8"))
+                col[where] = v
+        bad = np.flatnonzero(~np.isin(sizes, list(by_child)))
+        if bad.size:
+            raise LogError(
+                f"{p}: /tf message {int(bad[0])} has {int(sizes[bad[0]])} bytes, not a FrameTransform"
+            )
+        return out
+    decoders = {
+        TOPIC_FDM: (cdr.decode_fdm, cdr.FDM_DTYPE),
+        TOPIC_HORIZON: (cdr.decode_horizon, cdr.HORIZON_DTYPE),
+    }
+    if topic not in decoders:
+        return {}
+    decode, dtype = decoders[topic]
+    data = b"".join(payloads)
+    bad = next(
+        (i for i, d in enumerate(payloads) if len(d) != dtype.itemsize or d[:4] != cdr.CDR_HEADER), None
+    )
+    if bad is not None:
+        raise LogError(
+            f"{p}: {topic} message {bad} is not a {dtype.itemsize}-byte little-endian CDR record "
+            f"({len(payloads[bad])} bytes)"
+        )
+    try:
+        return decode(data, n)
+    except ValueError as exc:
+        raise LogError(f"{p}: {topic}: {exc}") from None
 
 
 def _truncation_message(p: Path, res: ScanResult) -> str:

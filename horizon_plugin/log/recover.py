@@ -68,7 +68,9 @@ def recover(src: str | Path, dst: str | Path, force: bool = False) -> RecoveryRe
     run_clean = {k: v for k, v in run.items() if k != "schema_version"}
     status = meta.get("status", "incomplete") if res.complete else "incomplete"
     reason = meta.get("reason") if res.complete else f"recovered from a truncated log ({res.error})"
-    w = LogWriter(dp, run_clean, extra_att, partial=tmp)
+    # the copy keeps the source's encoding (a JSON log stays JSON, schema version 1)
+    encoding = "cdr" if any(ch.message_encoding == "cdr" for ch in res.channels.values()) else "json"
+    w = LogWriter(dp, run_clean, extra_att, partial=tmp, encoding=encoding)
     try:
         msgs.sort(key=lambda m: m.log_time)  # stable: keeps the per-step order of the original
         for m in msgs:

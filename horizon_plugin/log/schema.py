@@ -19,6 +19,7 @@ __all__ = [
     "FRAME_WORLD",
     "HORIZON_FLOAT_FIELDS",
     "HORIZON_SCHEMA",
+    "JSON_SCHEMA_VERSION",
     "MAX_CHUNK_BYTES",
     "METADATA_NAME",
     "NS_PER_S",
@@ -31,8 +32,10 @@ __all__ = [
     "metadata_record",
 ]
 
-#: Version of the log schema written here; a reader refuses logs from a newer one.
-SCHEMA_VERSION = 1
+#: Version of the log schema written here (2: CDR messages); a reader refuses logs from a newer one.
+SCHEMA_VERSION = 2
+#: The version of logs written with JSON messages (every log before version 2, and ``encoding="json"``).
+JSON_SCHEMA_VERSION = 1
 PROFILE = "horizon_plugin"
 METADATA_NAME = "horizon_plugin"
 RUN_ATTACHMENT = "run.json"
@@ -156,6 +159,7 @@ def metadata_record(
     status: str,
     reason: str | None = None,
     stopped_at_s: float | None = None,
+    schema_version: int = SCHEMA_VERSION,
     **extra: Any,
 ) -> dict[str, str]:
     """The ``horizon_plugin`` metadata record: strings, nested values as JSON.
@@ -170,12 +174,14 @@ def metadata_record(
         Why an incomplete run stopped.
     stopped_at_s
         The simulation time of an incomplete run's last step.
+    schema_version
+        The log's schema version (:data:`JSON_SCHEMA_VERSION` for a JSON log).
     **extra
         Further entries (e.g. ``recovered_from``).
     """
     meta: dict[str, str] = {
         "version": __version__,
-        "schema_version": str(SCHEMA_VERSION),
+        "schema_version": str(schema_version),
         "status": status,
     }
     if status != "complete":

@@ -14,10 +14,12 @@ import errno
 import io
 import math
 import os
+import struct
 from collections.abc import Sequence
 from pathlib import Path
 from typing import IO, Any
 
+import numpy as np
 import orjson
 from mcap.writer import CompressionType, IndexType, Writer
 
@@ -25,7 +27,9 @@ from .. import __version__
 from ..errors import RunFailedError, UserInputError
 from ..instrument import HorizonOutput
 from ..samples import FdmSample
+from . import cdr
 from .frames import aircraft_quaternion, frame_transform, gyro_quaternion
+from .mcapfile import COMPRESSIONS, ChunkFileWriter
 from .schema import (
     CHUNK_SIZE_BYTES,
     FDM_SCHEMA,
@@ -33,6 +37,7 @@ from .schema import (
     FRAME_GYRO,
     FRAME_TRANSFORM_SCHEMA,
     HORIZON_SCHEMA,
+    JSON_SCHEMA_VERSION,
     METADATA_NAME,
     NS_PER_S,
     PROFILE,
@@ -44,7 +49,15 @@ from .schema import (
     metadata_record,
 )
 
-__all__ = ["GuardedFile", "LogWriter", "partial_path"]
+__all__ = ["DEFAULT_COMPRESSION", "ENCODINGS", "ZSTD_LEVEL", "GuardedFile", "LogWriter", "partial_path"]
+
+#: The message encodings a log can be written in; the first is the default.
+ENCODINGS = ("cdr", "json")
+#: The chunk compression of CDR logs, and its zstd level, chosen by measurement (docs/design_notes.md).
+DEFAULT_COMPRESSION = "zstd"
+ZSTD_LEVEL = 3
+#: A message record's header: opcode, record length, channel id, sequence, log time, publish time.
+_MESSAGE_HEAD = struct.Struct("<BQHIQQ")
 
 
 def partial_path(path: Path) -> Path:
@@ -104,6 +117,13 @@ class LogWriter:
     partial
         Write here (created exclusively) instead of ``<path>.partial`` until finished (recovery of
         ``X.partial`` into ``X`` must not use its own input's name).
+    encoding
+        ``"cdr"`` (the default: fixed-layout ROS 2 CDR messages with ``ros2msg`` schemas, each chunk
+        encoded in one vectorised operation, schema version 2) or ``"json"`` (JSON messages with
+        JSON Schemas through mcap's ``Writer``, schema version 1, as every log before version 2).
+    compression
+        The chunk compression of a CDR log: ``"zstd"`` (default), ``"lz4"`` or ``""``; JSON logs
+        are always zstd.
     """
 
     def __init__(
@@ -113,7 +133,14 @@ class LogWriter:
         attachments: Sequence[tuple[str, str, bytes]] = (),
         stream: IO[bytes] | None = None,
         partial: str | Path | None = None,
+        encoding: str = "cdr",
+        compression: str = DEFAULT_COMPRESSION,
     ) -> None:
+        if encoding not in ENCODINGS:
+            raise UserInputError(f"log encoding {encoding!r}: expected one of {', '.join(ENCODINGS)}")
+        if compression not in COMPRESSIONS:
+            raise UserInputError(f"log compression {compression!r}: expected zstd, lz4 or none ('')")
+        self.encoding = encoding
         self.path = Path(path) if path is not None else None
         self.run = dict(run)
         dt_s = float(run["dt_s"])
@@ -148,6 +175,12 @@ class LogWriter:
             self._fh = stream
         self._guard = GuardedFile(self._fh, str(self.path) if self.path else "log stream")
         self._buf = io.BufferedWriter(self._guard, buffer_size=1 << 16)
+        self._next_flush_ns = NS_PER_S
+        self._pending: list[tuple[int, FdmSample, HorizonOutput]] = []
+        self._pending_raw: list[tuple[int, int, bytes, int]] = []
+        if encoding == "cdr":
+            self._start_cdr(attachments, compression)
+            return
         self._w = Writer(
             self._buf,
             chunk_size=CHUNK_SIZE_BYTES,
@@ -167,11 +200,51 @@ class LogWriter:
         self._ch_hor = w.register_channel(TOPIC_HORIZON, "json", s_hor)
         self._ch_tf = w.register_channel(TOPIC_TF, "json", s_tf)
         self._channel_of = {TOPIC_FDM: self._ch_fdm, TOPIC_HORIZON: self._ch_hor, TOPIC_TF: self._ch_tf}
-        run_json = orjson.dumps({"schema_version": SCHEMA_VERSION, **self.run}, option=orjson.OPT_INDENT_2)
+        run_json = orjson.dumps(
+            {"schema_version": JSON_SCHEMA_VERSION, **self.run}, option=orjson.OPT_INDENT_2
+        )
         w.add_attachment(0, 0, RUN_ATTACHMENT, "application/json", run_json)
         for name, media, data in attachments:
             w.add_attachment(0, 0, name, media, data)
-        self._next_flush_ns = NS_PER_S
+
+    def _start_cdr(self, attachments: Sequence[tuple[str, str, bytes]], compression: str) -> None:
+        cw = self._cw = ChunkFileWriter(self._buf, compression, ZSTD_LEVEL)
+        cw.start(profile=PROFILE, library=f"horizon_plugin {__version__}")
+        s_fdm = cw.register_schema(cdr.FDM_SCHEMA_NAME, "ros2msg", cdr.FDM_MSG.encode())
+        s_hor = cw.register_schema(cdr.HORIZON_SCHEMA_NAME, "ros2msg", cdr.HORIZON_MSG.encode())
+        s_tf = cw.register_schema(
+            cdr.FRAME_TRANSFORM_SCHEMA_NAME, "ros2msg", cdr.FRAME_TRANSFORM_MSG.encode()
+        )
+        self._ch_fdm = cw.register_channel(TOPIC_FDM, "cdr", s_fdm)
+        self._ch_hor = cw.register_channel(TOPIC_HORIZON, "cdr", s_hor)
+        self._ch_tf = cw.register_channel(TOPIC_TF, "cdr", s_tf)
+        self._channel_of = {TOPIC_FDM: self._ch_fdm, TOPIC_HORIZON: self._ch_hor, TOPIC_TF: self._ch_tf}
+        self._block = cdr.StepBlock((self._ch_fdm, self._ch_hor, self._ch_tf), self.dt_ns)
+        self.run = {k: v for k, v in self.run.items() if k != "schema_version"}
+        run_json = orjson.dumps({"schema_version": SCHEMA_VERSION, **self.run}, option=orjson.OPT_INDENT_2)
+        cw.add_attachment(RUN_ATTACHMENT, "application/json", run_json)
+        for name, media, data in attachments:
+            cw.add_attachment(name, media, data)
+
+    def _flush_cdr(self) -> None:
+        """Encode the pending steps (or copied messages) as one chunk and write it."""
+        if self._pending:
+            steps, fdms, outs = zip(*self._pending)
+            self._pending = []
+            records, index = self._block.encode(list(steps), list(fdms), list(outs))
+            t0, t1 = steps[0] * self.dt_ns, steps[-1] * self.dt_ns
+            self._cw.write_chunk(memoryview(records).cast("B"), index, t0, t1)
+        elif self._pending_raw:
+            raw, self._pending_raw = self._pending_raw, []
+            parts, index, pos = [], {}, 0
+            for ch, t, data, seq in raw:
+                parts.append(_MESSAGE_HEAD.pack(0x05, 22 + len(data), ch, seq, t, t))
+                parts.append(data)
+                index.setdefault(ch, []).append((t, pos))
+                pos += 31 + len(data)
+            arrays = {ch: np.array(v, dtype=np.uint64) for ch, v in index.items()}
+            self._cw.write_chunk(b"".join(parts), arrays, raw[0][1], max(r[1] for r in raw))
+        self._cw.flush()
 
     def __enter__(self) -> LogWriter:
         return self
@@ -207,6 +280,14 @@ class LogWriter:
         if step <= self._last_step:
             raise ValueError(f"step {step} after step {self._last_step}: log time must grow")
         t_ns = step * self.dt_ns
+        if self.encoding == "cdr":
+            self._pending.append((step, fdm, out))
+            self._last_step = step
+            self._last_t_s = fdm.t_s
+            if t_ns >= self._next_flush_ns:
+                self._flush_cdr()
+                self._next_flush_ns = (t_ns // NS_PER_S + 1) * NS_PER_S
+            return
         f = fdm.specific_force_body_m_s2
         msg_fdm: dict[str, Any] = {
             "t_s": fdm.t_s,
@@ -260,7 +341,10 @@ class LogWriter:
     def _maybe_flush(self, t_ns: int) -> None:
         if t_ns >= self._next_flush_ns:
             # close the chunk once per simulated second: a killed run loses at most ~1 s
-            self._w.flush()
+            if self.encoding == "cdr":
+                self._flush_cdr()
+            else:
+                self._w.flush()
             self._next_flush_ns = (t_ns // NS_PER_S + 1) * NS_PER_S
 
     def write_raw(self, topic: str, log_time_ns: int, data: bytes, sequence: int) -> None:
@@ -278,7 +362,10 @@ class LogWriter:
             Its sequence number.
         """
         self._maybe_flush(log_time_ns)
-        self._add(self._channel_of[topic], log_time_ns, data, log_time_ns, sequence)
+        if self.encoding == "cdr":
+            self._pending_raw.append((self._channel_of[topic], log_time_ns, data, sequence))
+        else:
+            self._add(self._channel_of[topic], log_time_ns, data, log_time_ns, sequence)
         self._raw_messages += 1
         self._last_t_s = log_time_ns / NS_PER_S
 
@@ -303,11 +390,17 @@ class LogWriter:
             status=status,
             reason=reason,
             stopped_at_s=None if status == "complete" else self._last_t_s,
+            schema_version=SCHEMA_VERSION if self.encoding == "cdr" else JSON_SCHEMA_VERSION,
             **extra,
         )
         try:
-            self._w.add_metadata(METADATA_NAME, meta)
-            self._w.finish()
+            if self.encoding == "cdr":
+                self._flush_cdr()
+                self._cw.add_metadata(METADATA_NAME, meta)
+                self._cw.finish()
+            else:
+                self._w.add_metadata(METADATA_NAME, meta)
+                self._w.finish()
             self._buf.flush()
             if self._tmp is not None:
                 self._fh.flush()
