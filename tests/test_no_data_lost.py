@@ -371,12 +371,20 @@ def test_damaged_summaries_are_never_complete(seed, tmp_path):
 def _hostile_logs(seed: Path, d: Path) -> list[Path]:
     res = hlog.scan(seed)
     fdm = next(m.data for m in res.messages if res.channels[m.channel_id].topic == "/fdm")
-    obj = json.loads(fdm)
+    if fdm[:4] == b"\x00\x01\x00\x00":  # a CDR record: t_s at bytes 4-12, roll_rad at 12-20
+        import struct
+
+        t_bad = fdm[:4] + struct.pack("<d", float("nan")) + fdm[12:]
+        roll_bad = fdm[:12] + struct.pack("<d", float("inf")) + fdm[20:]
+    else:
+        obj = json.loads(fdm)
+        t_bad = json.dumps({**obj, "t_s": "x"}).encode()
+        roll_bad = json.dumps({**obj, "roll_rad": None}).encode()
     out = []
     for name, kw in {
         "dt_abc": {"run_patch": {"dt_s": "abc"}},
-        "t_str": {"payload": {"/fdm": json.dumps({**obj, "t_s": "x"}).encode()}},
-        "roll_null": {"payload": {"/fdm": json.dumps({**obj, "roll_rad": None}).encode()}},
+        "t_str": {"payload": {"/fdm": t_bad}},
+        "roll_null": {"payload": {"/fdm": roll_bad}},
         "no_horizon": {"drop_topic": "/horizon"},
     }.items():
         rewrite_log(seed, d / f"{name}.mcap", **kw)
