@@ -19,7 +19,7 @@ import time
 
 from horizon_plugin.batch import prepare, replay_batch
 from horizon_plugin.instrument import GyroHorizon, HorizonParams
-from horizon_plugin.mcaplog import iter_fdm_samples, read_log
+from horizon_plugin.log import iter_fdm_samples, read_log
 from horizon_plugin.ramp import RampSpec, samples
 from horizon_plugin.samples import FdmSample
 
@@ -37,7 +37,9 @@ def _inputs(log_path: str | None, steps: int) -> tuple[list[FdmSample], float]:
     return list(samples(spec))[:steps], spec.dt_s
 
 
-def per_call_us(instrument: GyroHorizon | compiled.CompiledGyroHorizon, rows: list[tuple[float, ...]]) -> float:
+def per_call_us(
+    instrument: GyroHorizon | compiled.CompiledGyroHorizon, rows: list[tuple[float, ...]]
+) -> float:
     """Median cost of one ``step`` call from Python over the rows, microseconds."""
     step = instrument.step
     runs = []

@@ -18,8 +18,8 @@ import numpy as np
 
 from .errors import UserInputError
 from .instrument import HorizonParams
+from .log import read_log
 from .matching import METHOD_BANK_1S, METHOD_LSQ, MatchedRamp, fly_matched, match
-from .mcaplog import read_log
 from .metrics import (
     ANALYSIS_TOPICS,
     LimitCycle,

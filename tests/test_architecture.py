@@ -33,7 +33,7 @@ LAYERS: tuple[frozenset[str], ...] = (
     frozenset({"instrument", "kernel", "paper"}),
     frozenset({"compiled"}),
     frozenset({"runner", "native", "batch", "paper_tables", "paper_report"}),
-    frozenset({"log", "mcaplog"}),
+    frozenset({"log"}),
     frozenset({"ramp", "replay", "flight"}),
     frozenset({"metrics", "matching", "compare", "info"}),
     frozenset({"report", "plots"}),
