@@ -33,6 +33,14 @@ from .kernel import (
 )
 from .samples import FdmSample
 
+__all__ = [
+    "BatchInputs",
+    "BatchResult",
+    "batch_loop",
+    "prepare",
+    "replay_batch",
+]
+
 
 @dataclass(frozen=True)
 class BatchInputs:
@@ -51,7 +59,22 @@ class BatchInputs:
 
 
 def prepare(samples: Sequence[FdmSample], dt_s: float, min_specific_force_m_s2: float) -> BatchInputs:
-    """Apparent-vertical angles and the rest, per step (as the scalar step computes them)."""
+    """Apparent-vertical angles and the rest, per step (as the scalar step computes them).
+
+    Parameters
+    ----------
+    samples
+        The flight's samples, one per step.
+    dt_s
+        The step, s.
+    min_specific_force_m_s2
+        Below this specific force the vanes do not erect (free fall), m/s^2.
+
+    Returns
+    -------
+    BatchInputs
+        The parameter-independent inputs of every step.
+    """
     n = len(samples)
     w = np.empty(n)
     avx = np.zeros(n)

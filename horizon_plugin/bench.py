@@ -28,6 +28,14 @@ from typing import Any
 from . import __version__
 from . import properties as P
 
+__all__ = [
+    "machine",
+    "run_bench",
+    "script_120s",
+    "to_text",
+]
+
+
 #: the /fdm signals JSBSim's own CSV output writes in variant (d)
 CSV_SIGNALS = tuple(
     p.name
@@ -57,6 +65,7 @@ CSV_SIGNALS = tuple(
 
 
 def machine() -> dict[str, Any]:
+    """What the bench ran on: Python, platform, processor, cores, numpy, jsbsim and this package."""
     import os
 
     import numpy as np
@@ -96,6 +105,7 @@ def _stats(samples: list[float], steps: int) -> dict[str, float]:
 
 
 def script_120s(work: Path) -> Path:
+    """The bench's flight: the 25 deg case-b scenario run to 125 s, written into ``work``."""
     from .flight import PROJECT_SCRIPTS_DIR
 
     src = PROJECT_SCRIPTS_DIR / "turn_entry_25deg_1s_case_b.xml"
@@ -122,7 +132,27 @@ def run_bench(
     batch_steps: int = 600,
     progress: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
-    """All variants; returns the JSON-ready result (steps/s, ratios, machine)."""
+    """All variants (a-g) in one process; the JSON-ready result: steps/s, ratios, machine.
+
+    Parameters
+    ----------
+    repeats
+        Runs of each variant (the result holds medians and min/max).
+    duration_s
+        Simulated time of each flight, s.
+    batch_sizes
+        Numbers of parameter sets of the batch replay (f).
+    batch_steps
+        Steps of the flight each batch set replays.
+    progress
+        Called with a short status text before each run.
+
+    Returns
+    -------
+    dict
+        Variants' steps/s, the ratios of DESIGN.md (``coupled_over_bare`` ...), ``batch_replay``,
+        the targets and the machine.
+    """
     from .batch import prepare, replay_batch
     from .flight import Cosim, captured_output
     from .instrument import HorizonParams
@@ -237,6 +267,7 @@ def run_bench(
 
 
 def to_text(res: dict[str, Any]) -> str:
+    """The bench result as lines for a terminal."""
     lines = [
         f"horizon bench: {res['duration_s']:.0f} s of simulated time at 120 Hz "
         f"({res['machine'].get('cpu_model', res['machine']['processor'])}, {res['machine']['cpus']} cpus)"

@@ -18,6 +18,11 @@ from .outputs import check_sweep_out, file_out, log_out, out_dir, refuse_existin
 from .properties import OUT_PREFIX
 from .report import run_summary_text
 
+__all__ = [
+    "build_parser",
+    "main",
+]
+
 
 def _print_json(obj: Any) -> None:
     sys.stdout.write(orjson.dumps(obj, option=orjson.OPT_SERIALIZE_NUMPY).decode() + "\n")
@@ -367,6 +372,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``horizon`` argument parser: every command and option, each with its help."""
     p = _Parser(
         prog="horizon",
         description="How wrong an air-driven (Sperry) gyro horizon reads as an aircraft "

@@ -58,7 +58,20 @@ REGIMES = ("I", "II", "IV", "III")
 
 
 def regime_name(x_saturated: bool, y_saturated: bool) -> str:
-    """Name of the paper's regime (Table 1) for the two saturation flags."""
+    """Name of the paper's regime (Table 1) for the two saturation flags.
+
+    Parameters
+    ----------
+    x_saturated
+        The lateral vane port is fully open (the x erection saturates at eps alpha).
+    y_saturated
+        The fore-aft port is fully open.
+
+    Returns
+    -------
+    str
+        ``"I"`` (neither), ``"II"`` (y only), ``"III"`` (both) or ``"IV"`` (x only).
+    """
     return REGIMES[2 * int(x_saturated) + int(y_saturated)]
 
 
@@ -169,6 +182,13 @@ def apparent_vertical(
     level flight gives ``(0, 0, -g)``) points along the apparent "up". It is
     rotated to the level heading frame by the true pitch and roll.
 
+    Parameters
+    ----------
+    fx_m_s2, fy_m_s2, fz_m_s2
+        The specific force in body axes (forward, right, down), m/s^2.
+    roll_rad, pitch_rad
+        The true roll and pitch.
+
     Returns
     -------
     ax, ay, az, norm
@@ -196,6 +216,18 @@ def indicated_attitude(
     and read like the true up vector: pitch = asin(u_x), roll = atan2(-u_y, -u_z).
     For ``s = (0, 0, 1)`` this returns the true Euler roll and pitch exactly.
     These are also the gimbal angles of an outer-roll, inner-pitch horizon.
+
+    Parameters
+    ----------
+    sx, sy, sz
+        The spin axis (right, forward, up) in the heading frame, a unit vector.
+    roll_rad, pitch_rad
+        The true roll and pitch.
+
+    Returns
+    -------
+    roll_rad, pitch_rad
+        The indicated roll and pitch.
     """
     cphi = math.cos(roll_rad)
     sphi = math.sin(roll_rad)

@@ -10,6 +10,15 @@ import contextlib
 import signal
 from typing import Any
 
+__all__ = [
+    "Terminated",
+    "check",
+    "install",
+    "restore",
+    "stop_children",
+    "worker_init",
+]
+
 
 class Terminated(KeyboardInterrupt):
     """SIGTERM, raised like Ctrl-C so that logs in progress are finished and marked incomplete."""
@@ -35,6 +44,7 @@ def install() -> dict[int, Any]:
 
 
 def restore(previous: dict[int, Any]) -> None:
+    """Put back the signal handlers :func:`install` replaced."""
     for sig, h in previous.items():
         signal.signal(sig, h)
     _pending.clear()

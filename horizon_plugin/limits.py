@@ -13,6 +13,16 @@ import os
 
 from .errors import UserInputError
 
+__all__ = [
+    "MAX_POINTS",
+    "MAX_STEPS",
+    "check_args",
+    "check_points",
+    "check_steps",
+    "default_jobs",
+]
+
+
 #: Default bound on the steps of one run (about 4.6 h simulated at 120 Hz, ~0.7 GB of log).
 MAX_STEPS = 2_000_000
 #: Default bound on the points of one sweep.
@@ -96,7 +106,17 @@ def check_steps(what: str, span_s: float, dt_s: float, max_steps: int | None) ->
 
 
 def check_points(what: str, n_points: int, max_points: int | None) -> None:
-    """Refuse a sweep of more than ``max_points`` points (default :data:`MAX_POINTS`)."""
+    """Refuse a sweep of more than ``max_points`` points (default :data:`MAX_POINTS`).
+
+    Parameters
+    ----------
+    what
+        The config, for the message.
+    n_points
+        The points the grid would expand to.
+    max_points
+        The bound (``--max-points``); the default if ``None``.
+    """
     limit = MAX_POINTS if max_points is None else max_points
     if n_points > limit:
         raise UserInputError(

@@ -72,6 +72,8 @@ def system_xml(
         Instrument parameters (default: the paper's).
     prefix
         The property path the system publishes under (its outputs, ``internal/`` and ``cage``).
+    display_rate
+        The ``execrate`` of the display-only outputs' channel (1: every frame).
 
     Returns
     -------

@@ -22,6 +22,10 @@ import orjson
 
 from .errors import UserInputError
 
+__all__ = [
+    "OwnedDir",
+]
+
 
 def _files(root: Path) -> set[str]:
     """Every file (and symlink) under ``root``, as POSIX paths relative to it."""

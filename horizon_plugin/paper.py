@@ -173,7 +173,22 @@ class PaperModel:
     def rhs(
         self, t: float, xy: np.ndarray, x_sat: bool | None = None, y_sat: bool | None = None
     ) -> list[float]:
-        """The right-hand side; with fixed saturation flags, the regime's own (smooth) equations."""
+        """The right-hand side; with fixed saturation flags, the regime's own (smooth) equations.
+
+        Parameters
+        ----------
+        t
+            Time from the roll-in start, s.
+        xy
+            The tilts (x, y), rad.
+        x_sat, y_sat
+            Hold the ports' saturation at these (a regime's equations); ``None``: decide from the state.
+
+        Returns
+        -------
+        list of float
+            dx/dt, dy/dt, rad/s.
+        """
         x, y = float(xy[0]), float(xy[1])
         mu = self.turn_rate_rad_s(t)
         ex = self.bank_rad(t) - x
@@ -189,7 +204,20 @@ class PaperModel:
         return [jx - mu * y, -jy + mu * x]
 
     def saturation(self, t: float, x: float, y: float) -> tuple[bool, bool]:
-        """Which vane ports are fully open (x, y) at a state."""
+        """Which vane ports are fully open (x, y) at a state.
+
+        Parameters
+        ----------
+        t
+            Time from the roll-in start, s.
+        x, y
+            The tilts, rad.
+
+        Returns
+        -------
+        tuple of bool
+            The lateral and the fore-aft port fully open.
+        """
         return abs(self.bank_rad(t) - x) >= self.alpha_rad, abs(y) >= self.alpha_rad
 
 

@@ -157,6 +157,24 @@ def explain(table: int, t_s: float, regime: str, which: str, rel_diff: float) ->
     """The misprint or inconsistency of docs/paper.md that explains a difference, if known.
 
     Numbers 1-7 are PAPER_NOTES.md's; 8 and 9 were found by this project.
+
+    Parameters
+    ----------
+    table
+        The paper's table (2, 3 or 4).
+    t_s
+        The row's time, s.
+    regime
+        The model's regime at that time.
+    which
+        ``"x"`` or ``"y"``.
+    rel_diff
+        (model - paper) / paper.
+
+    Returns
+    -------
+    str or None
+        The explanation, or ``None`` when the difference is within tolerance or unexplained.
     """
     if table == 4 and which == "y" and abs(t_s - 0.04) < 1e-9 and rel_diff < -0.99:
         return "misprint 7: y at 0.04 s printed 5.66e-19 for 5.66e-10"

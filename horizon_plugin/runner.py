@@ -44,7 +44,26 @@ class Instrument(Protocol):
         specific_force_z_m_s2: float,
         roll_rad: float,
         pitch_rad: float,
-    ) -> HorizonOutput: ...
+    ) -> HorizonOutput:
+        """Advance by ``dt_s`` on one step's inputs and return the indication (see GyroHorizon.step).
+
+        Parameters
+        ----------
+        dt_s
+            The step, s (0: evaluate only).
+        turn_rate_rad_s
+            The heading rate the instrument senses.
+        specific_force_x_m_s2, specific_force_y_m_s2, specific_force_z_m_s2
+            The specific force in body axes, m/s^2.
+        roll_rad, pitch_rad
+            The true roll and pitch.
+
+        Returns
+        -------
+        HorizonOutput
+            The indicated attitude and the instrument's internal quantities.
+        """
+        ...
 
 
 class StepSink(Protocol):

@@ -40,6 +40,7 @@ def scheduler_address(address: str) -> tuple[str, str, int]:
 
 
 def is_loopback(host: str) -> bool:
+    """Whether ``host`` is this machine (``localhost``, a loopback address, or a name resolving only to them)."""
     import ipaddress
     import socket
 
@@ -55,8 +56,20 @@ def is_loopback(host: str) -> bool:
 
 
 def probe_scheduler(address: str, host: str, port: int, timeout_s: float = 5.0) -> None:
-    """A Dask scheduler speaks first on a new TCP connection (its handshake: an 8-byte frame length);
-    refuse a server that does not (a web server, an echo, nothing) before distributed reads garbage."""
+    """Refuse a server that does not speak the Dask protocol, before distributed reads from it.
+
+    A Dask scheduler speaks first on a new TCP connection (its handshake: an 8-byte frame length);
+    a web server, an echo or nothing there gets one line instead of distributed reading garbage.
+
+    Parameters
+    ----------
+    address
+        The address as the user gave it, for the message.
+    host, port
+        Where to connect.
+    timeout_s
+        How long to wait for the handshake, s.
+    """
     import socket
     import struct
 

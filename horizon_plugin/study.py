@@ -28,6 +28,13 @@ from .metrics import ANALYSIS_TOPICS, run_metrics, series
 from .replay import run_instrument
 from .report import VISIBLE_DEG, comparison_body, long_turn_section, summary_markdown, summary_rows
 
+__all__ = [
+    "StudyResult",
+    "run_study",
+    "sensitivity",
+]
+
+
 #: Instrument parameter sets of the sensitivity study (the paper's calibration in the middle).
 PARAM_SETS: dict[str, HorizonParams] = {
     "30 deg in 1 min, alpha 3": HorizonParams.from_erection(1.0, 3.0),
@@ -80,7 +87,20 @@ def _long_turn(pairs: list[Pair]) -> LongTurn | None:
 
 
 def sensitivity(logs: Iterable[Path], sets: dict[str, HorizonParams] = PARAM_SETS) -> list[SensitivityRow]:
-    """Replay each flight with each parameter set (no flying again): E at 1 s, tilt after 180 deg, max tilt."""
+    """Replay each flight with each parameter set (no flying again): E at 1 s, tilt after 180 deg, max tilt.
+
+    Parameters
+    ----------
+    logs
+        The flights' logs.
+    sets
+        Instrument parameter sets by name.
+
+    Returns
+    -------
+    list of SensitivityRow
+        One row per flight and set.
+    """
     rows = []
     for path in logs:
         log = read_log(path, topics=ANALYSIS_TOPICS)
@@ -170,13 +190,33 @@ def run_study(
 ) -> StudyResult:
     """Fly every scenario, match, compare, write the report; failures are collected, not raised.
 
-    Scenarios run in parallel on ``jobs`` processes (default: the machine's cores). ``root``: a
-    user's JSBSim root (its aircraft are found before the project's). A study with no scenario
-    to fly is refused (:class:`UserInputError`). The folder is held by a lock and owned through
-    its manifest (:class:`~horizon_plugin.ownership.OwnedDir`): a re-run removes only the files
-    the last study made; ``force`` writes into a folder the study did not make (removing nothing
-    there). On SIGINT or SIGTERM the workers stop at a step (their logs finished, marked
-    incomplete), the finished scenarios' files are kept and listed, and the interrupt is raised.
+    A study with no scenario to fly is refused (:class:`UserInputError`). The folder is held by a
+    lock and owned through its manifest (:class:`~horizon_plugin.ownership.OwnedDir`): a re-run
+    removes only the files the last study made. On SIGINT or SIGTERM the workers stop at a step
+    (their logs finished, marked incomplete), the finished scenarios' files are kept and listed, and
+    the interrupt is raised.
+
+    Parameters
+    ----------
+    out
+        The output folder.
+    scripts
+        The scenarios (default: the project's).
+    aircraft
+        Fly this aircraft instead of each script's own.
+    quiet
+        No progress bar.
+    jobs
+        Worker processes (default: the machine's cores, at most one per scenario).
+    root
+        A user's JSBSim root (its aircraft are found before the project's).
+    force
+        Write into a folder the study did not make (nothing there is removed).
+
+    Returns
+    -------
+    StudyResult
+        The folder, the comparison, the summary and sensitivity rows, the failures.
     """
     from .ownership import OwnedDir
 

@@ -50,6 +50,14 @@ import orjson
 from . import properties as P
 from .errors import HorizonError, UserInputError
 
+__all__ = [
+    "PointsNotRunError",
+    "load_config",
+    "run_point",
+    "run_sweep",
+]
+
+
 KINDS = ("jsbsim", "ramp")
 KEYS = {
     "kind",
@@ -109,9 +117,20 @@ def load_config(
 ) -> tuple[list[Point], Path]:
     """Parse a sweep config into points (validated; errors name the file and the key).
 
-    ``root``: a user's JSBSim root, where the points' scripts are looked for after the config's
-    own folder. A grid of more than ``max_points`` points (default
-    :data:`~horizon_plugin.limits.MAX_POINTS`) is refused before it is expanded.
+    Parameters
+    ----------
+    path
+        The TOML config.
+    root
+        A user's JSBSim root, where the points' scripts are looked for after the config's own folder.
+    max_points
+        A grid of more than this many points (default :data:`~horizon_plugin.limits.MAX_POINTS`) is
+        refused before it is expanded.
+
+    Returns
+    -------
+    tuple of list of Point and Path
+        The points, and the config's folder.
     """
     from .limits import check_points
 
@@ -243,7 +262,19 @@ def _scenario_copy(params: dict[str, Any], work: Path, root: Path | None = None)
 def run_point(params: dict[str, Any], log_dir: str | None = None, root: str | None = None) -> dict[str, Any]:
     """One point, start to finish: returns its metrics, or its error (never raises for a bad point).
 
-    ``root``: a user's JSBSim root for the point's aircraft and initialization file.
+    Parameters
+    ----------
+    params
+        The point's parameters (a config row).
+    log_dir
+        Keep the point's log in this folder (``--keep-logs``); else it is temporary.
+    root
+        A user's JSBSim root for the point's aircraft and initialization file.
+
+    Returns
+    -------
+    dict
+        ``status`` (``ok`` or ``failed``), the metrics or the ``error``.
     """
     from .instrument import HorizonParams
     from .log import read_log
@@ -338,13 +369,40 @@ def run_sweep(
 ) -> list[dict[str, Any]]:
     """Run every point not already done; return the rows of ``results.csv`` (config order).
 
-    ``root``: a user's JSBSim root (scripts, aircraft, initialization files looked up there first).
-    ``DIR`` is held by a lock (a second sweep on it is refused) and marked as a sweep's folder
-    (``DIR/.horizon-sweep.json``); a folder with other files, or with the results of another
-    config, is refused unless ``force`` (nothing is ever removed). Only a point that ran to its end
-    is stored (``points/<id>.json``, ``ok`` or ``failed``); a point whose worker was interrupted or
-    killed is not, so a re-run runs it. On SIGINT or SIGTERM the workers stop at a step, the
-    finished points are kept and ``results.csv`` is written, then the interrupt is raised.
+    ``out`` is held by a lock (a second sweep on it is refused) and marked as a sweep's folder
+    (``.horizon-sweep.json``); a folder with other files, or with the results of another config, is
+    refused unless ``force`` (nothing is ever removed). Only a point that ran to its end is stored
+    (``points/<id>.json``, ``ok`` or ``failed``); a point whose worker was interrupted or killed is
+    not, so a re-run runs it. On SIGINT or SIGTERM the workers stop at a step, the finished points
+    are kept and ``results.csv`` is written, then the interrupt is raised.
+
+    Parameters
+    ----------
+    config
+        The TOML config.
+    out
+        The output folder.
+    executor
+        Run the points on this executor (e.g. a Dask client's); default a local process pool.
+    jobs
+        Worker processes of the local pool (default: the machine's cores).
+    keep_logs
+        Keep every point's log in ``out/logs``.
+    progress
+        Show a progress bar.
+    on_result
+        Called with each point and its result as it finishes.
+    root
+        A user's JSBSim root (scripts, aircraft, initialization files looked up there first).
+    max_points
+        The grid bound (default :data:`~horizon_plugin.limits.MAX_POINTS`).
+    force
+        Write into a folder holding other files or another sweep's results.
+
+    Returns
+    -------
+    list of dict
+        The rows of ``results.csv``.
 
     Raises
     ------

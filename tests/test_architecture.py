@@ -41,8 +41,8 @@ LAYERS: tuple[frozenset[str], ...] = (
     frozenset({"cli", "__main__"}),
 )
 LAYER = {name: i for i, names in enumerate(LAYERS) for name in names}
-#: Names with a leading underscore that are public API (NamedTuple's).
-PUBLIC_UNDERSCORED = {"_fields", "_asdict", "_replace", "_make"}
+#: Names with a leading underscore that are public API (NamedTuple's, os._exit).
+PUBLIC_UNDERSCORED = {"_fields", "_asdict", "_replace", "_make", "_exit"}
 MAX_LINES = 600
 
 
