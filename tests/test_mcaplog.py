@@ -187,6 +187,27 @@ def test_independent_reader_validates_summary_and_crcs(ramp_log):
     }
 
 
+def test_foxgloves_own_decoder_decodes_every_message(ramp_log):
+    # Foxglove's ROS 2 decoder (@foxglove/rosmsg + @foxglove/rosmsg2-serialization, what Foxglove
+    # uses to open ros2msg/cdr channels) decodes every message of every topic, and the first /fdm
+    # and /horizon messages decode to the values this project's reader returns (float64: exact)
+    path, _, spec = ramp_log
+    v = _node_validate(path)
+    assert v["ok"], v
+    assert v["decodedCounts"] == v["indexedCounts"]
+    log = hlog.read_log(path)
+    fdm, hor = log.topic("/fdm"), log.topic("/horizon")
+    first_fdm, first_hor = v["firstDecoded"]["/fdm"], v["firstDecoded"]["/horizon"]
+    for name in ("t_s", "roll_rad", "tas_m_s", "altitude_m", "load_factor"):
+        assert first_fdm[name] == fdm[name][0], name
+    assert first_fdm["specific_force_body_m_s2"]["z"] == fdm["specific_force_body_m_s2"][0][2]
+    for name in ("indicated_roll_rad", "tilt_rad", "tilt_x_rad"):
+        assert first_hor[name] == hor[name][0], name
+    assert {"I": 1, "II": 2, "III": 3, "IV": 4}[hor["regime"][0]] == first_hor["regime"]
+    tf = v["firstDecoded"]["/tf"]
+    assert tf["parent_frame_id"] == "world" and set(tf["rotation"]) == {"x", "y", "z", "w"}
+
+
 def test_independent_reader_refuses_a_truncated_file(ramp_log, tmp_path):
     path, _, _ = ramp_log
     cut = tmp_path / "cut.mcap"

@@ -1,10 +1,18 @@
 // Read a horizon_plugin log with @mcap/core (Foxglove's TypeScript MCAP library) and report
 // what an independent reader sees: the summary (statistics, chunk indexes), every message read
 // through the indexes with chunk CRCs checked, and a linear pass with the data-section CRC
-// checked. Prints one JSON object; exits 1 on any error.
+// checked. Messages of a ros2msg schema in the cdr encoding are decoded with Foxglove's own ROS 2
+// decoder (@foxglove/rosmsg parses the schema, @foxglove/rosmsg2-serialization reads the CDR), as
+// Foxglove does when it opens the file; every message must decode, and the first of each topic is
+// printed. Prints one JSON object; exits 1 on any error.
 import { readFile } from "node:fs/promises";
 import { McapIndexedReader, McapStreamReader } from "@mcap/core";
+import { parse as parseMessageDefinition } from "@foxglove/rosmsg";
+import { MessageReader } from "@foxglove/rosmsg2-serialization";
 import { decompress } from "fzstd";
+
+const plain = (v) =>
+  JSON.parse(JSON.stringify(v, (_k, x) => (typeof x === "bigint" ? String(x) : ArrayBuffer.isView(x) ? [...x] : x)));
 
 const path = process.argv[2];
 const decompressHandlers = {
@@ -19,13 +27,29 @@ try {
   };
   const reader = await McapIndexedReader.Initialize({ readable, decompressHandlers });
   const indexed = {};
+  const decoded = {};
+  const firstDecoded = {};
+  const readers = new Map();
   let lastTime = -1n;
   let ordered = true;
   for await (const msg of reader.readMessages({ validateCrcs: true })) {
-    const topic = reader.channelsById.get(msg.channelId).topic;
+    const channel = reader.channelsById.get(msg.channelId);
+    const topic = channel.topic;
     indexed[topic] = (indexed[topic] ?? 0) + 1;
     if (msg.logTime < lastTime) ordered = false;
     lastTime = msg.logTime;
+    const schema = reader.schemasById.get(channel.schemaId);
+    if (schema && schema.encoding === "ros2msg" && channel.messageEncoding === "cdr") {
+      let mr = readers.get(schema.id);
+      if (!mr) {
+        const text = new TextDecoder().decode(schema.data);
+        mr = new MessageReader(parseMessageDefinition(text, { ros2: true }));
+        readers.set(schema.id, mr);
+      }
+      const value = mr.readMessage(msg.data);
+      decoded[topic] = (decoded[topic] ?? 0) + 1;
+      if (!(topic in firstDecoded)) firstDecoded[topic] = plain(value);
+    }
   }
   const stats = reader.statistics;
   const statCounts = {};
@@ -58,6 +82,8 @@ try {
     chunkIndexes: reader.chunkIndexes.length,
     statisticsCounts: statCounts,
     indexedCounts: indexed,
+    decodedCounts: decoded,
+    firstDecoded,
     linearCounts: linear,
     logTimeOrdered: ordered,
     messageStartTime: String(stats.messageStartTime),
