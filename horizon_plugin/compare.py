@@ -45,6 +45,7 @@ __all__ = [
     "SteadyTurn",
     "SummaryRow",
     "compare",
+    "compare_series",
     "long_turn",
     "output_files",
     "pattern_verdict",
@@ -385,13 +386,36 @@ def compare(
     """
     if not logs:
         raise UserInputError("compare needs at least one log")
+    runs = [series(read_log(p, topics=ANALYSIS_TOPICS), name) for p, name in zip(logs, unique_names(logs))]
+    return compare_series(runs, methods, [str(p) for p in logs])
+
+
+def compare_series(
+    runs: Sequence[Series],
+    methods: tuple[str, ...] = (METHOD_LSQ, METHOD_BANK_1S),
+    sources: Sequence[str] = (),
+) -> Comparison:
+    """Compare runs held in memory (as :func:`compare` does with logs).
+
+    Parameters
+    ----------
+    runs
+        The runs (e.g. :func:`~horizon_plugin.metrics.series_from_steps` of a flight just flown).
+    methods
+        How each matched ramp's c is chosen (:mod:`horizon_plugin.matching`).
+    sources
+        Where the runs came from (their logs), for the record.
+
+    Returns
+    -------
+    Comparison
+        The pairs and the single runs.
+    """
     pairs: list[Pair] = []
     singles: list[tuple[Series, RunMetrics]] = []
     real_runs = []
-    for p, name in zip(logs, unique_names(logs)):
-        log = read_log(p, topics=ANALYSIS_TOPICS)
-        s = series(log, name)
-        if s.source == "jsbsim" or (s.source == "replay" and log.run.get("aircraft")):
+    for s in runs:
+        if s.source == "jsbsim" or (s.source == "replay" and s.run.get("aircraft")):
             real_runs.append(s)
         else:
             singles.append((s, run_metrics(s)))
@@ -418,7 +442,7 @@ def compare(
                     steady_turn(s_i),
                 )
             )
-    return Comparison(pairs, singles, [str(p) for p in logs])
+    return Comparison(pairs, singles, list(sources))
 
 
 def output_files(out: Path, logs: Sequence[str | Path]) -> list[Path]:

@@ -33,10 +33,18 @@ def _pyplot() -> Any:
     return plt
 
 
-def _save(plt: Any, fig: Any, path: Path, dpi: int = 100) -> Path:
-    """Lay out, write and close a figure (closed so a long study does not hold every figure)."""
-    fig.tight_layout()
-    fig.savefig(path, dpi=dpi)
+def _save(plt: Any, fig: Any, path: Path, dpi: int = 100, margins: dict[str, float] | None = None) -> Path:
+    """Lay out, write and close a figure (closed so a long study does not hold every figure).
+
+    ``margins`` (``subplots_adjust``'s) lay out a grid of panels at a fraction of tight_layout's
+    cost (which measures every tick label); PNGs are written with light compression (zlib level 1:
+    files ~1.3x larger, written several times faster).
+    """
+    if margins is None:
+        fig.tight_layout()
+    else:
+        fig.subplots_adjust(**margins)
+    fig.savefig(path, dpi=dpi, pil_kwargs={"compress_level": 1})
     plt.close(fig)
     return path
 
@@ -122,6 +130,10 @@ def _paper_points(bank_deg: float, case: str) -> tuple[int, np.ndarray, np.ndarr
     return table, np.array([r.t_s for r in rows]), np.array([r.x_rad for r in rows])
 
 
+#: Margins of the 3 x 3 comparison figures (15 x 10 in).
+_GRID_MARGINS = {"left": 0.05, "right": 0.99, "bottom": 0.06, "top": 0.93, "wspace": 0.22, "hspace": 0.25}
+
+
 def comparison_figure(pair: Any, path: Path, window_s: tuple[float, float] | None = (-0.2, 2.0)) -> Path:
     """Realistic vs ramp(s): turn rate, bank, apparent vertical, sideslip, x, y, roll/pitch error, E.
 
@@ -154,10 +166,15 @@ def comparison_figure(pair: Any, path: Path, window_s: tuple[float, float] | Non
             y = np.degrees(getattr(s, attr))
             if signed and s.run.get("left"):
                 y = -y
-            sel = slice(None)
             if window_s is not None:
                 sel = (s.tau_s >= window_s[0]) & (s.tau_s <= window_s[1])
-            ax.plot(s.tau_s[sel], y[sel], color=color, ls=ls, lw=1.4, label=name)
+                tau, y = s.tau_s[sel], y[sel]
+            else:
+                # a whole flight at 120 Hz: every n-th point keeps <= ~2,000 a line (the panels are
+                # ~400 px wide; what is drawn is unchanged to the eye, Agg draws a fraction of it)
+                step = max(1, len(s.tau_s) // 2000)
+                tau, y = s.tau_s[::step], y[::step]
+            ax.plot(tau, y, color=color, ls=ls, lw=1.4, label=name)
         ax.set_title(label, fontsize=10)
         ax.grid(alpha=0.3)
     if window_s is not None:
@@ -176,7 +193,7 @@ def comparison_figure(pair: Any, path: Path, window_s: tuple[float, float] | Non
         f"{pair.real.name}: realistic roll-in (JSBSim) vs the paper's linear ramp, {span}"
         + (" (left turn shown mirrored)" if pair.real_metrics.steady_bank_deg < 0 else "")
     )
-    return _save(plt, fig, path)
+    return _save(plt, fig, path, margins=_GRID_MARGINS)
 
 
 def scenario_figures(pair: Any, out: Path) -> list[str]:

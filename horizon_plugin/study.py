@@ -11,8 +11,8 @@ import contextlib
 import csv
 import math
 import sys
-from collections.abc import Iterable
-from dataclasses import dataclass, field, replace
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -20,18 +20,19 @@ import numpy as np
 import orjson
 
 from . import plots
-from .compare import Comparison, LongTurn, Pair, SensitivityRow, SummaryRow, compare, long_turn
+from .compare import Comparison, LongTurn, Pair, SensitivityRow, SummaryRow, compare_series, long_turn
 from .errors import HorizonError, UserInputError
 from .instrument import HorizonParams
-from .log import read_log
-from .metrics import ANALYSIS_TOPICS, run_metrics, series
-from .replay import run_instrument
+from .log import iter_fdm_samples, read_log
+from .metrics import ANALYSIS_TOPICS, Series, run_metrics, series, series_from_steps
 from .report import VISIBLE_DEG, comparison_body, long_turn_section, summary_markdown, summary_rows
+from .samples import FdmSample
 
 __all__ = [
     "StudyResult",
     "run_study",
     "sensitivity",
+    "sensitivity_of",
 ]
 
 
@@ -104,27 +105,74 @@ def sensitivity(logs: Iterable[Path], sets: dict[str, HorizonParams] = PARAM_SET
     rows = []
     for path in logs:
         log = read_log(path, topics=ANALYSIS_TOPICS)
-        base = series(log)
-        logged = HorizonParams.from_dict(log.run["instrument"])
-        for name, params in sets.items():
-            if params == logged:  # the logged run itself: no need to replay it
-                rows.append(_sens_row(base.name, name, params, run_metrics(base)))
-                continue
-            outs = run_instrument(log, params)
-            cols = {
-                f: np.fromiter((getattr(o, f) for o in outs), float, len(outs))
-                for f in ("tilt_rad", "tilt_x_rad", "tilt_y_rad", "roll_error_rad", "pitch_error_rad")
-            }
-            s = replace(
-                base,
-                tilt_rad=cols["tilt_rad"],
-                tilt_x_rad=cols["tilt_x_rad"],
-                tilt_y_rad=cols["tilt_y_rad"],
-                roll_error_rad=cols["roll_error_rad"],
-                pitch_error_rad=cols["pitch_error_rad"],
-                regime=np.array([o.regime for o in outs]),
+        rows += sensitivity_of(series(log), list(iter_fdm_samples(log)), sets)
+    return rows
+
+
+def sensitivity_of(
+    base: Series, samples: Sequence[FdmSample], sets: dict[str, HorizonParams] = PARAM_SETS
+) -> list[SensitivityRow]:
+    """One flight (in memory: its series and the samples the instrument consumed) replayed with each set.
+
+    The sets run together on the compiled batch replay (:func:`horizon_plugin.batch.replay_batch`,
+    equal to the scalar instrument to 1e-12 rad, tested); the numbers are those
+    :func:`~horizon_plugin.metrics.run_metrics` takes from a run (E at 1 s, the tilt after 180 deg
+    of turn, the largest tilt, the peak roll and pitch errors).
+
+    Parameters
+    ----------
+    base
+        The flight as flown.
+    samples
+        Its instrument inputs, one per step.
+    sets
+        Instrument parameter sets by name.
+
+    Returns
+    -------
+    list of SensitivityRow
+        One row per set.
+    """
+    from .batch import prepare, replay_batch
+    from .metrics import index_after_heading, value_at
+
+    rows = []
+    logged = HorizonParams.from_dict(base.run["instrument"])
+    replayed = [(name, p) for name, p in sets.items() if p != logged]
+    by_fmin: dict[float, list[tuple[str, HorizonParams]]] = {}
+    for name, p in replayed:  # the batch replay takes sets that share the free-fall threshold
+        by_fmin.setdefault(p.min_specific_force_m_s2, []).append((name, p))
+    columns: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+    for fmin, group in by_fmin.items():
+        res = replay_batch(prepare(samples, base.dt_s, fmin), [p for _n, p in group], record=True)
+        assert res.tilt_rad is not None and res.indicated_roll_rad is not None
+        assert res.indicated_pitch_rad is not None
+        for j, (name, _p) in enumerate(group):
+            # the instrument's own error arithmetic: indicated - true, the roll wrapped into [-pi, pi)
+            roll_err = res.indicated_roll_rad[:, j] - base.roll_rad
+            out = ~((roll_err >= -math.pi) & (roll_err < math.pi))
+            roll_err[out] = (roll_err[out] + math.pi) % (2.0 * math.pi) - math.pi
+            columns[name] = (res.tilt_rad[:, j], roll_err, res.indicated_pitch_rad[:, j] - base.pitch_rad)
+    k180 = index_after_heading(base, 180.0)
+    for name, params in sets.items():
+        if params == logged:  # the logged run itself: no need to replay it
+            rows.append(_sens_row(base.name, name, params, run_metrics(base)))
+            continue
+        tilt, roll_err, pitch_err = columns[name]
+        kr, kp = int(np.argmax(np.abs(roll_err))), int(np.argmax(np.abs(pitch_err)))
+        rows.append(
+            SensitivityRow(
+                scenario=base.name,
+                param_set=name,
+                eps_per_s=params.eps_per_s,
+                alpha_deg=math.degrees(params.alpha_rad),
+                E_1s_rad=value_at(base, tilt, 1.0),
+                tilt_180_rad=float(tilt[k180]) if k180 is not None else math.nan,
+                max_tilt_rad=float(np.max(tilt)),
+                peak_roll_error_deg=math.degrees(float(roll_err[kr])),
+                peak_pitch_error_deg=math.degrees(float(pitch_err[kp])),
             )
-            rows.append(_sens_row(base.name, name, params, run_metrics(s)))
+        )
     return rows
 
 
@@ -164,16 +212,22 @@ def _scenario_task(
 
     log = out_dir / "logs" / f"{script.stem}.mcap"
     try:
-        flight.run_script(script, log, aircraft=aircraft, root=root)
+        res = flight.run_script(script, log, aircraft=aircraft, root=root, keep_all=True)
     except HorizonError as exc:
         return {"name": script.stem, "failure": str(exc)}
     except Exception as exc:  # a bug must not lose the other scenarios; it is reported
         return {"name": script.stem, "failure": f"{type(exc).__name__}: {exc}"}
     try:
-        cmp = compare([log])
+        # the flight is in memory: analysed there, its log is for the reader (and Foxglove)
+        col = res.collector
+        assert col is not None
+        flown = series_from_steps(
+            script.stem, "jsbsim", col.fdm, col.out, res.scenario.roll_in_start_s, res.summary.dt_s, res.run
+        )
+        cmp = compare_series([flown], sources=[str(log)])
         pair = cmp.pairs[0]
         figs = plots.scenario_figures(pair, out_dir)
-        sens = sensitivity([log])
+        sens = sensitivity_of(flown, col.fdm)
     except HorizonError as exc:
         return {"name": script.stem, "failure": f"analysis failed: {exc}"}
     return {"name": script.stem, "pair": pair, "figures": figs, "sensitivity": sens}

@@ -208,3 +208,41 @@ def test_study_report_has_the_limit_cycle_section(short_study):
     assert "## The limit cycle of the steady turn" in text
     assert "the orbit has settled on the limit cycle" in text
     assert "does not decay" not in text
+
+
+def test_sensitivity_on_the_batch_replay_equals_replaying_each_set(short_study):
+    # the study's sensitivity runs the parameter sets together on the compiled batch replay; the
+    # reference is each set replayed through the pure-Python instrument and run_metrics: equal to
+    # the last bit (same arithmetic; the batch is tested to 1e-12 rad, here it is exact)
+    from dataclasses import replace
+
+    from horizon_plugin import log as hlog
+    from horizon_plugin import study
+    from horizon_plugin.replay import run_instrument
+
+    log = hlog.read_log(short_study / "logs" / "turn_360_25deg.mcap")
+    base = metrics.series(log)
+    rows = {r.param_set: r for r in study.sensitivity_of(base, list(hlog.iter_fdm_samples(log)))}
+    for name, params in study.PARAM_SETS.items():
+        outs = run_instrument(log, params)
+        col = {
+            f: np.array([getattr(o, f) for o in outs])
+            for f in ("tilt_rad", "roll_error_rad", "pitch_error_rad")
+        }
+        m = metrics.run_metrics(
+            replace(
+                base,
+                tilt_rad=col["tilt_rad"],
+                roll_error_rad=col["roll_error_rad"],
+                pitch_error_rad=col["pitch_error_rad"],
+                regime=np.array([o.regime for o in outs]),
+            )
+        )
+        r = rows[name]
+        assert (r.E_1s_rad, r.max_tilt_rad, r.peak_roll_error_deg, r.peak_pitch_error_deg) == (
+            m.E_1s_rad,
+            m.max_tilt_rad,
+            m.peak_roll_error_deg,
+            m.peak_pitch_error_deg,
+        ), name
+        assert r.tilt_180_rad == m.tilt_after_turn_rad["180"], name

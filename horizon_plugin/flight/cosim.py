@@ -88,6 +88,8 @@ class CosimResult:
     log: str | None
     wall_s: float
     collector: Collector | None = field(default=None, repr=False)
+    #: the run description (the log's ``run.json``)
+    run: dict[str, Any] = field(default_factory=dict, repr=False)
 
     def to_dict(self) -> dict[str, Any]:
         """The result as a JSON-ready dict: the log, the summary, the scenario, the status and the trim."""
@@ -420,9 +422,8 @@ class Cosim:
         nodes = StateNodes(fdm)
         dt = float(fdm.get_delta_t())
         col = Collector(keep_all=keep_all)
-        log = (
-            LogWriter(log_path, self.run_description(), self.attachments()) if log_path is not None else None
-        )
+        run = self.run_description()
+        log = LogWriter(log_path, run, self.attachments()) if log_path is not None else None
         if self.native:
             native = _NativeStep(self, NativeOutputs(fdm))
             step: Callable[[int, float, FdmSample], HorizonOutput] = native
@@ -467,6 +468,7 @@ class Cosim:
             str(log_path) if log_path is not None else None,
             time.perf_counter() - wall0,
             col if keep_all else None,
+            run,
         )
 
     def n_steps(self) -> int:
