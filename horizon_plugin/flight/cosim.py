@@ -527,14 +527,24 @@ class Cosim:
         assert self.fdm is not None
         dt = float(self.fdm.get_delta_t())
         where = self.scenario.path
+        terrain_m = nodes.terrain_elevation_m()
         alive = True
         for k in range(self.n_steps()):
             if k > 0 and native is None:
                 alive = self.run_frame(k)
             s = nodes.sample(k * dt)
-            if not math.isfinite(sum(s[1:8]) + sum(s[9:14])):  # any NaN or infinity makes the sum one
+            state_sum = (
+                s.roll_rad
+                + s.pitch_rad
+                + s.heading_rad
+                + s.p_rad_s
+                + s.q_rad_s
+                + s.r_rad_s
+                + s.turn_rate_rad_s
+            ) + (s.tas_m_s + s.altitude_m + s.alpha_rad + s.beta_rad + s.load_factor)
+            if not math.isfinite(state_sum):  # any NaN or infinity makes the sum one
                 raise RunFailedError(f"{where}: the flight diverged (NaN state) at t = {k * dt:.3f} s")
-            if nodes.altitude_agl_m() < 0.0:
+            if nodes.below_ground(s, terrain_m):
                 raise RunFailedError(f"{where}: the aircraft hit the ground at t = {k * dt:.3f} s")
             yield s
             if native is not None:

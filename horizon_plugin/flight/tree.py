@@ -63,6 +63,7 @@ class StateNodes:
             )
         )
         self._agl = node(P.ALTITUDE_AGL.name).get_double_value
+        self._terrain = node(P.TERRAIN_ELEVATION.name).get_double_value
         self.out = [node(name, True) for name in P.OUT_PROPERTIES]
 
     def sample(self, t_s: float) -> FdmSample:
@@ -73,37 +74,53 @@ class StateNodes:
         FdmSample
             The sample (SI units, body axes FRD).
         """
-        roll, pitch, hdg, p, q, r, psidot, vt, h, a, b, nz = (
-            g() * c for g, c in zip(self._state, self._to_si)
-        )
+        # unrolled: the hot loop's reads, each through its node and its Prop's SI factor
+        g, c = self._state, self._to_si
         m_kg = self._mass() * self._mass_to_si
         inv_m = self._force_to_si / m_kg if m_kg > 0 else math.nan
-        fx, fy, fz = (g() * inv_m for g in self._forces)
-        c = self._controls
+        fx, fy, fz = self._forces
+        u = self._controls
         return FdmSample(
             t_s,
-            roll,
-            pitch,
-            hdg % _TWO_PI,
-            p,
-            q,
-            r,
-            psidot,
-            (fx, fy, fz),
-            vt,
-            h,
-            a,
-            b,
-            nz,
-            (c[0](), c[1](), c[2](), c[3]()),
+            g[0]() * c[0],
+            g[1]() * c[1],
+            (g[2]() * c[2]) % _TWO_PI,
+            g[3]() * c[3],
+            g[4]() * c[4],
+            g[5]() * c[5],
+            g[6]() * c[6],
+            (fx() * inv_m, fy() * inv_m, fz() * inv_m),
+            g[7]() * c[7],
+            g[8]() * c[8],
+            g[9]() * c[9],
+            g[10]() * c[10],
+            g[11]() * c[11],
+            (u[0](), u[1](), u[2](), u[3]()),
         )
 
     def altitude_agl_m(self) -> float:
-        """Height above the ground, m."""
+        """Height above the ground, m (JSBSim asks its ground model: ~3 us a read)."""
         return self._agl() * P.ALTITUDE_AGL.to_si
+
+    def terrain_elevation_m(self) -> float:
+        """The ground's elevation below the aircraft, m (read once a run: see :meth:`below_ground`)."""
+        return self._terrain() * P.TERRAIN_ELEVATION.to_si
+
+    def below_ground(self, s: FdmSample, terrain_m: float) -> bool:
+        """Whether the aircraft of sample ``s`` is below the ground.
+
+        JSBSim's height above ground costs a ground-model query (~3 us, a third of a frame), so it
+        is read only within :data:`GROUND_CHECK_MARGIN_M` of the terrain elevation read at the
+        start; higher up the sample's altitude alone shows the aircraft is clear of it.
+        """
+        if s.altitude_m - terrain_m > GROUND_CHECK_MARGIN_M:
+            return False
+        return self.altitude_agl_m() < 0.0
 
 
 _TWO_PI = 2.0 * math.pi
+#: Above the start's terrain elevation by more than this, m, the height above ground is not read.
+GROUND_CHECK_MARGIN_M = 300.0
 
 
 class NativeOutputs:
