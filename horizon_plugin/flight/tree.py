@@ -112,6 +112,18 @@ class StateNodes:
         JSBSim's height above ground costs a ground-model query (~3 us, a third of a frame), so it
         is read only within :data:`GROUND_CHECK_MARGIN_M` of the terrain elevation read at the
         start; higher up the sample's altitude alone shows the aircraft is clear of it.
+
+        Parameters
+        ----------
+        s
+            This frame's sample.
+        terrain_m
+            The terrain elevation read at the run's start, m.
+
+        Returns
+        -------
+        bool
+            The aircraft is below the ground.
         """
         if s.altitude_m - terrain_m > GROUND_CHECK_MARGIN_M:
             return False
