@@ -76,19 +76,10 @@ def log_out(path: str, force: bool = False) -> Path:
     Path
         The path.
     """
-    p = Path(path)
-    if p.is_dir():
-        raise UserInputError(f"--out {path}: is a directory, expected a log file path (e.g. {path}/run.mcap)")
-    if not p.parent.exists():
-        raise UserInputError(f"--out {path}: folder {p.parent} does not exist")
-    if p.exists() and not p.is_file():
-        raise UserInputError(f"--out {path}: exists and is not a regular file, expected a log file path")
-    refuse_existing([p], force)
-    check_writable(p.parent, f"--out {path}")
-    return p
+    return file_out(path, force, f"e.g. {path}/run.mcap", kind="a log file path")
 
 
-def file_out(path: str, force: bool, example: str) -> Path:
+def file_out(path: str, force: bool, example: str, kind: str = "a file") -> Path:
     """A file output: its folder exists and is writable, it is not a folder, it is new unless --force.
 
     Parameters
@@ -99,6 +90,8 @@ def file_out(path: str, force: bool, example: str) -> Path:
         Replace an existing file.
     example
         What a right answer looks like, for the message.
+    kind
+        What the option expects, for the message.
 
     Returns
     -------
@@ -107,11 +100,12 @@ def file_out(path: str, force: bool, example: str) -> Path:
     """
     p = Path(path)
     if p.is_dir():
-        raise UserInputError(f"--out {path}: is a directory, expected a file ({example})")
+        raise UserInputError(f"--out {path}: is a directory, expected {kind} ({example})")
     if not p.parent.exists():
         raise UserInputError(f"--out {path}: folder {p.parent} does not exist")
     if p.exists() and not p.is_file():
-        raise UserInputError(f"--out {path}: exists and is not a regular file")
+        expected = f", expected {kind}" if kind != "a file" else ""
+        raise UserInputError(f"--out {path}: exists and is not a regular file{expected}")
     refuse_existing([p], force)
     check_writable(p.parent, f"--out {path}")
     return p
