@@ -3,7 +3,11 @@
 :class:`CompiledGyroHorizon` has :class:`~horizon_plugin.instrument.GyroHorizon`'s constructor,
 ``step``, ``reset``, ``spin_axis``, ``tumbled`` and ``params``, and steps on
 :func:`horizon_plugin.kernel.step_state`; :func:`make_instrument` returns it, or the reference
-when numba is not installed or ``HORIZON_PURE_PYTHON=1`` is set.
+when numba is not installed or ``HORIZON_PURE_PYTHON=1`` is set, or when an option the kernel
+lacks is on (the *inertial rotation* option, ``HorizonParams.inertial_rotation``: the kernel's
+frame turns with the heading rate only). The *location* option is an input transform
+(:func:`horizon_plugin.mounting.specific_force_at`), applied here before the compiled step exactly
+as the reference applies it before its own.
 """
 
 from __future__ import annotations
@@ -25,6 +29,7 @@ from .kernel import (
     params_array,
     step_state,
 )
+from .mounting import located_inputs, specific_force_at
 
 __all__ = ["CompiledGyroHorizon", "make_instrument"]
 
@@ -48,7 +53,7 @@ class CompiledGyroHorizon:
     :func:`make_instrument` to get the reference there instead.
     """
 
-    __slots__ = ("_p", "_state", "params")
+    __slots__ = ("_p", "_prev_rates", "_state", "params")
 
     def __init__(
         self,
@@ -56,7 +61,13 @@ class CompiledGyroHorizon:
         spin_axis: tuple[float, float, float] = (0.0, 0.0, 1.0),
     ) -> None:
         self.params = params if params is not None else HorizonParams()
+        if self.params.inertial_rotation:
+            raise ValueError(
+                "HorizonParams.inertial_rotation: the compiled step lacks this option; "
+                "use make_instrument (it returns the pure-Python reference)"
+            )
         self._p = params_array(self.params)
+        self._prev_rates: tuple[float, float, float] | None = None
         # the reference's validation and normalization of the spin axis
         sx, sy, sz = GyroHorizon(self.params, spin_axis).spin_axis
         self._state = np.zeros(STATE_SIZE, dtype=np.float64)
@@ -92,6 +103,11 @@ class CompiledGyroHorizon:
         specific_force_z_m_s2: float,
         roll_rad: float,
         pitch_rad: float,
+        body_rates_rad_s: tuple[float, float, float] | None = None,
+        body_accel_rad_s2: tuple[float, float, float] | None = None,
+        heading_rad: float = 0.0,
+        ground_speed_m_s: float = 0.0,
+        altitude_m: float = 0.0,
     ) -> HorizonOutput:
         """Advance the gyro by ``dt_s`` and return what it indicates (:meth:`GyroHorizon.step`).
 
@@ -106,6 +122,11 @@ class CompiledGyroHorizon:
             of the step.
         roll_rad, pitch_rad
             True Euler roll and pitch at the end of the step.
+        body_rates_rad_s, body_accel_rad_s2
+            Body rates and angular accelerations, read only with the location option
+            (:meth:`GyroHorizon.step`).
+        heading_rad, ground_speed_m_s, altitude_m
+            Unused here (the inertial-rotation option runs on the reference).
 
         Raises
         ------
@@ -113,6 +134,18 @@ class CompiledGyroHorizon:
             If an input is NaN or infinite (naming the field), or ``dt_s < 0``: the reference's
             message, and the state is left as it was.
         """
+        rates = None
+        if self.params.located and all(
+            math.isfinite(v)
+            for v in (dt_s, specific_force_x_m_s2, specific_force_y_m_s2, specific_force_z_m_s2)
+        ):
+            rates, accel = located_inputs(self._prev_rates, dt_s, body_rates_rad_s, body_accel_rad_s2)
+            specific_force_x_m_s2, specific_force_y_m_s2, specific_force_z_m_s2 = specific_force_at(
+                (specific_force_x_m_s2, specific_force_y_m_s2, specific_force_z_m_s2),
+                rates,
+                accel,
+                self.params.position_m,
+            )
         r = step_state(
             self._state,
             self._p,
@@ -136,6 +169,8 @@ class CompiledGyroHorizon:
                     pitch_rad,
                 )
             )
+        if rates is not None:
+            self._prev_rates = rates
         return HorizonOutput(
             r[1],
             r[2],
@@ -156,7 +191,8 @@ def make_instrument(
 ) -> GyroHorizon | CompiledGyroHorizon:
     """The fastest available gyro horizon: compiled, or the pure-Python reference.
 
-    The reference is returned when numba is not installed or ``HORIZON_PURE_PYTHON=1`` is set.
+    The reference is returned when numba is not installed, ``HORIZON_PURE_PYTHON=1`` is set, or
+    an option the compiled step lacks is on (``params.inertial_rotation``).
 
     Parameters
     ----------
@@ -165,6 +201,6 @@ def make_instrument(
     spin_axis
         Initial spin axis (right, forward, up) in the heading frame.
     """
-    if COMPILED:
+    if COMPILED and not (params is not None and params.inertial_rotation):
         return CompiledGyroHorizon(params, spin_axis)
     return GyroHorizon(params, spin_axis)

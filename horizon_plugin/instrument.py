@@ -36,8 +36,10 @@ hot path of every run and of every replay.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
 from typing import NamedTuple
+
+from .mounting import frame_rate, located_inputs, specific_force_at
+from .params import HorizonParams
 
 __all__ = [
     "REGIMES",
@@ -73,81 +75,6 @@ def regime_name(x_saturated: bool, y_saturated: bool) -> str:
         ``"I"`` (neither), ``"II"`` (y only), ``"III"`` (both) or ``"IV"`` (x only).
     """
     return REGIMES[2 * int(x_saturated) + int(y_saturated)]
-
-
-@dataclass(frozen=True)
-class HorizonParams:
-    """Parameters of the gyro horizon.
-
-    Parameters
-    ----------
-    eps_per_s
-        Erection constant epsilon, 1/s. The paper's 1/12 s^-1 (erection from
-        30 deg of tilt in about 2 minutes).
-    alpha_rad
-        Tilt at which a vane port is fully open, rad; the erection rate
-        saturates at ``eps_per_s * alpha_rad``. The paper's 3 deg.
-    pitch_limit_rad, roll_limit_rad
-        Gimbal stops (inner pitch gimbal, outer roll gimbal), rad.
-    min_specific_force_m_s2
-        Below this specific force the vanes feel no vertical (no erection).
-    """
-
-    eps_per_s: float = 1.0 / 12.0
-    alpha_rad: float = math.radians(3.0)
-    pitch_limit_rad: float = math.radians(60.0)
-    roll_limit_rad: float = math.radians(100.0)
-    min_specific_force_m_s2: float = 0.5
-
-    def __post_init__(self) -> None:
-        checks = (
-            ("eps_per_s", self.eps_per_s, 0.0, math.inf, "a finite number >= 0 (1/s)"),
-            ("alpha_rad", self.alpha_rad, 1e-12, math.pi, "a finite angle in (0, pi] rad"),
-            (
-                "pitch_limit_rad",
-                self.pitch_limit_rad,
-                1e-12,
-                math.pi / 2,
-                "a finite angle in (0, pi/2] rad",
-            ),
-            ("roll_limit_rad", self.roll_limit_rad, 1e-12, math.pi, "a finite angle in (0, pi] rad"),
-            (
-                "min_specific_force_m_s2",
-                self.min_specific_force_m_s2,
-                0.0,
-                math.inf,
-                "a finite number >= 0 (m/s^2)",
-            ),
-        )
-        for name, value, lo, hi, expected in checks:
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ValueError(f"HorizonParams.{name}: got {value!r}, expected {expected}")
-            if not (math.isfinite(value) and lo <= value <= hi):
-                raise ValueError(f"HorizonParams.{name}: got {value!r}, expected {expected}")
-
-    @classmethod
-    def from_erection(cls, minutes_from_30deg: float, alpha_deg: float = 3.0) -> HorizonParams:
-        """Parameters calibrated like the paper: erection from 30 deg in ``minutes``.
-
-        The paper turns "30 deg in 2 minutes" into eps = 1/12 s^-1, i.e.
-        eps = 1 / (6 s * minutes).
-        """
-        if not (math.isfinite(minutes_from_30deg) and minutes_from_30deg > 0):
-            raise ValueError(f"minutes_from_30deg: got {minutes_from_30deg!r}, expected a positive number")
-        return cls(eps_per_s=1.0 / (6.0 * minutes_from_30deg), alpha_rad=math.radians(alpha_deg))
-
-    def to_dict(self) -> dict[str, float]:
-        """The parameters as a JSON-ready dict (SI units, names carry them)."""
-        return asdict(self)
-
-    @classmethod
-    def from_dict(cls, data: dict[str, object]) -> HorizonParams:
-        """Inverse of :meth:`to_dict`; unknown keys are a ``ValueError``."""
-        known = set(cls.__dataclass_fields__)
-        unknown = sorted(set(data) - known)
-        if unknown:
-            raise ValueError(f"HorizonParams: unknown field(s) {unknown}, expected some of {sorted(known)}")
-        return cls(**data)  # type: ignore[arg-type]
 
 
 class HorizonOutput(NamedTuple):
@@ -288,7 +215,21 @@ class GyroHorizon:
     saturation is not stepped over.
     """
 
-    __slots__ = ("_alpha", "_eps", "_fmin", "_g", "_plim", "_prev", "_rlim", "_s", "params", "tumbled")
+    __slots__ = (
+        "_alpha",
+        "_eps",
+        "_fmin",
+        "_g",
+        "_inertial",
+        "_oh",
+        "_plim",
+        "_prev",
+        "_prev_rates",
+        "_rlim",
+        "_s",
+        "params",
+        "tumbled",
+    )
 
     def __init__(
         self,
@@ -301,6 +242,9 @@ class GyroHorizon:
         self._fmin = self.params.min_specific_force_m_s2
         self._plim = self.params.pitch_limit_rad
         self._rlim = self.params.roll_limit_rad
+        self._inertial = self.params.inertial_rotation
+        self._oh = (0.0, 0.0)  # the frame's horizontal rotation (Omega_x, Omega_y), inertial option
+        self._prev_rates: tuple[float, float, float] | None = None
         sx, sy, sz = (float(v) for v in spin_axis)
         n = math.sqrt(sx * sx + sy * sy + sz * sz)
         if not (math.isfinite(n) and n > 0):
@@ -340,6 +284,9 @@ class GyroHorizon:
             rx = ry = 0.0
         ox = -ry
         oy = rx
+        if self._inertial:
+            ox += self._oh[0]
+            oy += self._oh[1]
         return (oy * sz - w * sy, w * sx - ox * sz, ox * sy - oy * sx)
 
     def _rk4(
@@ -379,6 +326,28 @@ class GyroHorizon:
         ey = _wrap(ay - math.atan2(s[1], s[2]))
         return abs(ex) - self._alpha, abs(ey) - self._alpha
 
+    def _options(
+        self,
+        dt_s: float,
+        turn_rate_rad_s: float,
+        f: tuple[float, float, float],
+        rates: tuple[float, float, float] | None,
+        accel: tuple[float, float, float] | None,
+        motion: tuple[float, float, float],
+    ) -> tuple[tuple[float, float, float], float]:
+        """The options' input transforms: the specific force at the instrument, the frame's rate."""
+        if self.params.located:
+            rates, accel = located_inputs(self._prev_rates, dt_s, rates, accel)
+            self._prev_rates = rates
+            f = specific_force_at(f, rates, accel, self.params.position_m)
+        if self._inertial:
+            if not all(math.isfinite(v) for v in motion):
+                raise ValueError(f"instrument input (heading_rad, ground_speed_m_s, altitude_m) = {motion!r}")
+            fr, ff, fu = frame_rate(self.params.latitude_rad, *motion)
+            self._oh = (-fr, -ff)
+            turn_rate_rad_s = turn_rate_rad_s - fu
+        return f, turn_rate_rad_s
+
     # -- the step ------------------------------------------------------
     def step(
         self,
@@ -389,6 +358,11 @@ class GyroHorizon:
         specific_force_z_m_s2: float,
         roll_rad: float,
         pitch_rad: float,
+        body_rates_rad_s: tuple[float, float, float] | None = None,
+        body_accel_rad_s2: tuple[float, float, float] | None = None,
+        heading_rad: float = 0.0,
+        ground_speed_m_s: float = 0.0,
+        altitude_m: float = 0.0,
     ) -> HorizonOutput:
         """Advance the gyro by ``dt_s`` and return what it indicates.
 
@@ -404,6 +378,16 @@ class GyroHorizon:
         roll_rad, pitch_rad
             True Euler roll (right wing down positive) and pitch (nose up
             positive) at the end of the step.
+        body_rates_rad_s
+            Body rates ``(p, q, r)`` at the end of the step, rad/s; read only with the *location*
+            option (``params.position_m`` away from the CG). ``None``: zero.
+        body_accel_rad_s2
+            Body angular accelerations, rad/s^2, location option only. ``None``: the rates'
+            change over the step divided by ``dt_s`` (the derivative of the linearly
+            interpolated rates; zero on the first step).
+        heading_rad, ground_speed_m_s, altitude_m
+            True heading, speed over the ground and height, read only with the *inertial
+            rotation* option (the transport rate).
 
         Raises
         ------
@@ -431,6 +415,17 @@ class GyroHorizon:
                     specific_force_z_m_s2,
                     roll_rad,
                     pitch_rad,
+                )
+            )
+        if self.params.located or self._inertial:
+            (specific_force_x_m_s2, specific_force_y_m_s2, specific_force_z_m_s2), turn_rate_rad_s = (
+                self._options(
+                    dt_s,
+                    turn_rate_rad_s,
+                    (specific_force_x_m_s2, specific_force_y_m_s2, specific_force_z_m_s2),
+                    body_rates_rad_s,
+                    body_accel_rad_s2,
+                    (heading_rad, ground_speed_m_s, altitude_m),
                 )
             )
         ax_c, ay_c, az_c, fn = apparent_vertical(

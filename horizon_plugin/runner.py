@@ -266,10 +266,26 @@ def step_instrument(instrument: Instrument, step: int, dt_s: float, s: FdmSample
         The instrument's, with the step and its time added.
     """
     f = s.specific_force_body_m_s2
+    h = 0.0 if step == 0 else dt_s
     try:
-        return instrument.step(
-            0.0 if step == 0 else dt_s, s.turn_rate_rad_s, f[0], f[1], f[2], s.roll_rad, s.pitch_rad
-        )
+        p = getattr(instrument, "params", None)
+        if p is not None and (p.located or p.inertial_rotation):
+            # the options' extra inputs: body rates (their derivative differenced over the step),
+            # heading, speed and height (no wind: the true airspeed is the speed over the ground)
+            return instrument.step(
+                h,
+                s.turn_rate_rad_s,
+                f[0],
+                f[1],
+                f[2],
+                s.roll_rad,
+                s.pitch_rad,
+                body_rates_rad_s=(s.p_rad_s, s.q_rad_s, s.r_rad_s),
+                heading_rad=s.heading_rad,
+                ground_speed_m_s=s.tas_m_s,
+                altitude_m=s.altitude_m,
+            )
+        return instrument.step(h, s.turn_rate_rad_s, f[0], f[1], f[2], s.roll_rad, s.pitch_rad)
     except ValueError as exc:
         raise ValueError(f"step {step} (t = {s.t_s:.6f} s): {exc}") from None
 

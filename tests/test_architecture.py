@@ -30,6 +30,7 @@ LAYERS: tuple[frozenset[str], ...] = (
             "outputs",
         }
     ),
+    frozenset({"params", "mounting"}),
     frozenset({"instrument", "kernel", "paper"}),
     frozenset({"compiled"}),
     frozenset({"runner", "native", "batch", "paper_tables", "paper_report"}),

@@ -288,13 +288,15 @@ def test_params_round_trip_and_calibration():
         HorizonParams.from_dict({"eps": 1})
 
 
-def test_instrument_module_imports_no_io():
-    # The equations live in a module that imports nothing of JSBSim, MCAP or plotting.
-    src = Path(instrument.__file__).read_text()
+@pytest.mark.parametrize("module", ["instrument", "params", "mounting"])
+def test_instrument_module_imports_no_io(module):
+    # The equations live in modules that import nothing of JSBSim, MCAP or plotting: the
+    # instrument and its two pure helpers (its parameters; the options' input transforms).
+    src = (Path(instrument.__file__).parent / f"{module}.py").read_text()
     mods = set()
     for node in ast.walk(ast.parse(src)):
         if isinstance(node, ast.Import):
             mods |= {a.name.split(".")[0] for a in node.names}
         elif isinstance(node, ast.ImportFrom) and node.module:
             mods.add(node.module.split(".")[0])
-    assert mods <= {"__future__", "math", "dataclasses", "typing"}, mods
+    assert mods <= {"__future__", "math", "dataclasses", "typing", "mounting", "params"}, mods

@@ -1,0 +1,152 @@
+"""The gyro horizon's parameters: one frozen object, recorded in run.json and read back by replay.
+
+The paper's instrument (erection constant, vane saturation, gimbal stops) and the options of
+issue 16 (the instrument's location, inertial rotation), every option off by default.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+__all__ = ["HorizonParams"]
+
+
+@dataclass(frozen=True)
+class HorizonParams:
+    """Parameters of the gyro horizon.
+
+    Parameters
+    ----------
+    eps_per_s
+        Erection constant epsilon, 1/s. The paper's 1/12 s^-1 (erection from
+        30 deg of tilt in about 2 minutes).
+    alpha_rad
+        Tilt at which a vane port is fully open, rad; the erection rate
+        saturates at ``eps_per_s * alpha_rad``. The paper's 3 deg.
+    pitch_limit_rad, roll_limit_rad
+        Gimbal stops (inner pitch gimbal, outer roll gimbal), rad.
+    min_specific_force_m_s2
+        Below this specific force the vanes feel no vertical (no erection).
+    position_m
+        Option *location*: the instrument's position from the CG, body axes (forward, right,
+        down), m; the vanes feel ``f_cg + w_dot x r + w x (w x r)``. ``(0, 0, 0)``, the CG (the
+        paper's point instrument), by default. :data:`horizon_plugin.mounting.A5M4_PANEL_M` is
+        the A5M4's panel.
+    inertial_rotation
+        Option *inertial rotation*: the frame turns relative to inertial space with the Earth's
+        rate and the transport rate besides the heading rate (the rotor holds its axis in
+        inertial space). False, the paper's heading-rate-only frame, by default.
+    latitude_rad
+        Geodetic latitude of the flight, rad (used with ``inertial_rotation``).
+
+    Notes
+    -----
+    The options (``position_m``, ``inertial_rotation``, ``latitude_rad``) appear in
+    :meth:`to_dict` only when they differ from their defaults, so a run with every option off
+    records exactly what it recorded before they existed. ``docs/instrument_options.md`` writes
+    out their physics.
+    """
+
+    eps_per_s: float = 1.0 / 12.0
+    alpha_rad: float = math.radians(3.0)
+    pitch_limit_rad: float = math.radians(60.0)
+    roll_limit_rad: float = math.radians(100.0)
+    min_specific_force_m_s2: float = 0.5
+    position_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    inertial_rotation: bool = False
+    latitude_rad: float = 0.0
+
+    def __post_init__(self) -> None:
+        checks = (
+            ("eps_per_s", self.eps_per_s, 0.0, math.inf, "a finite number >= 0 (1/s)"),
+            ("alpha_rad", self.alpha_rad, 1e-12, math.pi, "a finite angle in (0, pi] rad"),
+            (
+                "pitch_limit_rad",
+                self.pitch_limit_rad,
+                1e-12,
+                math.pi / 2,
+                "a finite angle in (0, pi/2] rad",
+            ),
+            ("roll_limit_rad", self.roll_limit_rad, 1e-12, math.pi, "a finite angle in (0, pi] rad"),
+            (
+                "min_specific_force_m_s2",
+                self.min_specific_force_m_s2,
+                0.0,
+                math.inf,
+                "a finite number >= 0 (m/s^2)",
+            ),
+            ("latitude_rad", self.latitude_rad, -math.pi / 2, math.pi / 2, "a latitude in [-pi/2, pi/2] rad"),
+        )
+        for name, value, lo, hi, expected in checks:
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise ValueError(f"HorizonParams.{name}: got {value!r}, expected {expected}")
+            if not (math.isfinite(value) and lo <= value <= hi):
+                raise ValueError(f"HorizonParams.{name}: got {value!r}, expected {expected}")
+        pos = self.position_m
+        if not (
+            isinstance(pos, tuple)
+            and len(pos) == 3
+            and all(
+                isinstance(v, (int, float))
+                and not isinstance(v, bool)
+                and math.isfinite(v)
+                and abs(v) <= 100.0
+                for v in pos
+            )
+        ):
+            raise ValueError(
+                f"HorizonParams.position_m: got {pos!r}, expected 3 finite numbers within 100 m "
+                "(forward, right, down from the CG)"
+            )
+        if not isinstance(self.inertial_rotation, bool):
+            raise ValueError(
+                f"HorizonParams.inertial_rotation: got {self.inertial_rotation!r}, expected true or false"
+            )
+
+    @property
+    def located(self) -> bool:
+        """True when the instrument sits away from the CG (option *location* on)."""
+        return self.position_m != (0.0, 0.0, 0.0)
+
+    @classmethod
+    def from_erection(cls, minutes_from_30deg: float, alpha_deg: float = 3.0) -> HorizonParams:
+        """Parameters calibrated like the paper: erection from 30 deg in ``minutes``.
+
+        The paper turns "30 deg in 2 minutes" into eps = 1/12 s^-1, i.e.
+        eps = 1 / (6 s * minutes).
+        """
+        if not (math.isfinite(minutes_from_30deg) and minutes_from_30deg > 0):
+            raise ValueError(f"minutes_from_30deg: got {minutes_from_30deg!r}, expected a positive number")
+        return cls(eps_per_s=1.0 / (6.0 * minutes_from_30deg), alpha_rad=math.radians(alpha_deg))
+
+    def to_dict(self) -> dict[str, object]:
+        """The parameters as a JSON-ready dict (SI units, names carry them); options only when on."""
+        d: dict[str, object] = asdict(self)
+        for name, default in _OPTION_DEFAULTS.items():
+            if d[name] == default:
+                del d[name]
+        if "position_m" in d:
+            d["position_m"] = list(self.position_m)
+        return d
+
+    @classmethod
+    def from_dict(cls, data: dict[str, object]) -> HorizonParams:
+        """Inverse of :meth:`to_dict`; unknown keys are a ``ValueError``."""
+        known = set(cls.__dataclass_fields__)
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise ValueError(f"HorizonParams: unknown field(s) {unknown}, expected some of {sorted(known)}")
+        data = dict(data)
+        pos = data.get("position_m")
+        if isinstance(pos, list):
+            data["position_m"] = tuple(pos)
+        return cls(**data)  # type: ignore[arg-type]
+
+
+#: The options' defaults (all off): left out of :meth:`HorizonParams.to_dict`.
+_OPTION_DEFAULTS: dict[str, object] = {
+    "position_m": (0.0, 0.0, 0.0),
+    "inertial_rotation": False,
+    "latitude_rad": 0.0,
+}

@@ -1,0 +1,142 @@
+"""The instrument's options (issue 16), each against an analytic figure; every option off by default.
+
+Sources of the figures: rigid-body kinematics (the acceleration of a point fixed in a rotating
+body, ``a = a_cg + w_dot x r + w x (w x r)``); the Earth's rotation rate 7.292115e-5 rad/s
+(WGS 84) and the WGS 84 meridian radius ``a (1 - e^2)`` at the equator; a vector turning about a
+fixed axis ``n`` by the angle ``theta`` keeps ``cos(angle to z) = cos(theta) + (1 - cos theta) n_z^2``
+from ``z`` (Rodrigues). Tolerances are stated per test.
+"""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from horizon_plugin.compiled import CompiledGyroHorizon, make_instrument
+from horizon_plugin.instrument import GyroHorizon, HorizonParams
+from horizon_plugin.kernel import COMPILED
+from horizon_plugin.mounting import (
+    A5M4_PANEL_M,
+    EARTH_RATE_RAD_S,
+    WGS84_A_M,
+    WGS84_E2,
+    frame_rate,
+    specific_force_at,
+)
+from horizon_plugin.ramp import RampSpec, run_ramp, samples
+from horizon_plugin.replay import replay
+from horizon_plugin.runner import step_instrument
+
+G = 9.80665
+
+PAPER_KEYS = {"eps_per_s", "alpha_rad", "pitch_limit_rad", "roll_limit_rad", "min_specific_force_m_s2"}
+
+
+def test_options_off_by_default_and_recorded_only_when_on():
+    # a run with every option off records what it recorded before the options existed
+    assert set(HorizonParams().to_dict()) == PAPER_KEYS
+    p = HorizonParams(position_m=A5M4_PANEL_M, inertial_rotation=True, latitude_rad=math.radians(35.7))
+    d = p.to_dict()
+    assert d["position_m"] == list(A5M4_PANEL_M) and d["inertial_rotation"] is True
+    assert HorizonParams.from_dict(d) == p
+    for bad in ({"position_m": (1.0, 2.0)}, {"position_m": (0.0, math.nan, 0.0)}, {"inertial_rotation": 1}):
+        with pytest.raises(ValueError, match="HorizonParams"):
+            HorizonParams(**bad)  # type: ignore[arg-type]
+
+
+def test_steady_roll_rate_centripetal_term():
+    # a point h above the roll axis, steady roll rate p: w x (w x r) = p^2 h downward (toward the axis)
+    p, h = 0.5, 0.83
+    f = specific_force_at((0.0, 0.0, -G), (p, 0.0, 0.0), (0.0, 0.0, 0.0), (0.92, 0.0, -h))
+    assert f == pytest.approx((0.0, 0.0, -G + p * p * h), abs=1e-15)
+    # steady yaw rate r, a point x ahead: centripetal -r^2 x along the body x axis
+    r, x = 0.2, 0.92
+    f = specific_force_at((0.0, 0.0, -G), (0.0, 0.0, r), (0.0, 0.0, 0.0), (x, 0.0, 0.0))
+    assert f == pytest.approx((-r * r * x, 0.0, -G), abs=1e-15)
+
+
+def test_pure_angular_acceleration_term():
+    # w = 0, w_dot = (p_dot, 0, 0), r = (0, 0, -h): w_dot x r = (0, h p_dot, 0), a sideways force
+    pd, h = 1.5, 0.83
+    f = specific_force_at((0.0, 0.0, -G), (0.0, 0.0, 0.0), (pd, 0.0, 0.0), (0.0, 0.0, -h))
+    assert f == pytest.approx((0.0, h * pd, -G), abs=1e-15)
+
+
+@pytest.mark.parametrize("cls", [GyroHorizon, CompiledGyroHorizon])
+def test_instrument_feels_the_lever_arm(cls):
+    # level, the rates differenced over the step: p goes 0 -> p_dot dt, so w_dot = p_dot and the
+    # vanes' apparent vertical leans by atan2(h p_dot, g - (p_dot dt)^2 h) (tolerance 1e-14 rad)
+    pd, h, dt = 1.5, 0.83, 0.01
+    gh = cls(HorizonParams(position_m=(0.0, 0.0, -h)))
+    gh.step(0.0, 0.0, 0.0, 0.0, -G, 0.0, 0.0, body_rates_rad_s=(0.0, 0.0, 0.0))
+    out = gh.step(dt, 0.0, 0.0, 0.0, -G, 0.0, 0.0, body_rates_rad_s=(pd * dt, 0.0, 0.0))
+    want = math.atan2(h * pd, G - (pd * dt) ** 2 * h)
+    assert out.apparent_vertical_tilt_rad == pytest.approx(want, abs=1e-14), (
+        out.apparent_vertical_tilt_rad,
+        want,
+    )
+    # given explicitly, the angular acceleration is used as it is
+    gh = cls(HorizonParams(position_m=(0.0, 0.0, -h)))
+    out = gh.step(0.0, 0.0, 0.0, 0.0, -G, 0.0, 0.0, body_accel_rad_s2=(pd, 0.0, 0.0))
+    assert out.apparent_vertical_tilt_rad == pytest.approx(math.atan2(h * pd, G), abs=1e-14)
+
+
+def test_compiled_equals_reference_with_location():
+    # the location option on the kernel: equal to the reference to 1e-12 rad over a 25 deg roll-in
+    params = HorizonParams(position_m=A5M4_PANEL_M)
+    spec = RampSpec(c_rad_s2=0.05, case="a", bank_deg=25.0, duration_s=20.0)
+    ref, fast = GyroHorizon(params), make_instrument(params)
+    worst = 0.0
+    for k, s in enumerate(samples(spec)):
+        a = step_instrument(ref, k, spec.dt_s, s)
+        b = step_instrument(fast, k, spec.dt_s, s)
+        worst = max(worst, *(abs(x - y) for x, y in zip(a[:8], b[:8])))
+        assert a.regime == b.regime
+    assert worst <= 1e-12, worst
+
+
+def test_location_changes_the_roll_in_and_replay_reproduces_it(tmp_path):
+    spec = RampSpec(c_rad_s2=0.05, case="a", bank_deg=25.0, duration_s=8.0)
+    base = run_ramp(spec)
+    p = HorizonParams(position_m=A5M4_PANEL_M)
+    moved = run_ramp(spec, p, log_path=tmp_path / "panel.mcap")
+    assert moved.E_1s_rad != base.E_1s_rad
+    r = replay(tmp_path / "panel.mcap")
+    assert r.params == p and r.max_abs_diff_rad == 0.0
+
+
+def test_earth_rate_at_a_latitude():
+    # at rest, heading north, no erection: the frame turns with the Earth, W (cos L north, sin L up);
+    # the spin axis stays in inertial space, so its tilt from the local vertical obeys Rodrigues with
+    # n_z = sin L, and starts growing at W cos L (7.292e-5 cos L rad/s, horizontal)
+    lat = math.radians(35.7)
+    gh = make_instrument(HorizonParams(eps_per_s=0.0, inertial_rotation=True, latitude_rad=lat))
+    assert isinstance(gh, GyroHorizon)  # the kernel lacks the option: the reference
+    dt, n = 0.5, 4000
+    out = gh.step(0.0, 0.0, 0.0, 0.0, -G, 0.0, 0.0)
+    for k in range(1, n + 1):
+        out = gh.step(dt, 0.0, 0.0, 0.0, -G, 0.0, 0.0)
+        if k == 20:  # 10 s: tilt = W cos L t to first order (tolerance 1e-9 rad)
+            assert out.tilt_rad == pytest.approx(EARTH_RATE_RAD_S * math.cos(lat) * 10.0, abs=1e-9)
+            assert out.tilt_x_rad < 0  # the vertical turns east with the Earth: the gyro leans west
+    theta = EARTH_RATE_RAD_S * dt * n
+    want = math.acos(math.cos(theta) + (1.0 - math.cos(theta)) * math.sin(lat) ** 2)
+    assert out.tilt_rad == pytest.approx(want, abs=1e-10), (out.tilt_rad, want)
+
+
+def test_transport_rate_flying_north_on_the_equator():
+    # northward at V on the equator: the level frame pitches about the east axis at -V / (R_M + h),
+    # R_M = a (1 - e^2); the Earth rate lies along north (forward); nothing vertical
+    v, h = 83.3, 2000.0
+    right, fwd, up = frame_rate(0.0, 0.0, v, h)
+    assert right == pytest.approx(-v / (WGS84_A_M * (1 - WGS84_E2) + h), rel=1e-12)
+    assert fwd == pytest.approx(EARTH_RATE_RAD_S, rel=1e-12)
+    assert up == pytest.approx(0.0, abs=1e-20)
+
+
+def test_compiled_step_refuses_the_option_it_lacks():
+    with pytest.raises(ValueError, match="inertial_rotation"):
+        CompiledGyroHorizon(HorizonParams(inertial_rotation=True))
+    if COMPILED:
+        assert isinstance(make_instrument(HorizonParams(position_m=A5M4_PANEL_M)), CompiledGyroHorizon)
