@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from .compare import Comparison, LongTurn, Pair, SummaryRow, pattern_verdict
+from .effects import PAPER_INSTRUMENT, OptionRow
 from .metrics import LimitCycle, RunMetrics
 
 __all__ = [
@@ -20,6 +21,7 @@ __all__ = [
     "diff_table",
     "long_turn_section",
     "metrics_table",
+    "options_markdown",
     "run_summary_text",
     "steady_section",
     "summary_markdown",
@@ -457,3 +459,69 @@ def run_summary_text(obj: dict[str, Any]) -> str:
             + (" (bit for bit)" if obj["max_abs_diff_rad"] == 0.0 else "")
         )
     return "\n".join(lines) + "\n"
+
+
+def _rel(new: float, ref: float) -> str:
+    return "-" if math.isnan(new) or math.isnan(ref) or ref == 0 else f"{new / ref - 1.0:+.1%}"
+
+
+def options_markdown(rows: list[OptionRow]) -> str:
+    """The options' table (issue 16): each option beside the paper's idealised instrument.
+
+    Parameters
+    ----------
+    rows
+        Replays of each flight with each option set, the paper's set among them.
+
+    Returns
+    -------
+    str
+        Markdown: a sentence per option (computed from the rows) and the table.
+    """
+    ref = {r.scenario: r for r in rows if r.option == PAPER_INSTRUMENT}
+    names = list(dict.fromkeys(r.option for r in rows if r.option != PAPER_INSTRUMENT))
+    lines = [
+        "Each 25 deg flight's log replayed with one option of the instrument on (docs/instrument_options.md), "
+        "beside the paper's idealised instrument (a point at the CG whose frame turns with the heading rate).",
+        "",
+    ]
+    for name in names:
+        pairs = [(r, ref[r.scenario]) for r in rows if r.option == name and r.scenario in ref]
+        if not pairs:
+            continue
+        de = [r.E_1s_rad / b.E_1s_rad - 1.0 for r, b in pairs if b.E_1s_rad]
+        dt = [math.degrees(r.tilt_180_rad - b.tilt_180_rad) for r, b in pairs]
+        dt = [v for v in dt if not math.isnan(v)]
+        dr = [r.rollout_roll_error_deg - b.rollout_roll_error_deg for r, b in pairs]
+        dr = [v for v in dr if not math.isnan(v)]
+        text = f"- {name}: E at 1 s {min(de):+.1%} to {max(de):+.1%}"
+        if dt:
+            text += f"; tilt after 180 deg {min(dt):+.3f} to {max(dt):+.3f} deg"
+        if dr:
+            text += f"; roll error at the roll-out {min(dr):+.3f} to {max(dr):+.3f} deg"
+        lines.append(text + ".")
+    lines += [
+        "",
+        "| scenario | instrument | E at 1 s (mrad) | vs paper's | tilt after 180 deg (deg) | vs paper's "
+        "| roll error at roll-out (deg) | vs paper's (deg) |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        b = ref.get(r.scenario, r)
+        t180 = "-" if math.isnan(r.tilt_180_rad) else f"{math.degrees(r.tilt_180_rad):.3f}"
+        d180 = (
+            "-"
+            if math.isnan(r.tilt_180_rad) or r is b
+            else f"{math.degrees(r.tilt_180_rad - b.tilt_180_rad):+.3f} deg"
+        )
+        ro = "-" if math.isnan(r.rollout_roll_error_deg) else f"{r.rollout_roll_error_deg:.3f}"
+        dro = (
+            "-"
+            if math.isnan(r.rollout_roll_error_deg) or r is b
+            else f"{r.rollout_roll_error_deg - b.rollout_roll_error_deg:+.3f}"
+        )
+        lines.append(
+            f"| {r.scenario} | {r.option} | {r.E_1s_rad * 1e3:.3f} | {'-' if r is b else _rel(r.E_1s_rad, b.E_1s_rad)} "
+            f"| {t180} | {d180} | {ro} | {dro} |"
+        )
+    return "\n".join(lines)

@@ -1,7 +1,8 @@
 """``horizon study``: every scenario flown by JSBSim, its matched linear ramps, the comparison, the report.
 
 Writes under ``out`` (default ``logs/study/``): ``logs/*.mcap`` (the flights; their matched ramps are flown in memory),
-``*.png`` (figures), ``report.md``, ``summary.csv``, ``sensitivity.csv`` and ``study.json``. A
+``*.png`` (figures), ``report.md``, ``summary.csv``, ``sensitivity.csv``, ``options.csv`` (the
+instrument's options of issue 16 on the 25 deg flights) and ``study.json``. A
 scenario that fails is reported and the others go on.
 """
 
@@ -21,12 +22,20 @@ import orjson
 
 from . import plots
 from .compare import Comparison, LongTurn, Pair, SensitivityRow, SummaryRow, compare, long_turn
+from .effects import OptionRow, option_effects
 from .errors import HorizonError, UserInputError
 from .instrument import HorizonParams
 from .log import read_log
 from .metrics import ANALYSIS_TOPICS, run_metrics, series
 from .replay import run_instrument
-from .report import VISIBLE_DEG, comparison_body, long_turn_section, summary_markdown, summary_rows
+from .report import (
+    VISIBLE_DEG,
+    comparison_body,
+    long_turn_section,
+    options_markdown,
+    summary_markdown,
+    summary_rows,
+)
 
 __all__ = [
     "StudyResult",
@@ -67,7 +76,11 @@ class StudyResult:
     sensitivity: list[SensitivityRow]
     failures: list[tuple[str, str]] = field(default_factory=list)
     long_turn: LongTurn | None = None
+    options: list[OptionRow] = field(default_factory=list)
 
+
+#: The steady bank of the flights the options' table replays, deg (the issue's 25 deg scenarios).
+OPTIONS_BANK_DEG = 25.0
 
 #: The scenario whose matched ramp the limit-cycle section holds at its steady bank for
 #: ``compare.LONG_TURN_S`` (else the first steady turn without a roll-out).
@@ -174,9 +187,13 @@ def _scenario_task(
         pair = cmp.pairs[0]
         figs = plots.scenario_figures(pair, out_dir)
         sens = sensitivity([log])
+        st = pair.steady
+        opts = (
+            option_effects([log]) if st is not None and abs(abs(st.bank_deg) - OPTIONS_BANK_DEG) < 1.0 else []
+        )
     except HorizonError as exc:
         return {"name": script.stem, "failure": f"analysis failed: {exc}"}
-    return {"name": script.stem, "pair": pair, "figures": figs, "sensitivity": sens}
+    return {"name": script.stem, "pair": pair, "figures": figs, "sensitivity": sens, "options": opts}
 
 
 def run_study(
@@ -304,6 +321,7 @@ def _run_study(
     pairs = [r["pair"] for r in ordered if "pair" in r]
     figures = {r["pair"].real.name: r["figures"] for r in ordered if "pair" in r}
     sens = [row for r in ordered for row in r.get("sensitivity", [])]
+    opts = [row for r in ordered for row in r.get("options", [])]
     cmp = Comparison(pairs, [], [str(out_dir / "logs" / f"{r['name']}.mcap") for r in ordered if "pair" in r])
     rows = summary_rows(cmp) if pairs else []
     if rows:
@@ -312,21 +330,23 @@ def _run_study(
         plots.sensitivity_figure(sens, out_dir / "sensitivity.png")
     _write_csv(out_dir / "summary.csv", [r.to_dict() for r in rows])
     _write_csv(out_dir / "sensitivity.csv", [r.to_dict() for r in sens])
+    _write_csv(out_dir / "options.csv", [r.to_dict() for r in opts])
     lt = _long_turn(pairs)
     (out_dir / "report.md").write_text(
-        study_markdown(cmp if pairs else None, rows, sens, figures, failures, lt)
+        study_markdown(cmp if pairs else None, rows, sens, figures, failures, lt, opts)
     )
     (out_dir / "study.json").write_bytes(
         orjson.dumps(
             {
                 "summary": [r.to_dict() for r in rows],
                 "sensitivity": [r.to_dict() for r in sens],
+                "options": [r.to_dict() for r in opts],
                 "failures": failures,
             },
             option=orjson.OPT_INDENT_2 | orjson.OPT_SERIALIZE_NUMPY,
         )
     )
-    return StudyResult(out_dir, cmp if pairs else None, rows, sens, failures, lt)
+    return StudyResult(out_dir, cmp if pairs else None, rows, sens, failures, lt, opts)
 
 
 def _answer(cmp: Comparison | None, rows: list[SummaryRow], sens: list[SensitivityRow]) -> list[str]:
@@ -387,6 +407,7 @@ def study_markdown(
     figures: dict[str, list[str]],
     failures: list[tuple[str, str]],
     long: LongTurn | None = None,
+    options: list[OptionRow] | None = None,
 ) -> str:
     parts = [
         "# horizon_plugin study: the Sperry horizon's error in realistic roll-ins and in the paper's ramp",
@@ -436,6 +457,9 @@ def study_markdown(
                 else f"| {r.scenario} | {r.param_set} | {r.E_1s_rad * 1e3:.3f} | - | "
                 f"{math.degrees(r.max_tilt_rad):.2f} |"
             )
+    if options:
+        parts += ["", "## The instrument as it sits and spins (issue 16: replays with each option)", ""]
+        parts.append(options_markdown(options))
     if long is not None:
         parts += [
             "",

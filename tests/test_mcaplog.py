@@ -191,7 +191,7 @@ def test_foxgloves_own_decoder_decodes_every_message(ramp_log):
     # Foxglove's ROS 2 decoder (@foxglove/rosmsg + @foxglove/rosmsg2-serialization, what Foxglove
     # uses to open ros2msg/cdr channels) decodes every message of every topic, and the first /fdm
     # and /horizon messages decode to the values this project's reader returns (float64: exact)
-    path, _, spec = ramp_log
+    path, _, _spec = ramp_log
     v = _node_validate(path)
     assert v["ok"], v
     assert v["decodedCounts"] == v["indexedCounts"]

@@ -1,0 +1,113 @@
+"""How much each of the instrument's options (issue 16) changes a flight: replays of its log.
+
+Each flight's log is replayed (its recorded inputs, no flying again) with the paper's idealised
+instrument (a point at the CG, its frame turning with the heading rate) and with each option on
+alone; :class:`OptionRow` carries E at 1 s, the tilt after 180 deg of heading change and the
+roll error at the roll-out, the study's table of which effects matter (``report.options_markdown``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .instrument import HorizonParams
+from .log import read_log
+from .metrics import ANALYSIS_TOPICS, rollout_index, run_metrics, series
+from .mounting import A5M4_EYEPOINT_M, A5M4_PANEL_M
+from .replay import run_instrument
+
+__all__ = ["FLIGHT_LATITUDE_RAD", "OPTION_SETS", "PAPER_INSTRUMENT", "OptionRow", "option_effects"]
+
+#: The shipped scenarios' latitude (``init_300kmh_2000m.xml``: 35.68 deg N, Tokyo).
+FLIGHT_LATITUDE_RAD = math.radians(35.68)
+#: The name of the reference set: the paper's idealised instrument (every option off).
+PAPER_INSTRUMENT = "paper's instrument (at the CG, heading rate only)"
+#: The option sets of the study's table, each option alone, the reference first.
+OPTION_SETS: dict[str, HorizonParams] = {
+    PAPER_INSTRUMENT: HorizonParams(),
+    "location: the A5M4's panel (estimate)": HorizonParams(position_m=A5M4_PANEL_M),
+    "location: the A5M4's EYEPOINT": HorizonParams(position_m=A5M4_EYEPOINT_M),
+    "inertial rotation (Earth + transport rate, 35.68 N)": HorizonParams(
+        inertial_rotation=True, latitude_rad=FLIGHT_LATITUDE_RAD
+    ),
+}
+
+
+@dataclass(frozen=True)
+class OptionRow:
+    """One flight replayed with one option set.
+
+    Parameters
+    ----------
+    scenario
+        The flight's name.
+    option
+        The option set's name (a key of :data:`OPTION_SETS`).
+    E_1s_rad
+        Tilt one second after the roll-in start, rad.
+    tilt_180_rad
+        Tilt after 180 deg of heading change, rad (NaN if the flight turned less).
+    rollout_roll_error_deg
+        Roll error at the roll-out, deg (NaN without a roll-out).
+    """
+
+    scenario: str
+    option: str
+    E_1s_rad: float
+    tilt_180_rad: float
+    rollout_roll_error_deg: float
+
+    def to_dict(self) -> dict[str, Any]:
+        """The row as the study's CSV and JSON hold it."""
+        return asdict(self)
+
+
+def option_effects(logs: Iterable[Path], sets: dict[str, HorizonParams] = OPTION_SETS) -> list[OptionRow]:
+    """Replay each flight with each option set: E at 1 s, tilt after 180 deg, roll error at roll-out.
+
+    Parameters
+    ----------
+    logs
+        The flights' logs.
+    sets
+        Option sets by name.
+
+    Returns
+    -------
+    list of OptionRow
+        One row per flight and set, in that order.
+    """
+    rows = []
+    for path in logs:
+        log = read_log(path, topics=ANALYSIS_TOPICS)
+        base = series(log)
+        logged = HorizonParams.from_dict(log.run["instrument"])
+        for name, params in sets.items():
+            s = base
+            if params != logged:
+                outs = run_instrument(log, params)
+                cols = {
+                    f: np.fromiter((getattr(o, f) for o in outs), float, len(outs))
+                    for f in ("tilt_rad", "tilt_x_rad", "tilt_y_rad", "roll_error_rad", "pitch_error_rad")
+                }
+                s = replace(base, regime=np.array([o.regime for o in outs]), **cols)
+            m = run_metrics(s)
+            k = rollout_index(s)
+            rows.append(
+                OptionRow(
+                    scenario=base.name,
+                    option=name,
+                    E_1s_rad=m.E_1s_rad,
+                    tilt_180_rad=m.tilt_after_turn_rad.get("180", math.nan),
+                    rollout_roll_error_deg=math.degrees(float(s.roll_error_rad[k]))
+                    if k is not None
+                    else math.nan,
+                )
+            )
+    return rows
