@@ -139,6 +139,13 @@ def replay_batch(
     """
     if not params:
         raise ValueError("replay_batch needs at least one parameter set")
+    optioned = [p for p in params if p.located or p.inertial_rotation]
+    if optioned:
+        raise ValueError(
+            "replay_batch models the paper's instrument only (at the CG, heading rate only): "
+            f"got a set with position_m={optioned[0].position_m} inertial_rotation={optioned[0].inertial_rotation}; "
+            "replay it with replay.run_instrument"
+        )
     fmin = {p.min_specific_force_m_s2 for p in params}
     if len(fmin) != 1:
         raise ValueError("replay_batch: all sets must share min_specific_force_m_s2")
@@ -309,7 +316,7 @@ def batch_loop(
                 w0, ax0, ay0 = w1, ax1, ay1
             if k > 0:
                 x, y, z, ax_, ay_ = integrate(
-                    x, y, z, ax_, ay_, dt_s, w0, ax0, ay0, w1, ax1, ay1, e, eps_i, alpha_i
+                    x, y, z, ax_, ay_, dt_s, w0, ax0, ay0, w1, ax1, ay1, e, eps_i, alpha_i, 0.0, 0.0
                 )
             w0, ax0, ay0, prev_erect = w1, ax1, ay1, e
             c_phi, s_phi, c_th, s_th = cphi[k], sphi[k], cth[k], sth[k]

@@ -3,11 +3,12 @@
 :class:`CompiledGyroHorizon` has :class:`~horizon_plugin.instrument.GyroHorizon`'s constructor,
 ``step``, ``reset``, ``spin_axis``, ``tumbled`` and ``params``, and steps on
 :func:`horizon_plugin.kernel.step_state`; :func:`make_instrument` returns it, or the reference
-when numba is not installed or ``HORIZON_PURE_PYTHON=1`` is set, or when an option the kernel
-lacks is on (the *inertial rotation* option, ``HorizonParams.inertial_rotation``: the kernel's
-frame turns with the heading rate only). The *location* option is an input transform
+when numba is not installed or ``HORIZON_PURE_PYTHON=1`` is set, . The options of issue 16
+run on the compiled step too: *location* is an input transform
 (:func:`horizon_plugin.mounting.specific_force_at`), applied here before the compiled step exactly
-as the reference applies it before its own.
+as the reference applies it before its own; *inertial rotation* corrects the heading rate and
+hands the frame's horizontal rotation (:func:`horizon_plugin.mounting.frame_rate`) to the
+kernel's rate, as the reference does.
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ from .kernel import (
     params_array,
     step_state,
 )
-from .mounting import located_inputs, specific_force_at
+from .mounting import frame_rate, located_inputs, specific_force_at
 
 __all__ = ["CompiledGyroHorizon", "make_instrument"]
 
@@ -61,11 +62,6 @@ class CompiledGyroHorizon:
         spin_axis: tuple[float, float, float] = (0.0, 0.0, 1.0),
     ) -> None:
         self.params = params if params is not None else HorizonParams()
-        if self.params.inertial_rotation:
-            raise ValueError(
-                "HorizonParams.inertial_rotation: the compiled step lacks this option; "
-                "use make_instrument (it returns the pure-Python reference)"
-            )
         self._p = params_array(self.params)
         self._prev_rates: tuple[float, float, float] | None = None
         # the reference's validation and normalization of the spin axis
@@ -126,7 +122,7 @@ class CompiledGyroHorizon:
             Body rates and angular accelerations, read only with the location option
             (:meth:`GyroHorizon.step`).
         heading_rad, ground_speed_m_s, altitude_m
-            Unused here (the inertial-rotation option runs on the reference).
+            Heading, speed over the ground and height, inertial-rotation option only.
 
         Raises
         ------
@@ -135,6 +131,14 @@ class CompiledGyroHorizon:
             message, and the state is left as it was.
         """
         rates = None
+        hx = hy = 0.0
+        if self.params.inertial_rotation:
+            motion = (heading_rad, ground_speed_m_s, altitude_m)
+            if not all(math.isfinite(v) for v in motion):
+                raise ValueError(f"instrument input (heading_rad, ground_speed_m_s, altitude_m) = {motion!r}")
+            fr, ff, fu = frame_rate(self.params.latitude_rad, *motion)
+            hx, hy = -fr, -ff
+            turn_rate_rad_s = turn_rate_rad_s - fu
         if self.params.located and all(
             math.isfinite(v)
             for v in (dt_s, specific_force_x_m_s2, specific_force_y_m_s2, specific_force_z_m_s2)
@@ -156,6 +160,8 @@ class CompiledGyroHorizon:
             specific_force_z_m_s2,
             roll_rad,
             pitch_rad,
+            hx,
+            hy,
         )
         if r[0] != 0.0:
             raise ValueError(
@@ -191,8 +197,7 @@ def make_instrument(
 ) -> GyroHorizon | CompiledGyroHorizon:
     """The fastest available gyro horizon: compiled, or the pure-Python reference.
 
-    The reference is returned when numba is not installed, ``HORIZON_PURE_PYTHON=1`` is set, or
-    an option the compiled step lacks is on (``params.inertial_rotation``).
+    The reference is returned when numba is not installed or ``HORIZON_PURE_PYTHON=1`` is set.
 
     Parameters
     ----------
@@ -201,6 +206,6 @@ def make_instrument(
     spin_axis
         Initial spin axis (right, forward, up) in the heading frame.
     """
-    if COMPILED and not (params is not None and params.inertial_rotation):
+    if COMPILED:
         return CompiledGyroHorizon(params, spin_axis)
     return GyroHorizon(params, spin_axis)

@@ -284,9 +284,10 @@ class GyroHorizon:
             rx = ry = 0.0
         ox = -ry
         oy = rx
-        if self._inertial:
-            ox += self._oh[0]
-            oy += self._oh[1]
+        hx, hy = self._oh
+        if hx != 0.0 or hy != 0.0:  # the inertial-rotation option's horizontal frame rate
+            ox += hx
+            oy += hy
         return (oy * sz - w * sy, w * sx - ox * sz, ox * sy - oy * sx)
 
     def _rk4(

@@ -153,8 +153,11 @@ def _rate(
     erect: bool,
     eps_per_s: float,
     alpha_rad: float,
+    hx_rad_s: float,
+    hy_rad_s: float,
 ) -> tuple[float, float, float]:
-    """ds/dt = Omega x s with Omega = (-r_y, r_x, w); ``tx_rad, ty_rad`` are atan2(sx, sz), atan2(sy, sz)."""
+    """ds/dt = Omega x s with Omega = (-r_y + h_x, r_x + h_y, w); ``tx_rad, ty_rad`` are atan2(sx, sz),
+    atan2(sy, sz); ``(h_x, h_y)`` the frame's horizontal rotation (the inertial-rotation option, else 0)."""
     if erect:
         ex = ax_rad - tx_rad
         ey = ay_rad - ty_rad
@@ -169,6 +172,9 @@ def _rate(
         ry = 0.0
     ox = -ry
     oy = rx
+    if hx_rad_s != 0.0 or hy_rad_s != 0.0:
+        ox += hx_rad_s
+        oy += hy_rad_s
     return (oy * sz - w_rad_s * sy, w_rad_s * sx - ox * sz, ox * sy - oy * sx)
 
 
@@ -189,6 +195,8 @@ def _rk4(
     erect: bool,
     eps_per_s: float,
     alpha_rad: float,
+    hx_rad_s: float,
+    hy_rad_s: float,
 ) -> tuple[float, float, float]:
     """One RK4 step of ``h_s`` from ``s`` (whose angles ``tx_rad, ty_rad`` are given), inputs linear."""
     wm = 0.5 * (w0_rad_s + w1_rad_s)
@@ -196,7 +204,21 @@ def _rk4(
     aym = ay0_rad + 0.5 * _wrap(ay1_rad - ay0_rad)
     axe = ax0_rad + _wrap(ax1_rad - ax0_rad)
     aye = ay0_rad + _wrap(ay1_rad - ay0_rad)
-    k1x, k1y, k1z = _rate(sx, sy, sz, tx_rad, ty_rad, w0_rad_s, ax0_rad, ay0_rad, erect, eps_per_s, alpha_rad)
+    k1x, k1y, k1z = _rate(
+        sx,
+        sy,
+        sz,
+        tx_rad,
+        ty_rad,
+        w0_rad_s,
+        ax0_rad,
+        ay0_rad,
+        erect,
+        eps_per_s,
+        alpha_rad,
+        hx_rad_s,
+        hy_rad_s,
+    )
     hh = 0.5 * h_s
     x = sx + hh * k1x
     y = sy + hh * k1y
@@ -206,21 +228,23 @@ def _rk4(
         ty = math.atan2(y, z)
     else:
         tx = ty = 0.0
-    k2x, k2y, k2z = _rate(x, y, z, tx, ty, wm, axm, aym, erect, eps_per_s, alpha_rad)
+    k2x, k2y, k2z = _rate(x, y, z, tx, ty, wm, axm, aym, erect, eps_per_s, alpha_rad, hx_rad_s, hy_rad_s)
     x = sx + hh * k2x
     y = sy + hh * k2y
     z = sz + hh * k2z
     if erect:
         tx = math.atan2(x, z)
         ty = math.atan2(y, z)
-    k3x, k3y, k3z = _rate(x, y, z, tx, ty, wm, axm, aym, erect, eps_per_s, alpha_rad)
+    k3x, k3y, k3z = _rate(x, y, z, tx, ty, wm, axm, aym, erect, eps_per_s, alpha_rad, hx_rad_s, hy_rad_s)
     x = sx + h_s * k3x
     y = sy + h_s * k3y
     z = sz + h_s * k3z
     if erect:
         tx = math.atan2(x, z)
         ty = math.atan2(y, z)
-    k4x, k4y, k4z = _rate(x, y, z, tx, ty, w1_rad_s, axe, aye, erect, eps_per_s, alpha_rad)
+    k4x, k4y, k4z = _rate(
+        x, y, z, tx, ty, w1_rad_s, axe, aye, erect, eps_per_s, alpha_rad, hx_rad_s, hy_rad_s
+    )
     h6 = h_s / 6.0
     nx = sx + h6 * (k1x + 2.0 * (k2x + k3x) + k4x)
     ny = sy + h6 * (k1y + 2.0 * (k2y + k3y) + k4y)
@@ -246,6 +270,8 @@ def integrate(
     erect: bool,
     eps_per_s: float,
     alpha_rad: float,
+    hx_rad_s: float,
+    hy_rad_s: float,
 ) -> tuple[float, float, float, float, float]:
     """RK4 over the step (``h_s > 0``), split where a vane port's saturation switches.
 
@@ -255,7 +281,7 @@ def integrate(
     """
     nx, ny, nz = _rk4(
         sx, sy, sz, tx_rad, ty_rad, h_s, w0_rad_s, ax0_rad, ay0_rad, w1_rad_s, ax1_rad, ay1_rad, erect,
-        eps_per_s, alpha_rad,
+        eps_per_s, alpha_rad, hx_rad_s, hy_rad_s,
     )  # fmt: skip
     ntx = math.atan2(nx, nz)
     nty = math.atan2(ny, nz)
@@ -275,11 +301,11 @@ def integrate(
             ayf = ay0_rad + frac * _wrap(ay1_rad - ay0_rad)
             mx, my, mz = _rk4(
                 sx, sy, sz, tx_rad, ty_rad, frac * h_s, w0_rad_s, ax0_rad, ay0_rad, wf, axf, ayf, erect,
-                eps_per_s, alpha_rad,
+                eps_per_s, alpha_rad, hx_rad_s, hy_rad_s,
             )  # fmt: skip
             nx, ny, nz = _rk4(
                 mx, my, mz, math.atan2(mx, mz), math.atan2(my, mz), (1.0 - frac) * h_s, wf, axf, ayf,
-                w1_rad_s, ax1_rad, ay1_rad, erect, eps_per_s, alpha_rad,
+                w1_rad_s, ax1_rad, ay1_rad, erect, eps_per_s, alpha_rad, hx_rad_s, hy_rad_s,
             )  # fmt: skip
             ntx = math.atan2(nx, nz)
             nty = math.atan2(ny, nz)
@@ -385,6 +411,8 @@ def _advance(
     alpha_rad: float,
     pitch_limit_rad: float,
     roll_limit_rad: float,
+    hx_rad_s: float,
+    hy_rad_s: float,
 ) -> tuple[float, float, float, float, float, bool, float, float, bool, bool]:
     """The whole step after its inputs: :func:`_integrate`, :func:`_stops`, :func:`_latch`.
 
@@ -394,7 +422,7 @@ def _advance(
     if h_s > 0.0:
         sx, sy, sz, tx_rad, ty_rad = integrate(
             sx, sy, sz, tx_rad, ty_rad, h_s, w0_rad_s, ax0_rad, ay0_rad, w1_rad_s, ax1_rad, ay1_rad, erect,
-            eps_per_s, alpha_rad,
+            eps_per_s, alpha_rad, hx_rad_s, hy_rad_s,
         )  # fmt: skip
     sx, sy, sz, tx_rad, ty_rad, hit_stop, ind_roll, ind_pitch = stops(
         sx, sy, sz, tx_rad, ty_rad, cphi, sphi, cth, sth, pitch_limit_rad, roll_limit_rad
@@ -407,7 +435,8 @@ def _advance(
 
 
 @jit(
-    "UniTuple(float64, 14)(float64[::1], float64[::1], float64, float64, float64, float64, float64, float64, float64)"
+    "UniTuple(float64, 14)(float64[::1], float64[::1], float64, float64, float64, float64, float64, float64, float64,"
+    " float64, float64)"
 )
 def step_state(
     state: np.ndarray,
@@ -419,8 +448,14 @@ def step_state(
     specific_force_z_m_s2: float,
     roll_rad: float,
     pitch_rad: float,
+    hx_rad_s: float,
+    hy_rad_s: float,
 ) -> tuple[float, ...]:
     """One :meth:`GyroHorizon.step` on a state array (see :data:`STATE_SIZE`), updated in place.
+
+    ``hx_rad_s, hy_rad_s`` are the frame's horizontal rotation of the inertial-rotation option
+    (``-w_f`` right and forward, held over the step; 0 for the paper's frame), the heading rate
+    already corrected by the caller for the frame's vertical rotation.
 
     Returns
     -------
@@ -471,7 +506,7 @@ def step_state(
     sx, sy, sz, tx, ty, tumbled, ind_roll, ind_pitch, x_sat, y_sat = _advance(
         state[S_X], state[S_Y], state[S_Z], state[T_X], state[T_Y], state[TUMBLED] != 0.0, dt_s,
         w0, ax0, ay0, turn_rate_rad_s, av_x, av_y, erect, cphi, sphi, cth, sth,
-        params[P_EPS], params[P_ALPHA], params[P_PLIM], params[P_RLIM],
+        params[P_EPS], params[P_ALPHA], params[P_PLIM], params[P_RLIM], hx_rad_s, hy_rad_s,
     )  # fmt: skip
     state[S_X] = sx
     state[S_Y] = sy

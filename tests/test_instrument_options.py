@@ -106,13 +106,13 @@ def test_location_changes_the_roll_in_and_replay_reproduces_it(tmp_path):
     assert r.params == p and r.max_abs_diff_rad == 0.0
 
 
-def test_earth_rate_at_a_latitude():
+@pytest.mark.parametrize("cls", [GyroHorizon, CompiledGyroHorizon])
+def test_earth_rate_at_a_latitude(cls):
     # at rest, heading north, no erection: the frame turns with the Earth, W (cos L north, sin L up);
     # the spin axis stays in inertial space, so its tilt from the local vertical obeys Rodrigues with
     # n_z = sin L, and starts growing at W cos L (7.292e-5 cos L rad/s, horizontal)
     lat = math.radians(35.7)
-    gh = make_instrument(HorizonParams(eps_per_s=0.0, inertial_rotation=True, latitude_rad=lat))
-    assert isinstance(gh, GyroHorizon)  # the kernel lacks the option: the reference
+    gh = cls(HorizonParams(eps_per_s=0.0, inertial_rotation=True, latitude_rad=lat))
     dt, n = 0.5, 4000
     out = gh.step(0.0, 0.0, 0.0, 0.0, -G, 0.0, 0.0)
     for k in range(1, n + 1):
@@ -135,8 +135,29 @@ def test_transport_rate_flying_north_on_the_equator():
     assert up == pytest.approx(0.0, abs=1e-20)
 
 
-def test_compiled_step_refuses_the_option_it_lacks():
-    with pytest.raises(ValueError, match="inertial_rotation"):
-        CompiledGyroHorizon(HorizonParams(inertial_rotation=True))
+def test_compiled_equals_reference_with_inertial_rotation_and_location():
+    # both options at once over a 25 deg roll-in and a minute of turn: equal to 1e-12 rad
+    params = HorizonParams(position_m=A5M4_PANEL_M, inertial_rotation=True, latitude_rad=math.radians(35.68))
+    spec = RampSpec(c_rad_s2=0.05, case="b", bank_deg=25.0, duration_s=60.0)
+    ref, fast = GyroHorizon(params), make_instrument(params)
     if COMPILED:
-        assert isinstance(make_instrument(HorizonParams(position_m=A5M4_PANEL_M)), CompiledGyroHorizon)
+        assert isinstance(fast, CompiledGyroHorizon)
+    worst = 0.0
+    for k, s in enumerate(samples(spec)):
+        a = step_instrument(ref, k, spec.dt_s, s)
+        b = step_instrument(fast, k, spec.dt_s, s)
+        worst = max(worst, *(abs(x - y) for x, y in zip(a[:8], b[:8])))
+        assert a.regime == b.regime
+    assert worst <= 1e-12, worst
+    # and the option moves the result (it is not a no-op)
+    off = GyroHorizon(HorizonParams(position_m=A5M4_PANEL_M))
+    for k, s in enumerate(samples(spec)):
+        c = step_instrument(off, k, spec.dt_s, s)
+    assert abs(c.tilt_rad - a.tilt_rad) > 1e-5
+
+
+def test_batch_replay_refuses_the_options():
+    from horizon_plugin.batch import replay_batch
+
+    with pytest.raises(ValueError, match="paper's instrument only"):
+        replay_batch(None, [HorizonParams(inertial_rotation=True)])  # type: ignore[arg-type]
