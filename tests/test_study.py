@@ -208,3 +208,23 @@ def test_study_report_has_the_limit_cycle_section(short_study):
     assert "## The limit cycle of the steady turn" in text
     assert "the orbit has settled on the limit cycle" in text
     assert "does not decay" not in text
+
+
+def test_study_reports_the_instrument_options(short_study):
+    # issue 16: each 25 deg flight replayed with each option beside the paper's instrument; the
+    # numbers in the table are the rows', and the replay with the panel position is the study's own
+    from horizon_plugin.effects import OPTION_SETS, PAPER_INSTRUMENT, option_effects
+
+    rows = list(csv.DictReader(open(short_study / "options.csv")))
+    assert {r["scenario"] for r in rows} == {"entry", "turn_360_25deg"}
+    assert {r["option"] for r in rows} == set(OPTION_SETS)
+    by = {(r["scenario"], r["option"]): r for r in rows}
+    panel = "location: the A5M4's panel (estimate)"
+    assert float(by["entry", panel]["E_1s_rad"]) > float(by["entry", PAPER_INSTRUMENT]["E_1s_rad"])
+    again = {r.option: r for r in option_effects([short_study / "logs" / "entry.mcap"])}
+    assert again[panel].E_1s_rad == float(by["entry", panel]["E_1s_rad"])
+    text = (short_study / "report.md").read_text()
+    assert "## The instrument as it sits and spins" in text
+    assert f"| entry | {panel} | {again[panel].E_1s_rad * 1e3:.3f} |" in text
+    roll_out = float(by["turn_360_25deg", PAPER_INSTRUMENT]["rollout_roll_error_deg"])
+    assert math.isfinite(roll_out)
