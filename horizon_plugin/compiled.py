@@ -17,9 +17,10 @@ import math
 
 import numpy as np
 
-from .instrument import REGIMES, GyroHorizon, HorizonOutput, HorizonParams, bad_input_message
+from .instrument import REGIMES, GyroHorizon, HorizonOutput, HorizonParams, bad_input_message, rotor_state
 from .kernel import (
     COMPILED,
+    P_EPS,
     S_X,
     S_Y,
     S_Z,
@@ -54,7 +55,7 @@ class CompiledGyroHorizon:
     :func:`make_instrument` to get the reference there instead.
     """
 
-    __slots__ = ("_p", "_prev_rates", "_state", "params")
+    __slots__ = ("_n", "_p", "_prev_rates", "_state", "params")
 
     def __init__(
         self,
@@ -64,6 +65,7 @@ class CompiledGyroHorizon:
         self.params = params if params is not None else HorizonParams()
         self._p = params_array(self.params)
         self._prev_rates: tuple[float, float, float] | None = None
+        self._n = self.params.initial_rotor_speed_frac
         # the reference's validation and normalization of the spin axis
         sx, sy, sz = GyroHorizon(self.params, spin_axis).spin_axis
         self._state = np.zeros(STATE_SIZE, dtype=np.float64)
@@ -86,9 +88,16 @@ class CompiledGyroHorizon:
     def tumbled(self, value: bool) -> None:
         self._state[TUMBLED] = 1.0 if value else 0.0
 
+    @property
+    def rotor_speed_frac(self) -> float:
+        """The rotor's speed, fraction of full (always 1 without the rotor option)."""
+        return self._n if self.params.rotor_model else 1.0
+
     def reset(self, spin_axis: tuple[float, float, float] = (0.0, 0.0, 1.0)) -> None:
-        """Cage and release the gyro: set the spin axis and clear ``tumbled``."""
+        """Cage and release the gyro: set the spin axis and clear ``tumbled`` (at any rotor speed)."""
+        n = self._n
         self.__init__(self.params, spin_axis)  # type: ignore[misc]
+        self._n = n
 
     def step(
         self,
@@ -104,6 +113,7 @@ class CompiledGyroHorizon:
         heading_rad: float = 0.0,
         ground_speed_m_s: float = 0.0,
         altitude_m: float = 0.0,
+        suction_inhg: float | None = None,
     ) -> HorizonOutput:
         """Advance the gyro by ``dt_s`` and return what it indicates (:meth:`GyroHorizon.step`).
 
@@ -123,6 +133,8 @@ class CompiledGyroHorizon:
             (:meth:`GyroHorizon.step`).
         heading_rad, ground_speed_m_s, altitude_m
             Heading, speed over the ground and height, inertial-rotation option only.
+        suction_inhg
+            The suction, inHg, rotor option only.
 
         Raises
         ------
@@ -132,6 +144,11 @@ class CompiledGyroHorizon:
         """
         rates = None
         hx = hy = 0.0
+        n1 = self._n
+        slow = False
+        if self.params.rotor_model and math.isfinite(dt_s) and dt_s >= 0.0:
+            eps, n1, slow = rotor_state(self.params, self._n, dt_s, suction_inhg)
+            self._p[P_EPS] = eps
         if self.params.inertial_rotation:
             motion = (heading_rad, ground_speed_m_s, altitude_m)
             if not all(math.isfinite(v) for v in motion):
@@ -177,6 +194,9 @@ class CompiledGyroHorizon:
             )
         if rates is not None:
             self._prev_rates = rates
+        self._n = n1
+        if slow:
+            self._state[TUMBLED] = 1.0
         return HorizonOutput(
             r[1],
             r[2],
@@ -187,7 +207,7 @@ class CompiledGyroHorizon:
             r[7],
             r[8],
             REGIMES[int(r[9])],
-            r[10] != 0.0,
+            r[10] != 0.0 or slow,
             (r[11], r[12], r[13]),
         )
 

@@ -36,6 +36,9 @@ OPTION_SETS: dict[str, HorizonParams] = {
     "inertial rotation (Earth + transport rate, 35.68 N)": HorizonParams(
         inertial_rotation=True, latitude_rad=FLIGHT_LATITUDE_RAD
     ),
+    "rotor still spinning up (80 % of full speed at the start)": HorizonParams(
+        rotor_model=True, initial_rotor_speed_frac=0.8
+    ),
 }
 
 

@@ -38,7 +38,7 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-from .mounting import frame_rate, located_inputs, specific_force_at
+from .mounting import frame_rate, located_inputs, rotor_erection, rotor_speed, specific_force_at
 from .params import HorizonParams
 
 __all__ = [
@@ -50,6 +50,7 @@ __all__ = [
     "bad_input_message",
     "indicated_attitude",
     "regime_name",
+    "rotor_state",
 ]
 
 TWO_PI = 2.0 * math.pi
@@ -221,12 +222,15 @@ class GyroHorizon:
         "_fmin",
         "_g",
         "_inertial",
+        "_n",
         "_oh",
         "_plim",
         "_prev",
         "_prev_rates",
         "_rlim",
+        "_rotor",
         "_s",
+        "_slow",
         "params",
         "tumbled",
     )
@@ -243,6 +247,9 @@ class GyroHorizon:
         self._plim = self.params.pitch_limit_rad
         self._rlim = self.params.roll_limit_rad
         self._inertial = self.params.inertial_rotation
+        self._rotor = self.params.rotor_model
+        self._n = self.params.initial_rotor_speed_frac  # the rotor's speed, fraction of full (rotor option)
+        self._slow = False
         self._oh = (0.0, 0.0)  # the frame's horizontal rotation (Omega_x, Omega_y), inertial option
         self._prev_rates: tuple[float, float, float] | None = None
         sx, sy, sz = (float(v) for v in spin_axis)
@@ -260,9 +267,16 @@ class GyroHorizon:
         """The spin axis (right, forward, up) in the heading frame, unit."""
         return self._s
 
+    @property
+    def rotor_speed_frac(self) -> float:
+        """The rotor's speed, fraction of full (always 1 without the rotor option)."""
+        return self._n if self._rotor else 1.0
+
     def reset(self, spin_axis: tuple[float, float, float] = (0.0, 0.0, 1.0)) -> None:
-        """Cage and release the gyro: set the spin axis and clear ``tumbled``."""
+        """Cage and release the gyro: set the spin axis and clear ``tumbled`` (at any rotor speed)."""
+        n = self._n
         self.__init__(self.params, spin_axis)  # type: ignore[misc]
+        self._n = n
 
     # -- the equations -------------------------------------------------
     def _rate(
@@ -335,8 +349,11 @@ class GyroHorizon:
         rates: tuple[float, float, float] | None,
         accel: tuple[float, float, float] | None,
         motion: tuple[float, float, float],
+        suction_inhg: float | None = None,
     ) -> tuple[tuple[float, float, float], float]:
-        """The options' input transforms: the specific force at the instrument, the frame's rate."""
+        """The options' input transforms: the specific force at the instrument, the frame's rate, the rotor."""
+        if self._rotor:
+            self._eps, self._n, self._slow = rotor_state(self.params, self._n, dt_s, suction_inhg)
         if self.params.located:
             rates, accel = located_inputs(self._prev_rates, dt_s, rates, accel)
             self._prev_rates = rates
@@ -364,6 +381,7 @@ class GyroHorizon:
         heading_rad: float = 0.0,
         ground_speed_m_s: float = 0.0,
         altitude_m: float = 0.0,
+        suction_inhg: float | None = None,
     ) -> HorizonOutput:
         """Advance the gyro by ``dt_s`` and return what it indicates.
 
@@ -389,6 +407,9 @@ class GyroHorizon:
         heading_rad, ground_speed_m_s, altitude_m
             True heading, speed over the ground and height, read only with the *inertial
             rotation* option (the transport rate).
+        suction_inhg
+            The air supply's suction, inHg, read only with the *rotor* option (``None``:
+            ``params.suction_inhg``).
 
         Raises
         ------
@@ -418,7 +439,7 @@ class GyroHorizon:
                     pitch_rad,
                 )
             )
-        if self.params.located or self._inertial:
+        if self.params.located or self._inertial or self._rotor:
             (specific_force_x_m_s2, specific_force_y_m_s2, specific_force_z_m_s2), turn_rate_rad_s = (
                 self._options(
                     dt_s,
@@ -427,6 +448,7 @@ class GyroHorizon:
                     body_rates_rad_s,
                     body_accel_rad_s2,
                     (heading_rad, ground_speed_m_s, altitude_m),
+                    suction_inhg,
                 )
             )
         ax_c, ay_c, az_c, fn = apparent_vertical(
@@ -488,6 +510,8 @@ class GyroHorizon:
         else:
             self._g = None
             x_sat = y_sat = False
+        if self._slow:  # the rotor too slow to hold a vertical: the indication is not to be trusted
+            self.tumbled = True
         roll_err = ind_roll - roll_rad
         if not -math.pi <= roll_err < math.pi:
             roll_err = _wrap(roll_err)
@@ -515,6 +539,38 @@ _INPUT_FIELDS = (
     "roll_rad",
     "pitch_rad",
 )
+
+
+def rotor_state(
+    params: HorizonParams, speed_frac: float, dt_s: float, suction_inhg: float | None
+) -> tuple[float, float, bool]:
+    """The rotor option's step (shared with the compiled step's wrapper): erection, speed, too slow.
+
+    Parameters
+    ----------
+    params
+        The instrument's parameters.
+    speed_frac
+        The rotor's speed at the step's start, fraction of full.
+    dt_s
+        The step, s.
+    suction_inhg
+        The step's suction, inHg (``None``: ``params.suction_inhg``).
+
+    Returns
+    -------
+    eps_per_s, speed_frac, slow
+        The erection constant over the step, the speed at its end, and whether the rotor is
+        below ``params.min_rotor_speed_frac``.
+    """
+    s = params.suction_inhg if suction_inhg is None else float(suction_inhg)
+    if not (math.isfinite(s) and s >= 0.0):
+        raise ValueError(f"instrument input suction_inhg = {suction_inhg!r}: expected a finite number >= 0")
+    ratio = s / params.normal_suction_inhg
+    if dt_s > 0.0:
+        speed_frac = rotor_speed(speed_frac, ratio, dt_s, params.spin_up_time_s, params.run_down_time_s)
+    eps = rotor_erection(params.eps_per_s, ratio, speed_frac, params.min_rotor_speed_frac)
+    return eps, speed_frac, speed_frac < params.min_rotor_speed_frac
 
 
 def bad_input_message(*values: float) -> str:

@@ -27,6 +27,8 @@ __all__ = [
     "WGS84_E2",
     "frame_rate",
     "located_inputs",
+    "rotor_erection",
+    "rotor_speed",
     "specific_force_at",
 ]
 
@@ -164,3 +166,59 @@ def located_inputs(
     else:
         a = ((w[0] - prev_rates[0]) / dt_s, (w[1] - prev_rates[1]) / dt_s, (w[2] - prev_rates[2]) / dt_s)
     return w, a
+
+
+def rotor_speed(speed_frac: float, suction_ratio: float, dt_s: float, up_s: float, down_s: float) -> float:
+    """The rotor's speed after ``dt_s``: first order toward the suction's steady speed.
+
+    The air turbine's steady speed is taken proportional to the suction (``suction_ratio`` of
+    normal: full speed at normal suction); the speed approaches it with the time constant
+    ``up_s`` when rising and ``down_s`` when falling, exactly for a suction held over the step.
+
+    Parameters
+    ----------
+    speed_frac
+        The speed at the step's start, fraction of full.
+    suction_ratio
+        The suction over the normal suction.
+    dt_s
+        The step, s.
+    up_s, down_s
+        The spin-up and run-down time constants, s.
+
+    Returns
+    -------
+    float
+        The speed at the step's end, fraction of full.
+    """
+    target = suction_ratio
+    tau = up_s if target > speed_frac else down_s
+    return target + (speed_frac - target) * math.exp(-dt_s / tau)
+
+
+def rotor_erection(eps_per_s: float, suction_ratio: float, speed_frac: float, min_speed_frac: float) -> float:
+    """The erection constant for the rotor's speed and the suction: jet torque over angular momentum.
+
+    The vanes' air jets' torque is taken proportional to the suction and the rotor's angular
+    momentum to its speed, so ``eps = eps_normal * suction_ratio / speed_frac``; below
+    ``min_speed_frac`` the gyro holds no vertical and there is no erection (0).
+
+    Parameters
+    ----------
+    eps_per_s
+        The erection constant at normal suction and full speed, 1/s.
+    suction_ratio
+        The suction over the normal suction.
+    speed_frac
+        The rotor's speed, fraction of full.
+    min_speed_frac
+        The speed below which the gyro holds no vertical.
+
+    Returns
+    -------
+    float
+        The erection constant, 1/s.
+    """
+    if speed_frac < min_speed_frac:
+        return 0.0
+    return eps_per_s * suction_ratio / speed_frac

@@ -39,6 +39,21 @@ class HorizonParams:
         inertial space). False, the paper's heading-rate-only frame, by default.
     latitude_rad
         Geodetic latitude of the flight, rad (used with ``inertial_rotation``).
+    rotor_model
+        Option *rotor and air supply*: the suction sets the rotor's speed (first order, time
+        constants ``spin_up_time_s`` and ``run_down_time_s``) and the erection constant, ``eps``
+        times the suction's ratio to normal over the rotor's speed ratio; below
+        ``min_rotor_speed_frac`` the gyro holds no vertical (no erection, ``tumbled``). False
+        (the rotor always at speed) by default.
+    suction_inhg, normal_suction_inhg
+        The suction when the step is given none, and the normal suction at which the rotor runs
+        at full speed with erection ``eps_per_s``, inHg.
+    spin_up_time_s, run_down_time_s
+        The rotor speed's time constants when it rises and when it falls, s.
+    min_rotor_speed_frac
+        The rotor speed (fraction of full) below which the gyro holds no vertical.
+    initial_rotor_speed_frac
+        The rotor's speed at the start (fraction of full; 0: a cold start).
 
     Notes
     -----
@@ -56,6 +71,13 @@ class HorizonParams:
     position_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
     inertial_rotation: bool = False
     latitude_rad: float = 0.0
+    rotor_model: bool = False
+    suction_inhg: float = 4.0
+    normal_suction_inhg: float = 4.0
+    spin_up_time_s: float = 60.0
+    run_down_time_s: float = 300.0
+    min_rotor_speed_frac: float = 0.5
+    initial_rotor_speed_frac: float = 1.0
 
     def __post_init__(self) -> None:
         checks = (
@@ -77,6 +99,12 @@ class HorizonParams:
                 "a finite number >= 0 (m/s^2)",
             ),
             ("latitude_rad", self.latitude_rad, -math.pi / 2, math.pi / 2, "a latitude in [-pi/2, pi/2] rad"),
+            ("suction_inhg", self.suction_inhg, 0.0, 30.0, "a suction in [0, 30] inHg"),
+            ("normal_suction_inhg", self.normal_suction_inhg, 1e-3, 30.0, "a suction in (0, 30] inHg"),
+            ("spin_up_time_s", self.spin_up_time_s, 1e-3, 1e5, "a time constant in (0, 1e5] s"),
+            ("run_down_time_s", self.run_down_time_s, 1e-3, 1e5, "a time constant in (0, 1e5] s"),
+            ("min_rotor_speed_frac", self.min_rotor_speed_frac, 1e-3, 1.0, "a fraction in (0, 1]"),
+            ("initial_rotor_speed_frac", self.initial_rotor_speed_frac, 0.0, 2.0, "a fraction in [0, 2]"),
         )
         for name, value, lo, hi, expected in checks:
             if isinstance(value, bool) or not isinstance(value, (int, float)):
@@ -99,6 +127,8 @@ class HorizonParams:
                 f"HorizonParams.position_m: got {pos!r}, expected 3 finite numbers within 100 m "
                 "(forward, right, down from the CG)"
             )
+        if not isinstance(self.rotor_model, bool):
+            raise ValueError(f"HorizonParams.rotor_model: got {self.rotor_model!r}, expected true or false")
         if not isinstance(self.inertial_rotation, bool):
             raise ValueError(
                 f"HorizonParams.inertial_rotation: got {self.inertial_rotation!r}, expected true or false"
@@ -149,4 +179,11 @@ _OPTION_DEFAULTS: dict[str, object] = {
     "position_m": (0.0, 0.0, 0.0),
     "inertial_rotation": False,
     "latitude_rad": 0.0,
+    "rotor_model": False,
+    "suction_inhg": 4.0,
+    "normal_suction_inhg": 4.0,
+    "spin_up_time_s": 60.0,
+    "run_down_time_s": 300.0,
+    "min_rotor_speed_frac": 0.5,
+    "initial_rotor_speed_frac": 1.0,
 }

@@ -161,3 +161,70 @@ def test_batch_replay_refuses_the_options():
 
     with pytest.raises(ValueError, match="paper's instrument only"):
         replay_batch(None, [HorizonParams(inertial_rotation=True)])  # type: ignore[arg-type]
+
+
+# -- 3. rotor and air supply --------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("cls", [GyroHorizon, CompiledGyroHorizon])
+def test_rotor_spin_up_after_engine_start(cls):
+    # a cold start at normal suction: the speed is 1 - exp(-t / tau_up) (first order, exact per
+    # step), to 1e-12; the gyro holds no vertical (tumbled) until the speed passes the threshold,
+    # at t = tau_up ln 2 for a threshold of 1/2
+    p = HorizonParams(rotor_model=True, initial_rotor_speed_frac=0.0)
+    gh = cls(p)
+    dt = 0.5
+    gh.step(0.0, 0.0, 0.0, 0.0, -G, 0.0, 0.0)
+    t_on = p.spin_up_time_s * math.log(2.0)
+    for k in range(1, 241):
+        out = gh.step(dt, 0.0, 0.0, 0.0, -G, 0.0, 0.0)
+        assert out.tumbled == (k * dt < t_on - 1e-9), k * dt
+    assert gh.rotor_speed_frac == pytest.approx(1.0 - math.exp(-120.0 / p.spin_up_time_s), abs=1e-12)
+
+
+@pytest.mark.parametrize("cls", [GyroHorizon, CompiledGyroHorizon])
+def test_rotor_run_down_after_a_pump_failure(cls):
+    # full speed, then no suction: the speed decays as exp(-t / tau_down), there is no erection
+    # (no jets), and the gyro holds no vertical after tau_down ln 2; caging clears the flag at any speed
+    p = HorizonParams(rotor_model=True)
+    gh = cls(p)
+    dt = 1.0
+    gh.step(0.0, 0.0, 0.0, 0.0, -G, 0.0, 0.0, suction_inhg=0.0)
+    t_off = p.run_down_time_s * math.log(2.0)
+    for k in range(1, 301):
+        out = gh.step(dt, 0.0, 0.0, 0.0, -G, 0.0, 0.0, suction_inhg=0.0)
+        assert out.tumbled == (k * dt > t_off), k * dt
+    assert gh.rotor_speed_frac == pytest.approx(math.exp(-300.0 / p.run_down_time_s), abs=1e-12)
+    n = gh.rotor_speed_frac
+    gh.reset()
+    assert not gh.tumbled and gh.rotor_speed_frac == n
+
+
+def test_rotor_erection_is_jet_torque_over_angular_momentum():
+    from horizon_plugin.mounting import rotor_erection
+
+    eps = 1.0 / 12.0
+    assert rotor_erection(eps, 1.0, 1.0, 0.5) == eps  # normal suction, full speed: the paper's eps
+    assert rotor_erection(eps, 1.0, 0.8, 0.5) == pytest.approx(eps / 0.8, rel=1e-15)  # slow rotor: faster
+    assert rotor_erection(eps, 0.0, 0.9, 0.5) == 0.0  # no suction, no jets
+    assert rotor_erection(eps, 1.0, 0.4, 0.5) == 0.0  # too slow: no vertical held
+
+
+def test_rotor_at_normal_suction_reproduces_the_paper_and_the_kernel_equals_the_reference():
+    # at normal suction and full speed the rotor option is the paper's instrument exactly; a cold
+    # start over a roll-in differs, and the compiled step equals the reference to 1e-12 rad
+    spec = RampSpec(c_rad_s2=0.05, case="a", bank_deg=25.0, duration_s=30.0)
+    paper = GyroHorizon(HorizonParams())
+    normal = GyroHorizon(HorizonParams(rotor_model=True))
+    cold = HorizonParams(rotor_model=True, initial_rotor_speed_frac=0.6, spin_up_time_s=20.0)
+    ref, fast = GyroHorizon(cold), make_instrument(cold)
+    worst = 0.0
+    for k, s in enumerate(samples(spec)):
+        a = step_instrument(paper, k, spec.dt_s, s)
+        assert step_instrument(normal, k, spec.dt_s, s) == a
+        b = step_instrument(ref, k, spec.dt_s, s)
+        c = step_instrument(fast, k, spec.dt_s, s)
+        worst = max(worst, *(abs(x - y) for x, y in zip(b[:8], c[:8])))
+        assert b.regime == c.regime and b.tumbled == c.tumbled
+    assert worst <= 1e-12, worst
+    assert abs(b.tilt_rad - a.tilt_rad) > 1e-5
