@@ -9,7 +9,7 @@ roll error at the roll-out, the study's table of which effects matter (``report.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -17,12 +17,20 @@ from typing import Any
 import numpy as np
 
 from .instrument import HorizonParams
-from .log import read_log
-from .metrics import ANALYSIS_TOPICS, rollout_index, run_metrics, series
+from .log import iter_fdm_samples, read_log
+from .metrics import ANALYSIS_TOPICS, Series, rollout_index, run_metrics, series
 from .mounting import A5M4_EYEPOINT_M, A5M4_PANEL_M
-from .replay import run_instrument
+from .replay import instrument_outputs
+from .samples import FdmSample
 
-__all__ = ["FLIGHT_LATITUDE_RAD", "OPTION_SETS", "PAPER_INSTRUMENT", "OptionRow", "option_effects"]
+__all__ = [
+    "FLIGHT_LATITUDE_RAD",
+    "OPTION_SETS",
+    "PAPER_INSTRUMENT",
+    "OptionRow",
+    "option_effects",
+    "option_effects_of",
+]
 
 #: The shipped scenarios' latitude (``init_300kmh_2000m.xml``: 35.68 deg N, Tokyo).
 FLIGHT_LATITUDE_RAD = math.radians(35.68)
@@ -89,28 +97,51 @@ def option_effects(logs: Iterable[Path], sets: dict[str, HorizonParams] = OPTION
     rows = []
     for path in logs:
         log = read_log(path, topics=ANALYSIS_TOPICS)
-        base = series(log)
-        logged = HorizonParams.from_dict(log.run["instrument"])
-        for name, params in sets.items():
-            s = base
-            if params != logged:
-                outs = run_instrument(log, params)
-                cols = {
-                    f: np.fromiter((getattr(o, f) for o in outs), float, len(outs))
-                    for f in ("tilt_rad", "tilt_x_rad", "tilt_y_rad", "roll_error_rad", "pitch_error_rad")
-                }
-                s = replace(base, regime=np.array([o.regime for o in outs]), **cols)
-            m = run_metrics(s)
-            k = rollout_index(s)
-            rows.append(
-                OptionRow(
-                    scenario=base.name,
-                    option=name,
-                    E_1s_rad=m.E_1s_rad,
-                    tilt_180_rad=m.tilt_after_turn_rad.get("180", math.nan),
-                    rollout_roll_error_deg=math.degrees(float(s.roll_error_rad[k]))
-                    if k is not None
-                    else math.nan,
-                )
+        rows += option_effects_of(series(log), list(iter_fdm_samples(log)), sets)
+    return rows
+
+
+def option_effects_of(
+    base: Series, samples: Sequence[FdmSample], sets: dict[str, HorizonParams] = OPTION_SETS
+) -> list[OptionRow]:
+    """One flight (in memory: its series and its instrument inputs) replayed with each option set.
+
+    Parameters
+    ----------
+    base
+        The flight as flown.
+    samples
+        Its instrument inputs, one per step.
+    sets
+        Option sets by name.
+
+    Returns
+    -------
+    list of OptionRow
+        One row per set, in that order.
+    """
+    rows = []
+    logged = HorizonParams.from_dict(base.run["instrument"])
+    for name, params in sets.items():
+        s = base
+        if params != logged:
+            outs = instrument_outputs(samples, base.dt_s, params)
+            cols = {
+                f: np.fromiter((getattr(o, f) for o in outs), float, len(outs))
+                for f in ("tilt_rad", "tilt_x_rad", "tilt_y_rad", "roll_error_rad", "pitch_error_rad")
+            }
+            s = replace(base, regime=np.array([o.regime for o in outs]), **cols)
+        m = run_metrics(s)
+        k = rollout_index(s)
+        rows.append(
+            OptionRow(
+                scenario=base.name,
+                option=name,
+                E_1s_rad=m.E_1s_rad,
+                tilt_180_rad=m.tilt_after_turn_rad.get("180", math.nan),
+                rollout_roll_error_deg=math.degrees(float(s.roll_error_rad[k]))
+                if k is not None
+                else math.nan,
             )
+        )
     return rows

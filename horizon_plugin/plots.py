@@ -193,7 +193,7 @@ def comparison_figure(pair: Any, path: Path, window_s: tuple[float, float] | Non
         f"{pair.real.name}: realistic roll-in (JSBSim) vs the paper's linear ramp, {span}"
         + (" (left turn shown mirrored)" if pair.real_metrics.steady_bank_deg < 0 else "")
     )
-    return _save(plt, fig, path, margins=_GRID_MARGINS)
+    return _save(plt, fig, path, dpi=80, margins=_GRID_MARGINS)
 
 
 def scenario_figures(pair: Any, out: Path) -> list[str]:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import hashlib
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -23,6 +23,7 @@ from .log import (
     read_log,
 )
 from .runner import Collector, RollInSummary, StepSink, drive, instrument_step, summarize
+from .samples import FdmSample
 
 __all__ = ["ReplayResult", "logged_params", "params_with", "replay", "run_instrument", "sha256"]
 
@@ -134,10 +135,34 @@ def run_instrument(
     list of HorizonOutput
         One output per /fdm message.
     """
-    col = Collector(keep_all=True)
+    return instrument_outputs(iter_fdm_samples(log), log.dt_s, params, sinks)
+
+
+def instrument_outputs(
+    samples: Iterable[FdmSample], dt_s: float, params: HorizonParams, sinks: Sequence[StepSink] = ()
+) -> list[HorizonOutput]:
+    """The instrument's outputs on recorded inputs (a log's, or a flight's held in memory).
+
+    Parameters
+    ----------
+    samples
+        The inputs, one per step.
+    dt_s
+        The step, s.
+    params
+        Instrument parameters.
+    sinks
+        Further sinks of the loop (e.g. a log writer), after the collector.
+
+    Returns
+    -------
+    list of HorizonOutput
+        One output per sample.
+    """
     from .compiled import make_instrument
 
-    drive(iter_fdm_samples(log), instrument_step(make_instrument(params)), log.dt_s, [col, *sinks])
+    col = Collector(keep_all=True)
+    drive(samples, instrument_step(make_instrument(params)), dt_s, [col, *sinks])
     return col.out
 
 

@@ -22,7 +22,7 @@ import orjson
 
 from . import plots
 from .compare import Comparison, LongTurn, Pair, SensitivityRow, SummaryRow, compare_series, long_turn
-from .effects import OptionRow, option_effects
+from .effects import OptionRow, option_effects_of
 from .errors import HorizonError, UserInputError
 from .instrument import HorizonParams
 from .log import iter_fdm_samples, read_log
@@ -243,7 +243,9 @@ def _scenario_task(
         sens = sensitivity_of(flown, col.fdm)
         st = pair.steady
         opts = (
-            option_effects([log]) if st is not None and abs(abs(st.bank_deg) - OPTIONS_BANK_DEG) < 1.0 else []
+            option_effects_of(flown, col.fdm)
+            if st is not None and abs(abs(st.bank_deg) - OPTIONS_BANK_DEG) < 1.0
+            else []
         )
     except HorizonError as exc:
         return {"name": script.stem, "failure": f"analysis failed: {exc}"}
