@@ -299,10 +299,26 @@ def instrument_step(instrument: Instrument) -> InstrumentStep:
         ``step(k, dt_s, sample)``, calling :func:`step_instrument`.
     """
 
-    def step(k: int, dt_s: float, s: FdmSample) -> HorizonOutput:
-        return step_instrument(instrument, k, dt_s, s)
+    p = getattr(instrument, "params", None)
+    if p is not None and (p.located or p.inertial_rotation):
 
-    return step
+        def step(k: int, dt_s: float, s: FdmSample) -> HorizonOutput:
+            return step_instrument(instrument, k, dt_s, s)
+
+        return step
+    # no option wants the extra inputs: the plain call, decided once for the run
+    inst_step = instrument.step
+
+    def plain(k: int, dt_s: float, s: FdmSample) -> HorizonOutput:
+        f = s.specific_force_body_m_s2
+        try:
+            return inst_step(
+                0.0 if k == 0 else dt_s, s.turn_rate_rad_s, f[0], f[1], f[2], s.roll_rad, s.pitch_rad
+            )
+        except ValueError as exc:
+            raise ValueError(f"step {k} (t = {s.t_s:.6f} s): {exc}") from None
+
+    return plain
 
 
 def drive(

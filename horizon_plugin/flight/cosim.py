@@ -49,7 +49,7 @@ import numpy as np
 from .. import properties as P
 from ..errors import RunFailedError, UserInputError
 from ..instrument import HorizonOutput, HorizonParams
-from ..runner import Collector, RollInSummary, StepSink, drive, roll_in_missing, step_instrument
+from ..runner import Collector, RollInSummary, StepSink, drive, instrument_step, roll_in_missing
 from ..samples import FdmSample
 from .console import captured_output, last_jsbsim_message
 from .jsbsim_env import JSBSIM_ROOT, jsbsim
@@ -432,10 +432,7 @@ class Cosim:
             native = None
             from ..compiled import make_instrument
 
-            gh = make_instrument(self.params)
-
-            def step(k: int, dt_s: float, s: FdmSample) -> HorizonOutput:
-                return step_instrument(gh, k, dt_s, s)
+            step = instrument_step(make_instrument(self.params))
 
             sinks = [PropertyTreeSink(nodes)]
         if log is not None:
