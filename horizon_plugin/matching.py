@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
@@ -12,10 +11,10 @@ from . import paper
 from .errors import UserInputError
 from .instrument import HorizonParams
 from .metrics import Series, series_from_steps, steady_bank_rad, turn_end_s, value_at
-from .ramp import RampSpec, run_description, run_ramp, samples
+from .ramp import RampSpec, run_description, samples
 from .runner import Collector, drive, instrument_step
 
-__all__ = ["METHOD_BANK_1S", "METHOD_LSQ", "MatchedRamp", "fit_c_lsq", "fly_matched", "match", "run_matched"]
+__all__ = ["METHOD_BANK_1S", "METHOD_LSQ", "MatchedRamp", "fit_c_lsq", "fly_matched", "match"]
 
 #: The ways of choosing c.
 METHOD_BANK_1S = "bank_at_1s"
@@ -188,34 +187,3 @@ def fly_matched(
     run = {**run_description(m.spec, p), **m.description(), "matched_to": s.name}
     name = f"{s.name} ramp ({method})"
     return m, series_from_steps(name, "ramp", col.fdm, col.out, m.spec.lead_in_s, m.spec.dt_s, run)
-
-
-def run_matched(
-    s: Series,
-    out: Path,
-    method: str = METHOD_LSQ,
-    params: HorizonParams | None = None,
-) -> MatchedRamp:
-    """Fly the matched ramp of a flight through the instrument, logging it to ``out``.
-
-    The ramp ends where the flight's steady turn ends (before a roll-out).
-
-    Parameters
-    ----------
-    s
-        The flight.
-    out
-        The MCAP log to write.
-    method
-        How c is chosen (see :func:`match`).
-    params
-        Instrument parameters (default: the paper's).
-
-    Returns
-    -------
-    MatchedRamp
-        The ramp that was flown.
-    """
-    m = _matched(s, method)
-    run_ramp(m.spec, params, out, extra=dict(m.description(), matched_to=s.name))
-    return m

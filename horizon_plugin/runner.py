@@ -241,6 +241,17 @@ class Collector:
         )
 
 
+def _wants_extra_inputs(instrument: Instrument) -> bool:
+    """Whether an instrument option (location, inertial rotation) consumes the sample's extra inputs."""
+    p = getattr(instrument, "params", None)
+    return p is not None and (p.located or p.inertial_rotation)
+
+
+def _at_step(k: int, s: FdmSample, exc: ValueError) -> ValueError:
+    """The instrument's error with the step and its time added."""
+    return ValueError(f"step {k} (t = {s.t_s:.6f} s): {exc}")
+
+
 def step_instrument(instrument: Instrument, step: int, dt_s: float, s: FdmSample) -> HorizonOutput:
     """One instrument step on a sample; the first step (``step == 0``) only evaluates (dt = 0).
 
@@ -268,8 +279,7 @@ def step_instrument(instrument: Instrument, step: int, dt_s: float, s: FdmSample
     f = s.specific_force_body_m_s2
     h = 0.0 if step == 0 else dt_s
     try:
-        p = getattr(instrument, "params", None)
-        if p is not None and (p.located or p.inertial_rotation):
+        if _wants_extra_inputs(instrument):
             # the options' extra inputs: body rates (their derivative differenced over the step),
             # heading, speed and height (no wind: the true airspeed is the speed over the ground)
             return instrument.step(
@@ -287,26 +297,26 @@ def step_instrument(instrument: Instrument, step: int, dt_s: float, s: FdmSample
             )
         return instrument.step(h, s.turn_rate_rad_s, f[0], f[1], f[2], s.roll_rad, s.pitch_rad)
     except ValueError as exc:
-        raise ValueError(f"step {step} (t = {s.t_s:.6f} s): {exc}") from None
+        raise _at_step(step, s, exc) from None
 
 
 def instrument_step(instrument: Instrument) -> InstrumentStep:
     """The loop's step function for a (Python or compiled) instrument object.
 
+    Whether an option wants the sample's extra inputs is decided once here, not every step.
+
     Returns
     -------
     InstrumentStep
-        ``step(k, dt_s, sample)``, calling :func:`step_instrument`.
+        ``step(k, dt_s, sample)``: :func:`step_instrument`, or its plain call when no option
+        wants the extra inputs.
     """
-
-    p = getattr(instrument, "params", None)
-    if p is not None and (p.located or p.inertial_rotation):
+    if _wants_extra_inputs(instrument):
 
         def step(k: int, dt_s: float, s: FdmSample) -> HorizonOutput:
             return step_instrument(instrument, k, dt_s, s)
 
         return step
-    # no option wants the extra inputs: the plain call, decided once for the run
     inst_step = instrument.step
 
     def plain(k: int, dt_s: float, s: FdmSample) -> HorizonOutput:
@@ -316,7 +326,7 @@ def instrument_step(instrument: Instrument) -> InstrumentStep:
                 0.0 if k == 0 else dt_s, s.turn_rate_rad_s, f[0], f[1], f[2], s.roll_rad, s.pitch_rad
             )
         except ValueError as exc:
-            raise ValueError(f"step {k} (t = {s.t_s:.6f} s): {exc}") from None
+            raise _at_step(k, s, exc) from None
 
     return plain
 
