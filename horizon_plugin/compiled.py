@@ -21,6 +21,7 @@ from .instrument import REGIMES, GyroHorizon, HorizonOutput, HorizonParams, bad_
 from .kernel import (
     COMPILED,
     P_EPS,
+    PARAMS_SIZE,
     S_X,
     S_Y,
     S_Z,
@@ -35,7 +36,14 @@ from .kernel import (
 from .mounting import frame_rate, located_inputs, specific_force_at
 from .samples import FdmSample, option_inputs
 
-__all__ = ["CompiledGyroHorizon", "flight_loop", "flight_outputs", "make_instrument"]
+__all__ = [
+    "SCALE_OFFSET",
+    "SCALE_SIZE",
+    "CompiledGyroHorizon",
+    "flight_loop",
+    "flight_outputs",
+    "make_instrument",
+]
 
 
 class CompiledGyroHorizon:
@@ -57,7 +65,7 @@ class CompiledGyroHorizon:
     :func:`make_instrument` to get the reference there instead.
     """
 
-    __slots__ = ("_n", "_p", "_plain", "_prev_rates", "_state", "params")
+    __slots__ = ("_n", "_p", "_plain", "_prev_rates", "_state", "_ws", "params")
 
     def __init__(
         self,
@@ -65,7 +73,10 @@ class CompiledGyroHorizon:
         spin_axis: tuple[float, float, float] = (0.0, 0.0, 1.0),
     ) -> None:
         self.params = params if params is not None else HorizonParams()
-        self._p = params_array(self.params)
+        #: state, parameters and the co-simulation's input scale in one array (:attr:`workspace`)
+        self._ws = np.zeros(SCALE_OFFSET + SCALE_SIZE, dtype=np.float64)
+        self._p = self._ws[STATE_SIZE:SCALE_OFFSET]
+        self._p[:] = params_array(self.params)
         p = self.params
         #: no option that transforms the inputs (the compensating tilt and lateral-only erection act in the kernel)
         self._plain = not p.transforms_inputs
@@ -73,7 +84,7 @@ class CompiledGyroHorizon:
         self._n = self.params.initial_rotor_speed_frac
         # the reference's validation and normalization of the spin axis
         sx, sy, sz = GyroHorizon(self.params, spin_axis).spin_axis
-        self._state = np.zeros(STATE_SIZE, dtype=np.float64)
+        self._state = self._ws[:STATE_SIZE]
         self._state[S_X : S_Z + 1] = (sx, sy, sz)
         self._state[T_X] = math.atan2(sx, sz)
         self._state[T_Y] = math.atan2(sy, sz)
@@ -83,6 +94,18 @@ class CompiledGyroHorizon:
         """The spin axis (right, forward, up) in the heading frame, unit."""
         s = self._state
         return (float(s[S_X]), float(s[S_Y]), float(s[S_Z]))
+
+    @property
+    def workspace(self) -> np.ndarray:
+        """The state, the parameters and the co-simulation's input scale, one array.
+
+        The state (:data:`~horizon_plugin.kernel.STATE_SIZE`) first, updated in place by every
+        step, then the parameters (:func:`~horizon_plugin.kernel.params_array`), then
+        :data:`SCALE_SIZE` values from :data:`SCALE_OFFSET` that
+        :func:`horizon_plugin.row_step.cosim_row` reads (the co-simulation's lean loop sets
+        them); one array, so that the compiled row step takes one argument for all three.
+        """
+        return self._ws
 
     @property
     def tumbled(self) -> bool:
@@ -332,6 +355,10 @@ def make_instrument(
         return CompiledGyroHorizon(params, spin_axis)
     return GyroHorizon(params, spin_axis)
 
+
+#: Where the co-simulation's input scale starts in :attr:`CompiledGyroHorizon.workspace`, and its size.
+SCALE_OFFSET = STATE_SIZE + PARAMS_SIZE
+SCALE_SIZE = 20
 
 #: The kernel's per-step inputs in :func:`flight_loop`'s ``inputs`` rows.
 _INPUT_COLUMNS = 11  # dt, w, fx, fy, fz, roll, pitch, hx, hy, eps, slow

@@ -11,6 +11,7 @@ import numpy as np
 
 from .instrument import HorizonOutput
 from .interrupts import check as check_interrupt
+from .rows import ROW, ROW_SIZE, outputs_from_rows, samples_from_rows, step_row
 from .samples import FdmSample, option_inputs
 
 __all__ = [
@@ -192,15 +193,23 @@ def roll_in_missing(t_s: np.ndarray, roll_rad: np.ndarray, roll_in_start_s: floa
 
 
 class Collector:
-    """A sink that keeps the few columns a summary needs (and optionally everything)."""
+    """A sink that keeps the few columns a summary needs (and optionally everything).
+
+    It takes steps one at a time (:meth:`write_step`, from :func:`drive`) or a block of rows at a
+    time (:meth:`write_block`, from the co-simulation's lean loop); with ``keep_all`` the samples
+    and outputs are there either way (:attr:`fdm`, :attr:`out`, built from the rows on first use,
+    and :attr:`rows`).
+    """
 
     def __init__(self, keep_all: bool = False) -> None:
-        self.t_s: list[float] = []
-        self.roll_rad: list[float] = []
-        self.tilt_rad: list[float] = []
+        self._t_s: list[float] = []
+        self._roll_rad: list[float] = []
+        self._tilt_rad: list[float] = []
         self.keep_all = keep_all
-        self.fdm: list[FdmSample] = []
-        self.out: list[HorizonOutput] = []
+        self._fdm: list[FdmSample] = []
+        self._out: list[HorizonOutput] = []
+        self._blocks: list[np.ndarray] = []
+        self._rows: np.ndarray | None = None
 
     def write_step(self, step: int, fdm: FdmSample, out: HorizonOutput) -> None:
         """Keep the step's time, roll and tilt (and, with ``keep_all``, the sample and output).
@@ -214,12 +223,75 @@ class Collector:
         out
             The instrument's output for it.
         """
-        self.t_s.append(fdm.t_s)
-        self.roll_rad.append(fdm.roll_rad)
-        self.tilt_rad.append(out.tilt_rad)
+        self._t_s.append(fdm.t_s)
+        self._roll_rad.append(fdm.roll_rad)
+        self._tilt_rad.append(out.tilt_rad)
         if self.keep_all:
-            self.fdm.append(fdm)
-            self.out.append(out)
+            self._fdm.append(fdm)
+            self._out.append(out)
+
+    def write_block(self, first_step: int, rows: np.ndarray) -> None:
+        """Keep a block of rows (:data:`~horizon_plugin.rows.ROW_COLUMNS`): all of them with
+        ``keep_all``, else the time, roll and tilt.
+
+        Parameters
+        ----------
+        first_step
+            The block's first step (unused: blocks come in order).
+        rows
+            ``(n, ROW_SIZE)`` rows (copied: the caller reuses the buffer).
+        """
+        self._rows = None
+        self._blocks.append(np.array(rows if self.keep_all else rows[:, _SUMMARY_COLUMNS]))
+
+    def _summary_columns(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        if not self._blocks:
+            return np.asarray(self._t_s), np.asarray(self._roll_rad), np.asarray(self._tilt_rad)
+        b = np.concatenate(self._blocks)
+        if self.keep_all:
+            b = b[:, _SUMMARY_COLUMNS]
+        return b[:, 0], b[:, 1], b[:, 2]
+
+    @property
+    def t_s(self) -> np.ndarray:
+        """The steps' times, s."""
+        return self._summary_columns()[0]
+
+    @property
+    def roll_rad(self) -> np.ndarray:
+        """The steps' true roll, rad."""
+        return self._summary_columns()[1]
+
+    @property
+    def tilt_rad(self) -> np.ndarray:
+        """The steps' tilt E, rad."""
+        return self._summary_columns()[2]
+
+    @property
+    def rows(self) -> np.ndarray:
+        """Every step kept as a row (``keep_all``), ``(n, ROW_SIZE)``."""
+        if self._rows is None:
+            if self._blocks:
+                self._rows = np.concatenate(self._blocks) if self.keep_all else np.empty((0, ROW_SIZE))
+            else:
+                self._rows = np.array([step_row(f, o) for f, o in zip(self._fdm, self._out)]).reshape(
+                    -1, ROW_SIZE
+                )
+        return self._rows
+
+    @property
+    def fdm(self) -> list[FdmSample]:
+        """The samples kept (``keep_all``)."""
+        if self._blocks and self.keep_all and len(self._fdm) != len(self.rows):
+            self._fdm = samples_from_rows(self.rows)
+        return self._fdm
+
+    @property
+    def out(self) -> list[HorizonOutput]:
+        """The outputs kept (``keep_all``)."""
+        if self._blocks and self.keep_all and len(self._out) != len(self.rows):
+            self._out = outputs_from_rows(self.rows)
+        return self._out
 
     def summary(self, dt_s: float, roll_in_start_s: float) -> RollInSummary:
         """The roll-in summary of the steps collected so far.
@@ -236,9 +308,12 @@ class Collector:
         RollInSummary
             See :func:`summarize`.
         """
-        return summarize(
-            np.asarray(self.t_s), np.asarray(self.roll_rad), np.asarray(self.tilt_rad), dt_s, roll_in_start_s
-        )
+        t, roll, tilt = self._summary_columns()
+        return summarize(t, roll, tilt, dt_s, roll_in_start_s)
+
+
+#: The rows' time, roll and tilt columns, what a summary needs.
+_SUMMARY_COLUMNS = [ROW["t_s"], ROW["roll_rad"], ROW["tilt_rad"]]
 
 
 def _wants_extra_inputs(instrument: Instrument) -> bool:

@@ -49,10 +49,11 @@ import numpy as np
 from .. import properties as P
 from ..errors import RunFailedError, UserInputError
 from ..instrument import HorizonOutput, HorizonParams
-from ..runner import Collector, RollInSummary, StepSink, drive, instrument_step, roll_in_missing
+from ..runner import Collector, RollInSummary, drive, instrument_step, roll_in_missing
 from ..samples import FdmSample
 from .console import captured_output, last_jsbsim_message
 from .jsbsim_env import JSBSIM_ROOT, jsbsim
+from .lean import lean_drive
 from .scenario import (
     Scenario,
     aircraft_search_path,
@@ -278,7 +279,7 @@ class Cosim:
             except (UserInputError, RunFailedError):
                 raise
             except Exception as exc:
-                raise self._jsbsim_error(exc, "trim failed") from None
+                raise self.jsbsim_error(exc, "trim failed") from None
             fdm.set_sim_time(self.scenario.flown_from_s)
             fdm[P.AP_ARMED.name] = 1.0
             if self.native:
@@ -318,8 +319,21 @@ class Cosim:
             )
             raise RunFailedError(f"{self.scenario.path.name} on aircraft {self.aircraft}: {why}{hint}")
 
-    def _jsbsim_error(self, exc: BaseException, what: str) -> Exception:
-        """One line for a JSBSim exception: a missing property is the aircraft's (or script's) fault."""
+    def jsbsim_error(self, exc: BaseException, what: str) -> Exception:
+        """One line for a JSBSim exception: a missing property is the aircraft's (or script's) fault.
+
+        Parameters
+        ----------
+        exc
+            JSBSim's exception.
+        what
+            What failed (e.g. ``JSBSim failed at t = 1.000 s``).
+
+        Returns
+        -------
+        Exception
+            A :class:`UserInputError` for a missing property, else a :class:`RunFailedError`.
+        """
         msg = " ".join(str(exc).split())
         if "does not exist" in msg or "No property" in msg:
             return UserInputError(
@@ -396,6 +410,7 @@ class Cosim:
         log_path: str | Path | None = None,
         keep_all: bool = False,
         progress: Callable[[float], None] | None = None,
+        lean: bool = True,
     ) -> CosimResult:
         """Fly the script with the instrument coupled every step.
 
@@ -410,7 +425,10 @@ class Cosim:
         keep_all
             Keep every sample and output in the result's collector.
         progress
-            Called with the simulated time every 600 steps.
+            Called with the simulated time every 600 steps (the lean loop: every simulated second).
+        lean
+            Fly the lean loop (:mod:`~horizon_plugin.flight.lean`) where it applies (the compiled
+            instrument without input options); ``False`` flies the general per-step loop.
 
         Returns
         -------
@@ -428,24 +446,27 @@ class Cosim:
         col = Collector(keep_all=keep_all)
         run = self.run_description()
         log = LogWriter(log_path, run, self.attachments()) if log_path is not None else None
-        if self.native:
-            native = _NativeStep(self, NativeOutputs(fdm))
-            step: Callable[[int, float, FdmSample], HorizonOutput] = native
-            sinks: list[StepSink] = []
-        else:
-            native = None
-            from ..compiled import make_instrument
+        from ..compiled import CompiledGyroHorizon, make_instrument
 
-            step = instrument_step(make_instrument(self.params))
-
-            sinks = [PropertyTreeSink(nodes)]
+        instrument = None if self.native else make_instrument(self.params)
+        lean = lean and isinstance(instrument, CompiledGyroHorizon) and not self.params.transforms_inputs
+        native = _NativeStep(self, NativeOutputs(fdm)) if self.native else None
+        sinks: list[Any] = [] if self.native or lean else [PropertyTreeSink(nodes)]
         if log is not None:
             sinks.append(log)
         sinks.append(col)
         status, reason = "complete", None
         try:
             with captured_output(not self.verbose):
-                drive(self.samples(nodes, native), step, dt, sinks, progress)
+                if lean:
+                    # the common case: the compiled step without input options, no per-step objects
+                    assert isinstance(instrument, CompiledGyroHorizon)
+                    lean_drive(self, nodes, instrument, sinks, progress, full=log is not None or keep_all)
+                else:
+                    step: Callable[[int, float, FdmSample], HorizonOutput] = (
+                        native if native is not None else instrument_step(instrument)  # type: ignore[arg-type]
+                    )
+                    drive(self.samples(nodes, native), step, dt, sinks, progress)
             self._check_roll_in(col)
         except BaseException as exc:
             status = "incomplete"
@@ -503,7 +524,7 @@ class Cosim:
             return bool(self.fdm.run())
         except Exception as exc:
             dt = float(self.fdm.get_delta_t())
-            raise self._jsbsim_error(exc, f"JSBSim failed at t = {k * dt:.3f} s") from None
+            raise self.jsbsim_error(exc, f"JSBSim failed at t = {k * dt:.3f} s") from None
 
     def samples(self, nodes: StateNodes, native: _NativeStep | None = None) -> Iterator[FdmSample]:
         """The producer: frame k's state and forces as one sample per step.

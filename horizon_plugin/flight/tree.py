@@ -6,9 +6,12 @@ from __future__ import annotations
 import math
 from typing import Any, ClassVar
 
+import numpy as np
+
 from .. import properties as P
 from ..errors import RunFailedError
 from ..instrument import HorizonOutput
+from ..row_step import LITE_INPUTS, RAW_INPUTS
 from ..samples import FdmSample
 
 __all__ = ["NativeOutputs", "PropertyTreeSink", "StateNodes", "create_output_properties"]
@@ -66,6 +69,12 @@ class StateNodes:
         self._vac = (
             node(P.VACUUM_SUCTION.name).get_double_value if pm.hasNode(P.VACUUM_SUCTION.name) else None
         )
+        #: the raw getters in :data:`~horizon_plugin.row_step.RAW_INPUTS` order (JSBSim's units)
+        self.raw = (*self._state, *self._forces, self._mass, *self._controls)
+        #: the getters of :data:`~horizon_plugin.row_step.LITE_INPUTS`, in its order
+        self.lite = tuple(dict(zip(RAW_INPUTS, self.raw))[name] for name in LITE_INPUTS)
+        #: the suction's getter, ``None`` where the aircraft has no vacuum system
+        self.suction = self._vac
         self._agl = node(P.ALTITUDE_AGL.name).get_double_value
         self._terrain = node(P.TERRAIN_ELEVATION.name).get_double_value
         self.out = [node(name, True) for name in P.OUT_PROPERTIES]
@@ -103,6 +112,23 @@ class StateNodes:
             (u[0](), u[1](), u[2](), u[3]()),
             math.nan if vac is None else vac(),
         )
+
+    def scale(self, terrain_m: float) -> tuple[np.ndarray, float]:
+        """The SI factors of :attr:`raw`'s first 16 values and the ground-check altitude (``row_step.set_scale``).
+
+        Parameters
+        ----------
+        terrain_m
+            The terrain elevation read at the run's start, m.
+
+        Returns
+        -------
+        (numpy.ndarray, float)
+            The 12 state factors, the force factor three times and the mass factor; the altitude,
+            m, at or below which :meth:`below_ground` must ask JSBSim.
+        """
+        f = self._force_to_si
+        return np.array([*self._to_si, f, f, f, self._mass_to_si]), terrain_m + GROUND_CHECK_MARGIN_M
 
     def altitude_agl_m(self) -> float:
         """Height above the ground, m (JSBSim asks its ground model: ~3 us a read)."""

@@ -12,8 +12,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..instrument import REGIMES as INSTRUMENT_REGIMES
+from ..rows import ROW
 from ..samples import CONTROL_FIELDS, FDM_SCALAR_FIELDS
-from .frames import aircraft_quaternions, gyro_quaternions
+from .frames import tf_rotations
 from .mcapfile import MESSAGE_HEADER_BYTES
 from .schema import FRAME_AIRCRAFT, FRAME_GYRO, FRAME_WORLD, HORIZON_FLOAT_FIELDS
 
@@ -39,7 +41,8 @@ __all__ = [
 CDR_HEADER = b"\x00\x01\x00\x00"
 #: ``regime`` as an integer 1-4 in the binary encoding: I, II, III, IV.
 REGIMES = ("I", "II", "III", "IV")
-_REGIME_CODE = {r: i + 1 for i, r in enumerate(REGIMES)}
+#: the code of each of the instrument's regime indices (rows' ``regime_index``)
+_REGIME_CODE_OF_INDEX = np.array([REGIMES.index(r) + 1 for r in INSTRUMENT_REGIMES], dtype=np.uint8)
 
 _SEP = "=" * 80
 _VECTOR3 = f"{_SEP}\nMSG: geometry_msgs/Vector3\nfloat64 x\nfloat64 y\nfloat64 z\n"
@@ -200,17 +203,18 @@ class StepBlock:
         offs = [STEP_DTYPE.fields[name][1] for name, _ in _PARTS]
         self._offsets = np.array(offs, dtype=np.uint64)
 
-    def encode(self, steps: list[int], fdms: list, outs: list) -> tuple[np.ndarray, dict[int, np.ndarray]]:
+    def encode(self, steps: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, dict[int, np.ndarray]]:
         """The chunk's message records and message index for these steps.
+
+        The fields are written in runs: every run of fields adjacent in the records and in the
+        rows (:data:`_GROUPS`) is one array assignment, about 20 for a whole chunk.
 
         Parameters
         ----------
         steps
-            The steps' indices.
-        fdms
-            Their :class:`~horizon_plugin.samples.FdmSample` objects.
-        outs
-            Their :class:`~horizon_plugin.instrument.HorizonOutput` objects.
+            The steps' indices, growing.
+        rows
+            Their rows (:data:`~horizon_plugin.rows.ROW_COLUMNS`), ``(n, ROW_SIZE)``.
 
         Returns
         -------
@@ -220,52 +224,37 @@ class StepBlock:
         """
         n = len(steps)
         b = np.repeat(self._template, n)
+        g = b.view(_GROUPS)
         k = np.asarray(steps, dtype=np.uint64)
         t_ns = k * np.uint64(self.dt_ns)
-        seq = [k, k, 2 * k, 2 * k + np.uint64(1)]
-        for (name, _), s in zip(_PARTS, seq):
-            r = b[name]
-            r["sequence"] = s
-            r["log_time"] = t_ns
-            r["publish_time"] = t_ns
-        cols = list(zip(*fdms))
-        d = b["fdm"]["data"]
-        for i, name in enumerate(FDM_SCALAR_FIELDS[:8]):
-            d[name] = cols[i]
-        f = np.array(cols[8], dtype=np.float64).reshape(n, 3)
-        for j, a in enumerate("xyz"):
-            d[f"specific_force_body_m_s2.{a}"] = f[:, j]
-        for i, name in enumerate(FDM_SCALAR_FIELDS[8:]):
-            d[name] = cols[9 + i]
-        ctrl = cols[14]
-        has = np.array([c is not None for c in ctrl])
-        if has.any():
-            c = np.array([c if c is not None else (0.0,) * 4 for c in ctrl], dtype=np.float64)
-            for j, name in enumerate(CONTROL_FIELDS):
-                d[f"controls.{name}"] = c[:, j]
-            d["has_controls"] = has
-        d["suction_inhg"] = cols[15]
-        ocols = list(zip(*outs))
-        h = b["hor"]["data"]
-        h["t_s"] = cols[0]
-        for i, name in enumerate(HORIZON_FLOAT_FIELDS):
-            h[name] = ocols[i]
-        h["regime"] = [_REGIME_CODE[r] for r in ocols[8]]
-        h["tumbled"] = ocols[9]
-        spin = np.array(ocols[10], dtype=np.float64).reshape(n, 3)
-        for j, a in enumerate("xyz"):
-            h[f"spin_axis.{a}"] = spin[:, j]
+        times = np.repeat(t_ns[:, None], 2, axis=1)
+        for part, seq in zip(("fdm", "hor", "tf_air", "tf_gyro"), (k, k, 2 * k, 2 * k + np.uint64(1))):
+            g[f"{part}.sequence"] = seq
+            g[f"{part}.times"] = times
+        fdm = rows[:, _FDM_FLOATS]
+        has = rows[:, ROW["has_controls"]] != 0.0
+        if not has.all():
+            fdm = np.array(fdm)
+            fdm[~has, len(_FDM_FLOATS) - len(CONTROL_FIELDS) :] = 0.0
+        g["fdm.floats"] = fdm
+        g["fdm.has_controls"] = has
+        g["fdm.suction_inhg"] = rows[:, ROW["suction_inhg"]]
+        g["hor.floats"] = rows[:, _HOR_FLOATS]
+        flags = np.empty((n, 2), dtype=np.uint8)
+        flags[:, 0] = _REGIME_CODE_OF_INDEX[rows[:, ROW["regime_index"]].astype(np.int64)]
+        flags[:, 1] = rows[:, ROW["tumbled"]] != 0.0
+        g["hor.flags"] = flags
+        stamp = np.empty((n, 2), dtype=np.int32)
         sec, nsec = np.divmod(t_ns, np.uint64(1_000_000_000))
-        roll, pitch, hdg = (np.asarray(cols[i], dtype=np.float64) for i in (1, 2, 3))
-        for name, q in (
-            ("tf_air", aircraft_quaternions(roll, pitch, hdg)),
-            ("tf_gyro", gyro_quaternions(spin, hdg)),
-        ):
-            tf = b[name]["data"]
-            tf["timestamp.sec"] = sec
-            tf["timestamp.nanosec"] = nsec
-            for j, a in enumerate("xyzw"):
-                tf[f"rotation.{a}"] = q[j]
+        stamp[:, 0] = sec
+        stamp[:, 1] = nsec
+        o = ROW["spin_x"]
+        spin = rows[:, o : o + 3]
+        hdg = rows[:, ROW["heading_rad"]]
+        q = tf_rotations(rows[:, ROW["roll_rad"]], rows[:, ROW["pitch_rad"]], hdg, spin)
+        for j, name in enumerate(("tf_air", "tf_gyro")):
+            g[f"{name}.stamp"] = stamp
+            g[f"{name}.rotation"] = q[:, j]
         base = np.arange(n, dtype=np.uint64) * np.uint64(STEP_DTYPE.itemsize)
         ch_fdm, ch_hor, ch_tf = self.channels
         index = {
@@ -276,6 +265,54 @@ class StepBlock:
             ),
         }
         return b, index
+
+
+def _at(part: str, *path: str) -> int:
+    """A field's byte offset in a step's records (:data:`STEP_DTYPE`)."""
+    dt, off = STEP_DTYPE, 0
+    for name in (part, *path):
+        sub, o = dt.fields[name][:2]
+        dt, off = sub, off + o
+    return off
+
+
+def _groups() -> np.dtype:
+    """The view of a step's records that writes runs of adjacent fields at once."""
+    fields: dict[str, tuple[str | tuple[str, tuple[int]], int]] = {}
+    for part in ("fdm", "hor", "tf_air", "tf_gyro"):
+        fields[f"{part}.sequence"] = ("<u4", _at(part, "sequence"))
+        assert _at(part, "publish_time") == _at(part, "log_time") + 8
+        fields[f"{part}.times"] = (("<u8", (2,)), _at(part, "log_time"))
+    fields["fdm.floats"] = (("<f8", (len(_FDM_FLOATS),)), _at("fdm", "data", "t_s"))
+    fields["fdm.has_controls"] = ("?", _at("fdm", "data", "has_controls"))
+    fields["fdm.suction_inhg"] = ("<f8", _at("fdm", "data", "suction_inhg"))
+    fields["hor.floats"] = (("<f8", (len(_HOR_FLOATS),)), _at("hor", "data", "t_s"))
+    fields["hor.flags"] = (("u1", (2,)), _at("hor", "data", "regime"))
+    for part in ("tf_air", "tf_gyro"):
+        fields[f"{part}.stamp"] = (("<i4", (2,)), _at(part, "data", "timestamp.sec"))
+        fields[f"{part}.rotation"] = (("<f8", (4,)), _at(part, "data", "rotation.x"))
+    return np.dtype(
+        {
+            "names": list(fields),
+            "formats": [f for f, _ in fields.values()],
+            "offsets": [o for _, o in fields.values()],
+            "itemsize": STEP_DTYPE.itemsize,
+        }
+    )
+
+
+# /fdm's floats in the payload's order are the rows' first 20 columns, /horizon's are t_s, the
+# eight float fields and the spin axis; the checks keep the two layouts in step
+_FDM_PAYLOAD_FLOATS = [n for n in FDM_DTYPE.names if FDM_DTYPE.fields[n][0] == np.dtype("<f8")][:-1]
+_FDM_FLOATS = [ROW[n] for n in (*FDM_SCALAR_FIELDS[:8], *(f"specific_force_{a}_m_s2" for a in "xyz"),
+                                *FDM_SCALAR_FIELDS[8:], *(f"controls.{c}" for c in CONTROL_FIELDS))]  # fmt: skip
+_HOR_FLOATS = [ROW[n] for n in ("t_s", *HORIZON_FLOAT_FIELDS, "spin_x", "spin_y", "spin_z")]
+assert len(_FDM_PAYLOAD_FLOATS) == len(_FDM_FLOATS) and all(
+    FDM_DTYPE.fields[n][1] == FDM_DTYPE.fields["t_s"][1] + 8 * i for i, n in enumerate(_FDM_PAYLOAD_FLOATS)
+)
+assert _at("hor", "data", "tumbled") == _at("hor", "data", "regime") + 1
+assert _at("tf_air", "data", "rotation.w") == _at("tf_air", "data", "rotation.x") + 24
+_GROUPS = _groups()
 
 
 def _columns(payload: np.ndarray, skip: tuple[str, ...] = (), group: bool = True) -> dict[str, np.ndarray]:

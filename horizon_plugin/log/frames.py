@@ -8,28 +8,53 @@ from typing import Any
 
 import numpy as np
 
+from ..kernel import jit
 from .schema import FRAME_WORLD
 
 __all__ = [
     "aircraft_quaternion",
-    "aircraft_quaternions",
     "frame_transform",
     "gyro_quaternion",
-    "gyro_quaternions",
+    "tf_rotations",
 ]
 
 
+@jit()
 def _quat_mul(
-    a: tuple[float, float, float, float], b: tuple[float, float, float, float]
+    ax: float, ay: float, az: float, aw: float, bx: float, by: float, bz: float, bw: float
 ) -> tuple[float, float, float, float]:
-    ax, ay, az, aw = a
-    bx, by, bz, bw = b
     return (
         aw * bx + ax * bw + ay * bz - az * by,
         aw * by - ax * bz + ay * bw + az * bx,
         aw * bz + ax * by - ay * bx + az * bw,
         aw * bw - ax * bx - ay * by - az * bz,
     )
+
+
+@jit()
+def _aircraft_q(roll_rad: float, pitch_rad: float, heading_rad: float) -> tuple[float, float, float, float]:
+    yaw = 0.5 * math.pi - heading_rad
+    x, y, z, w = _quat_mul(0.0, 0.0, math.sin(0.5 * yaw), math.cos(0.5 * yaw),
+                           0.0, math.sin(-0.5 * pitch_rad), 0.0, math.cos(-0.5 * pitch_rad))  # fmt: skip
+    return _quat_mul(x, y, z, w, math.sin(0.5 * roll_rad), 0.0, 0.0, math.cos(0.5 * roll_rad))
+
+
+@jit()
+def _gyro_q(sx: float, sy: float, sz: float, heading_rad: float) -> tuple[float, float, float, float]:
+    # in the heading-level FLU frame the spin axis is (forward, left, up) = (sy, -sx, sz)
+    vx, vy, vz = sy, -sx, sz
+    # rotation taking z to v: axis z x v = (-vy, vx, 0), angle acos(vz)
+    s = math.hypot(vx, vy)
+    ang = math.atan2(s, vz)
+    if s > 0.0:
+        h = math.sin(0.5 * ang) / s
+        tx, ty, tz, tw = -vy * h, vx * h, 0.0, math.cos(0.5 * ang)
+    elif vz >= 0:
+        tx, ty, tz, tw = 0.0, 0.0, 0.0, 1.0
+    else:
+        tx, ty, tz, tw = 1.0, 0.0, 0.0, 0.0
+    yaw = 0.5 * math.pi - heading_rad
+    return _quat_mul(0.0, 0.0, math.sin(0.5 * yaw), math.cos(0.5 * yaw), tx, ty, tz, tw)
 
 
 def aircraft_quaternion(roll_rad: float, pitch_rad: float, heading_rad: float) -> tuple[float, ...]:
@@ -43,11 +68,7 @@ def aircraft_quaternion(roll_rad: float, pitch_rad: float, heading_rad: float) -
     roll_rad, pitch_rad, heading_rad
         The aircraft's Euler angles (right wing down, nose up, clockwise from north positive).
     """
-    yaw = 0.5 * math.pi - heading_rad
-    qz = (0.0, 0.0, math.sin(0.5 * yaw), math.cos(0.5 * yaw))
-    qy = (0.0, math.sin(-0.5 * pitch_rad), 0.0, math.cos(-0.5 * pitch_rad))
-    qx = (math.sin(0.5 * roll_rad), 0.0, 0.0, math.cos(0.5 * roll_rad))
-    return _quat_mul(_quat_mul(qz, qy), qx)
+    return tuple(_aircraft_q(float(roll_rad), float(pitch_rad), float(heading_rad)))
 
 
 def gyro_quaternion(spin_axis: tuple[float, float, float], heading_rad: float) -> tuple[float, ...]:
@@ -61,19 +82,7 @@ def gyro_quaternion(spin_axis: tuple[float, float, float], heading_rad: float) -
         The aircraft's heading (clockwise from north).
     """
     sx, sy, sz = spin_axis
-    # in the heading-level FLU frame the spin axis is (forward, left, up) = (sy, -sx, sz)
-    vx, vy, vz = sy, -sx, sz
-    # rotation taking z to v: axis z x v = (-vy, vx, 0), angle acos(vz)
-    s = math.hypot(vx, vy)
-    ang = math.atan2(s, vz)
-    if s > 0.0:
-        h = math.sin(0.5 * ang) / s
-        q_tilt = (-vy * h, vx * h, 0.0, math.cos(0.5 * ang))
-    else:
-        q_tilt = (0.0, 0.0, 0.0, 1.0) if vz >= 0 else (1.0, 0.0, 0.0, 0.0)
-    yaw = 0.5 * math.pi - heading_rad
-    qz = (0.0, 0.0, math.sin(0.5 * yaw), math.cos(0.5 * yaw))
-    return _quat_mul(qz, q_tilt)
+    return tuple(_gyro_q(float(sx), float(sy), float(sz), float(heading_rad)))
 
 
 def frame_transform(stamp: dict[str, int], child: str, q: tuple[float, ...]) -> dict[str, Any]:
@@ -97,56 +106,40 @@ def frame_transform(stamp: dict[str, int], child: str, q: tuple[float, ...]) -> 
     }
 
 
-def _quat_mul_arrays(a: tuple[np.ndarray, ...], b: tuple[np.ndarray, ...]) -> tuple[np.ndarray, ...]:
-    ax, ay, az, aw = a
-    bx, by, bz, bw = b
-    return (
-        aw * bx + ax * bw + ay * bz - az * by,
-        aw * by - ax * bz + ay * bw + az * bx,
-        aw * bz + ax * by - ay * bx + az * bw,
-        aw * bw - ax * bx - ay * by - az * bz,
-    )
+@jit()
+def _rotations(
+    roll_rad: np.ndarray, pitch_rad: np.ndarray, heading_rad: np.ndarray, spin: np.ndarray, out: np.ndarray
+) -> None:
+    for i in range(out.shape[0]):
+        out[i, 0, 0], out[i, 0, 1], out[i, 0, 2], out[i, 0, 3] = _aircraft_q(
+            roll_rad[i], pitch_rad[i], heading_rad[i]
+        )
+        out[i, 1, 0], out[i, 1, 1], out[i, 1, 2], out[i, 1, 3] = _gyro_q(spin[i, 0], spin[i, 1], spin[i, 2], heading_rad[i])  # fmt: skip
 
 
-def aircraft_quaternions(roll_rad: np.ndarray, pitch_rad: np.ndarray, heading_rad: np.ndarray) -> tuple:
-    """:func:`aircraft_quaternion` of whole arrays of steps, as four arrays (x, y, z, w).
+def tf_rotations(
+    roll_rad: np.ndarray, pitch_rad: np.ndarray, heading_rad: np.ndarray, spin_axis: np.ndarray
+) -> np.ndarray:
+    """:func:`aircraft_quaternion` and :func:`gyro_quaternion` of whole arrays of steps, in one compiled loop.
 
     Parameters
     ----------
     roll_rad, pitch_rad, heading_rad
         The aircraft's Euler angles, one per step.
-    """
-    zero = np.zeros_like(roll_rad)
-    yaw = 0.5 * math.pi - heading_rad
-    qz = (zero, zero, np.sin(0.5 * yaw), np.cos(0.5 * yaw))
-    qy = (zero, np.sin(-0.5 * pitch_rad), zero, np.cos(-0.5 * pitch_rad))
-    qx = (np.sin(0.5 * roll_rad), zero, zero, np.cos(0.5 * roll_rad))
-    return _quat_mul_arrays(_quat_mul_arrays(qz, qy), qx)
-
-
-def gyro_quaternions(spin_axis: np.ndarray, heading_rad: np.ndarray) -> tuple:
-    """:func:`gyro_quaternion` of whole arrays of steps, as four arrays (x, y, z, w).
-
-    Parameters
-    ----------
     spin_axis
         The unit spin axes, shape ``(n, 3)`` (right, forward, up).
-    heading_rad
-        The aircraft's heading, one per step.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(n, 2, 4)``: per step the aircraft's and the gyro's rotation as (x, y, z, w).
     """
-    vx, vy, vz = spin_axis[:, 1], -spin_axis[:, 0], spin_axis[:, 2]
-    s = np.hypot(vx, vy)
-    ang = np.arctan2(s, vz)
-    tilted = s > 0.0
-    h = np.where(tilted, np.sin(0.5 * ang) / np.where(tilted, s, 1.0), 0.0)
-    flip = ~tilted & (vz < 0)
-    zero = np.zeros_like(vx)
-    q_tilt = (
-        np.where(tilted, -vy * h, np.where(flip, 1.0, 0.0)),
-        vx * h,
-        zero,
-        np.where(tilted, np.cos(0.5 * ang), np.where(flip, 0.0, 1.0)),
+    out = np.empty((len(roll_rad), 2, 4))
+    _rotations(
+        np.ascontiguousarray(roll_rad, dtype=np.float64),
+        np.ascontiguousarray(pitch_rad, dtype=np.float64),
+        np.ascontiguousarray(heading_rad, dtype=np.float64),
+        np.ascontiguousarray(spin_axis, dtype=np.float64),
+        out,
     )
-    yaw = 0.5 * math.pi - heading_rad
-    qz = (zero, zero, np.sin(0.5 * yaw), np.cos(0.5 * yaw))
-    return _quat_mul_arrays(qz, q_tilt)
+    return out

@@ -26,6 +26,7 @@ from mcap.writer import CompressionType, IndexType, Writer
 from .. import __version__
 from ..errors import RunFailedError, UserInputError
 from ..instrument import HorizonOutput
+from ..rows import ROW_SIZE, outputs_from_rows, samples_from_rows, step_row
 from ..samples import FdmSample
 from . import cdr
 from .frames import aircraft_quaternion, frame_transform, gyro_quaternion
@@ -55,7 +56,7 @@ __all__ = ["DEFAULT_COMPRESSION", "ENCODINGS", "ZSTD_LEVEL", "GuardedFile", "Log
 ENCODINGS = ("cdr", "json")
 #: The chunk compression of CDR logs, and its zstd level, chosen by measurement (docs/design_notes.md).
 DEFAULT_COMPRESSION = "zstd"
-ZSTD_LEVEL = 3
+ZSTD_LEVEL = 1
 #: A message record's header: opcode, record length, channel id, sequence, log time, publish time.
 _MESSAGE_HEAD = struct.Struct("<BQHIQQ")
 
@@ -176,7 +177,8 @@ class LogWriter:
         self._guard = GuardedFile(self._fh, str(self.path) if self.path else "log stream")
         self._buf = io.BufferedWriter(self._guard, buffer_size=1 << 16)
         self._next_flush_ns = NS_PER_S
-        self._pending: list[tuple[int, FdmSample, HorizonOutput]] = []
+        self._pending: list[tuple[int, tuple[float, ...]]] = []
+        self._pending_blocks: list[tuple[np.ndarray, np.ndarray]] = []
         self._pending_raw: list[tuple[int, int, bytes, int]] = []
         if encoding == "cdr":
             self._start_cdr(attachments, compression)
@@ -228,12 +230,11 @@ class LogWriter:
 
     def _flush_cdr(self) -> None:
         """Encode the pending steps (or copied messages) as one chunk and write it."""
-        if self._pending:
-            steps, fdms, outs = zip(*self._pending)
-            self._pending = []
-            records, index = self._block.encode(list(steps), list(fdms), list(outs))
-            t0, t1 = steps[0] * self.dt_ns, steps[-1] * self.dt_ns
-            self._cw.write_chunk(memoryview(records).cast("B"), index, t0, t1)
+        if self._pending or self._pending_blocks:
+            self._pieces(np.empty(0, dtype=np.int64), np.empty((0, ROW_SIZE)))
+            blocks, self._pending_blocks = self._pending_blocks, []
+            steps = np.concatenate([b[0] for b in blocks])
+            self._write_rows(steps, np.concatenate([b[1] for b in blocks]))
         elif self._pending_raw:
             raw, self._pending_raw = self._pending_raw, []
             parts, index, pos = [], {}, 0
@@ -245,6 +246,59 @@ class LogWriter:
             arrays = {ch: np.array(v, dtype=np.uint64) for ch, v in index.items()}
             self._cw.write_chunk(b"".join(parts), arrays, raw[0][1], max(r[1] for r in raw))
         self._cw.flush()
+
+    def _write_rows(self, steps: np.ndarray, rows: np.ndarray) -> None:
+        """Encode these steps' rows as one chunk and write it."""
+        records, index = self._block.encode(steps, rows)
+        t0, t1 = int(steps[0]) * self.dt_ns, int(steps[-1]) * self.dt_ns
+        self._cw.write_chunk(memoryview(records).cast("B"), index, t0, t1)
+
+    def write_block(self, first_step: int, rows: np.ndarray) -> None:
+        """Write a block of consecutive steps' rows (the co-simulation's lean loop).
+
+        The chunks close where :meth:`write_step`'s would (after the first step at or past each
+        simulated second), so a flight logged a block at a time and a step at a time give the
+        same file.
+
+        Parameters
+        ----------
+        first_step
+            The index of the block's first step; it must follow the last step written.
+        rows
+            ``(n, ROW_SIZE)`` rows (:data:`~horizon_plugin.rows.ROW_COLUMNS`); copied.
+        """
+        n = len(rows)
+        if not n:
+            return
+        if first_step <= self._last_step:
+            raise ValueError(f"step {first_step} after step {self._last_step}: log time must grow")
+        if self.encoding != "cdr":
+            for j, (f, o) in enumerate(zip(samples_from_rows(rows), outputs_from_rows(rows))):
+                self.write_step(first_step + j, f, o)
+            return
+        steps = np.arange(first_step, first_step + n, dtype=np.int64)
+        t_ns = steps * self.dt_ns
+        j = 0
+        while j < n:
+            # the chunk closes after the first step at or past the next simulated second
+            end = j + int(np.searchsorted(t_ns[j:], self._next_flush_ns))
+            if end >= n:
+                self._pieces(steps[j:], rows[j:])
+                break
+            self._pieces(steps[j : end + 1], rows[j : end + 1])
+            self._flush_cdr()
+            self._next_flush_ns = (int(t_ns[end]) // NS_PER_S + 1) * NS_PER_S
+            j = end + 1
+        self._last_step = first_step + n - 1
+        self._last_t_s = float(rows[-1, 0])
+
+    def _pieces(self, steps: np.ndarray, rows: np.ndarray) -> None:
+        """Add rows to the pending chunk (after the steps pending one at a time)."""
+        if self._pending:
+            s, r = zip(*self._pending)
+            self._pending = []
+            self._pending_blocks.append((np.array(s, dtype=np.int64), np.array(r, dtype=np.float64)))
+        self._pending_blocks.append((steps, np.array(rows, dtype=np.float64)))
 
     def __enter__(self) -> LogWriter:
         return self
@@ -281,7 +335,7 @@ class LogWriter:
             raise ValueError(f"step {step} after step {self._last_step}: log time must grow")
         t_ns = step * self.dt_ns
         if self.encoding == "cdr":
-            self._pending.append((step, fdm, out))
+            self._pending.append((step, step_row(fdm, out)))
             self._last_step = step
             self._last_t_s = fdm.t_s
             if t_ns >= self._next_flush_ns:

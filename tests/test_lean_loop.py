@@ -1,0 +1,137 @@
+"""The co-simulation's lean loop (#15 item 2) against the general per-step loop, on real JSBSim runs.
+
+The lean loop (``flight/lean.py``, ``row_step.py``) must be a faster way of doing the same thing:
+every number it logs or keeps is the general loop's, bit for bit, and its log file is the same
+file byte for byte (the chunks close where they did). Tolerances are therefore zero.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+
+import numpy as np
+import pytest
+from helpers import SCRIPTS
+
+from horizon_plugin import flight
+from horizon_plugin.compiled import CompiledGyroHorizon
+from horizon_plugin.instrument import HorizonParams
+from horizon_plugin.kernel import COMPILED
+from horizon_plugin.log import read_log
+from horizon_plugin.log.writer import LogWriter
+from horizon_plugin.row_step import cosim_row, set_scale
+from horizon_plugin.rows import ROW, ROW_SIZE, outputs_from_rows, samples_from_rows, step_row
+from horizon_plugin.runner import Collector
+
+pytestmark = pytest.mark.skipif(not COMPILED, reason="the lean loop runs on the compiled step")
+
+SCRIPT = SCRIPTS / "turn_entry_25deg_1s_case_b.xml"
+
+
+@pytest.fixture(scope="module")
+def both(tmp_path_factory: pytest.TempPathFactory) -> dict[bool, tuple[flight.CosimResult, bytes]]:
+    """The 25 deg case-b roll-in, 12 s, flown by each loop with a log and everything kept."""
+    tmp = tmp_path_factory.mktemp("lean")
+    out = {}
+    for lean in (True, False):
+        path = tmp / f"lean_{lean}.mcap"
+        with flight.Cosim(SCRIPT, duration_s=12.0) as c:
+            res = c.run(path, keep_all=True, lean=lean)
+        out[lean] = (res, path.read_bytes())
+    return out
+
+
+def test_lean_loop_keeps_and_logs_what_the_general_loop_does(both: dict) -> None:
+    (lean, lean_log), (general, general_log) = both[True], both[False]
+    a, b = lean.collector, general.collector
+    assert a.rows.shape == b.rows.shape == (12 * 120, ROW_SIZE)
+    assert np.array_equal(a.rows, b.rows)
+    assert a.fdm == b.fdm and a.out == b.out  # the objects rebuilt from the rows are the general loop's
+    assert lean.summary == general.summary
+    assert lean_log == general_log
+
+
+def test_the_lean_run_publishes_the_last_indication() -> None:
+    """After the run the property tree holds the last step's indication, as PropertyTreeSink writes it."""
+    with flight.Cosim(SCRIPT, duration_s=6.5) as c:
+        res = c.run(None, keep_all=True)
+        last = res.collector.out[-1]
+        fdm = c.fdm
+        assert fdm["instrumentation/gyro-horizon/indicated-roll-rad"] == last.indicated_roll_rad
+        assert fdm["instrumentation/gyro-horizon/tilt-deg"] == last.tilt_rad * (1.0 / (math.pi / 180))
+        assert fdm["instrumentation/gyro-horizon/serviceable"] == (0.0 if last.tumbled else 1.0)
+
+
+def test_a_run_that_keeps_nothing_reads_only_the_inputs_and_summarizes_alike(both: dict) -> None:
+    with flight.Cosim(SCRIPT, duration_s=12.0) as c:
+        lite = c.run(None)
+    assert lite.summary == both[True][0].summary
+
+
+def test_block_writes_give_the_step_writes_file_for_any_block_size() -> None:
+    """LogWriter.write_block closes its chunks where write_step does, however the blocks fall."""
+    with flight.Cosim(SCRIPT, duration_s=4.0) as c:
+        res = c.run(None, keep_all=True)
+    rows = res.collector.rows
+    files = []
+    for sizes in (None, [7], [50, 130], [1000]):
+        buf = io.BytesIO()
+        w = LogWriter(None, res.run, stream=buf)
+        if sizes is None:
+            for k, (f, o) in enumerate(zip(res.collector.fdm, res.collector.out)):
+                w.write_step(k, f, o)
+        else:
+            k, j = 0, 0
+            while k < len(rows):
+                n = sizes[j % len(sizes)]
+                w.write_block(k, rows[k : k + n])
+                k, j = k + n, j + 1
+        w.close()
+        files.append(buf.getvalue())
+    assert all(f == files[0] for f in files[1:])
+
+
+def test_rows_and_objects_convert_both_ways(both: dict) -> None:
+    c = both[False][0].collector
+    rows = np.array([step_row(f, o) for f, o in zip(c.fdm, c.out)])
+    assert samples_from_rows(rows) == c.fdm and outputs_from_rows(rows) == c.out
+
+
+def _row_call(ws: np.ndarray, block: np.ndarray, **over: float) -> tuple[float, ...]:
+    raw = dict(roll=0.1, pitch=0.05, heading=1.0, p=0.0, q=0.0, r=0.0, psi_dot=0.01, tas=800.0,
+               altitude=5000.0, alpha=0.05, beta=0.0, load_factor=1.0, fx=10.0, fy=0.0, fz=-3000.0,
+               mass=90.0, aileron=0.0, elevator=0.0, rudder=0.0, throttle=0.8)  # fmt: skip
+    raw.update(over)
+    return cosim_row(ws, block, 1, *raw.values(), math.nan)
+
+
+def test_row_step_status_names_what_the_caller_must_do() -> None:
+    """1: the state is not finite; 2: the instrument refuses its inputs; 3: near the ground."""
+    inst = CompiledGyroHorizon(HorizonParams())
+    ws, block = inst.workspace, np.zeros((4, ROW_SIZE))
+    set_scale(ws, np.ones(16), 100.0, 1 / 120, 4)
+    before = ws.copy()
+    assert _row_call(ws, block, roll=math.nan)[0] == 1.0
+    assert _row_call(ws, block, fz=math.inf)[0] == 2.0
+    assert np.array_equal(ws, before)  # refused steps leave the state as it was
+    assert block[1, ROW["t_s"]] == 1 / 120  # the refused step's sample is in its row, for the message
+    assert _row_call(ws, block, altitude=50.0)[0] == 3.0
+    r = _row_call(ws, block)
+    assert r[0] == 0.0 and block[1, ROW["indicated_roll_rad"]] == r[3]
+
+
+def test_collector_takes_blocks_and_steps_alike(both: dict) -> None:
+    general = both[False][0].collector
+    col = Collector()
+    col.write_block(0, general.rows)
+    assert np.array_equal(col.t_s, np.asarray(general.t_s)) and np.array_equal(col.tilt_rad, general.tilt_rad)
+
+
+def test_the_lean_log_reads_back(both: dict, tmp_path) -> None:
+    path = tmp_path / "lean.mcap"
+    path.write_bytes(both[True][1])
+    log = read_log(path)
+    rows = both[True][0].collector.rows
+    assert np.array_equal(log.topic("/horizon")["tilt_rad"], rows[:, ROW["tilt_rad"]])
+    assert np.array_equal(log.topic("/fdm")["altitude_m"], rows[:, ROW["altitude_m"]])
