@@ -32,23 +32,11 @@ __all__ = [
 
 #: The sample's columns: FdmSample's fields, the vectors flattened, ``has_controls`` 1.0 where
 #: the controls are known (their columns are 0.0 otherwise), the suction NaN where none is measured.
+_F = FdmSample._fields
 FDM_COLUMNS = (
-    "t_s",
-    "roll_rad",
-    "pitch_rad",
-    "heading_rad",
-    "p_rad_s",
-    "q_rad_s",
-    "r_rad_s",
-    "turn_rate_rad_s",
-    "specific_force_x_m_s2",
-    "specific_force_y_m_s2",
-    "specific_force_z_m_s2",
-    "tas_m_s",
-    "altitude_m",
-    "alpha_rad",
-    "beta_rad",
-    "load_factor",
+    *_F[: _F.index("specific_force_body_m_s2")],
+    *(f"specific_force_{a}_m_s2" for a in "xyz"),
+    *_F[_F.index("specific_force_body_m_s2") + 1 : _F.index("controls")],
     *(f"controls.{c}" for c in CONTROL_FIELDS),
     "has_controls",
     "suction_inhg",
@@ -56,14 +44,7 @@ FDM_COLUMNS = (
 #: The output's columns: HorizonOutput's fields, the regime as its index into
 #: :data:`~horizon_plugin.instrument.REGIMES`, ``tumbled`` 0.0/1.0, the spin axis flattened.
 OUTPUT_COLUMNS = (
-    "indicated_roll_rad",
-    "indicated_pitch_rad",
-    "roll_error_rad",
-    "pitch_error_rad",
-    "tilt_rad",
-    "tilt_x_rad",
-    "tilt_y_rad",
-    "apparent_vertical_tilt_rad",
+    *HorizonOutput._fields[: HorizonOutput._fields.index("regime")],
     "regime_index",
     "tumbled",
     "spin_x",
@@ -74,6 +55,7 @@ ROW_COLUMNS = FDM_COLUMNS + OUTPUT_COLUMNS
 #: Column name to its index in a row.
 ROW = {name: i for i, name in enumerate(ROW_COLUMNS)}
 ROW_SIZE = len(ROW_COLUMNS)
+assert FDM_COLUMNS[-1] == _F[-1] and len(FDM_COLUMNS) == 22 and len(OUTPUT_COLUMNS) == 13
 #: The published regime number (1 = I ... 4 = IV, ``properties.REGIME_NUMBER``) of each regime index.
 REGIME_NUMBERS = tuple(float(REGIME_NUMBER[r]) for r in REGIMES)
 _REGIME_INDEX = {r: float(i) for i, r in enumerate(REGIMES)}
