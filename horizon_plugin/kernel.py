@@ -63,6 +63,7 @@ __all__ = [
     "params_array",
     "step_state",
     "stops",
+    "wrap",
 ]
 
 #: Set this environment variable to ``1`` to force the pure-Python reference (numba is then not imported).
@@ -83,15 +84,24 @@ if not _FORCED_PURE:
 COMPILED = _njit is not None
 
 
-def jit(*sig: str) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
-    """``numba.njit(sig, cache=True)`` when numba is available, else the function itself."""
+def jit(*sig: str, error_model: str = "python") -> Callable[[Callable[..., Any]], Callable[..., Any]]:
+    """``numba.njit(sig, cache=True)`` when numba is available, else the function itself.
+
+    Parameters
+    ----------
+    *sig
+        Numba signatures to compile eagerly (none: lazily, on the first call).
+    error_model
+        Numba's: ``"python"`` raises on a float division by zero; ``"numpy"`` (the batch's
+        vectorised loop only) gives inf or NaN instead, so that LLVM can vectorise the loop.
+    """
 
     def deco(fn: Callable[..., Any]) -> Callable[..., Any]:
         if _njit is None:
             return fn
         if sig:
-            return _njit(list(sig), cache=True)(fn)  # type: ignore[no-any-return]
-        return _njit(cache=True)(fn)  # type: ignore[no-any-return]
+            return _njit(list(sig), cache=True, error_model=error_model)(fn)  # type: ignore[no-any-return]
+        return _njit(cache=True, error_model=error_model)(fn)  # type: ignore[no-any-return]
 
     return deco
 
@@ -146,6 +156,10 @@ def _wrap(angle_rad: float) -> float:
     if -PI <= angle_rad < PI:
         return angle_rad
     return (angle_rad + PI) % TWO_PI - PI
+
+
+#: :func:`_wrap` for the batch's per-step inputs and switching functions.
+wrap = _wrap
 
 
 @jit()

@@ -59,6 +59,35 @@ def test_batch_replay_equals_scalar_replay_for_every_set(flight_log):
     assert res.tumbled[-1]  # the 1-deg pitch stop is hit
 
 
+def test_batch_fast_path_equals_the_recorded_replay(flight_log):
+    # without record the batch steps the sets' RK4 stages vectorised over blocks (the stage angles
+    # by a series from the step's carried ones); with record, on the kernel to the last bit: the
+    # two agree to 1e-12 rad for sets that saturate, tumble, carry a compensating tilt or erect
+    # laterally only, over more sets than one block holds
+    log = hlog.read_log(flight_log, topics=("/fdm",))
+    inputs = batch.prepare(list(hlog.iter_fdm_samples(log)), log.dt_s, 0.5)
+    sets = [
+        HorizonParams(eps_per_s=e, alpha_rad=math.radians(a))
+        for e in (1 / 6, 1 / 24, 2.0)
+        for a in (0.5, 3.0, 10.0)
+    ] + [
+        HorizonParams(pitch_limit_rad=math.radians(1.0)),
+        HorizonParams(roll_limit_rad=math.radians(10.0)),
+        HorizonParams(compensating_tilt_rad=0.08),
+        HorizonParams(fore_aft_erection=False),
+    ]
+    sets = sets * (batch.BLOCK_SETS // len(sets) + 1)
+    times = [0.0, 3.0, 6.0, 10.0, 19.0, 1e9]
+    fast = batch.replay_batch(inputs, sets, times_s=times)
+    rec = batch.replay_batch(inputs, sets, times_s=times, record=True)
+    assert rec.tilt_rad is not None
+    np.testing.assert_allclose(fast.tilt_at_rad, rec.tilt_at_rad, atol=1e-12, rtol=0)
+    np.testing.assert_allclose(fast.max_tilt_rad, rec.max_tilt_rad, atol=1e-12, rtol=0)
+    np.testing.assert_allclose(rec.max_tilt_rad, rec.tilt_rad.max(axis=0), atol=0, rtol=0)
+    np.testing.assert_array_equal(fast.tumbled, rec.tumbled)
+    assert fast.tumbled.any() and not fast.tumbled.all()
+
+
 def test_bench_reports_every_variant_and_the_ratios():
     # a tiny bench (1 repeat, 3 s) to check the structure the closing note quotes
     from horizon_plugin.bench import run_bench
