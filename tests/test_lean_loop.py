@@ -135,3 +135,28 @@ def test_the_lean_log_reads_back(both: dict, tmp_path) -> None:
     rows = both[True][0].collector.rows
     assert np.array_equal(log.topic("/horizon")["tilt_rad"], rows[:, ROW["tilt_rad"]])
     assert np.array_equal(log.topic("/fdm")["altitude_m"], rows[:, ROW["altitude_m"]])
+
+
+class _FailsOnSecondBlock:
+    def __init__(self) -> None:
+        self.blocks = 0
+
+    def write_block(self, first_step: int, rows: np.ndarray) -> None:
+        self.blocks += 1
+        if self.blocks == 2:
+            raise OSError("disk full")
+
+
+def test_a_failing_sink_stops_the_run_and_the_others_keep_whole_steps_once() -> None:
+    """A sink's failure ends the loop; a sink before it got each block once, none twice."""
+    from horizon_plugin.compiled import make_instrument
+    from horizon_plugin.flight.lean import lean_drive
+    from horizon_plugin.flight.tree import StateNodes
+
+    with flight.Cosim(SCRIPT, duration_s=5.0) as c:
+        c.load()
+        col, bad = Collector(keep_all=True), _FailsOnSecondBlock()
+        with pytest.raises(OSError, match="disk full"):
+            lean_drive(c, StateNodes(c.fdm), make_instrument(c.params), [col, bad])
+    assert bad.blocks == 2
+    assert len(col.rows) == 240 and np.array_equal(col.t_s, np.arange(240) * (1 / 120))

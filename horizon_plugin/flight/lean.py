@@ -135,9 +135,9 @@ def lean_drive(
             s12(r[13])
             i += 1
             if i == per_block:
+                first, k0, i = k0, k0 + i, 0  # before the writers: a writer's failure is not retried below
                 for w in writers:
-                    w(k0, block)
-                k0, i = k0 + i, 0
+                    w(first, block)
                 check_interrupt()
                 if progress is not None:
                     progress(k * dt)
