@@ -24,6 +24,7 @@ import numpy as np
 
 from .instrument import GyroHorizon, HorizonParams, apparent_vertical
 from .kernel import (
+    LAYOUT,
     P_ALPHA,
     P_COMP_COS,
     P_COMP_SIN,
@@ -49,6 +50,40 @@ __all__ = [
     "prepare",
     "replay_batch",
 ]
+
+
+#: numba caches this module's compiled code by this file alone: the kernel's layout it bakes in is
+#: restated here (:data:`~horizon_plugin.kernel.LAYOUT`), so a change there fails here until this
+#: file changes too (and is recompiled)
+_KERNEL_LAYOUT = (
+    math.pi,
+    2 * math.pi,
+    0,
+    1,
+    2,
+    3,
+    4,
+    5,
+    6,
+    7,
+    8,
+    9,
+    10,
+    11,
+    1e-06,
+    1e-12,
+    0,
+    1,
+    2,
+    3,
+    4,
+    5,
+    6,
+    7,
+    8,
+)
+if LAYOUT != _KERNEL_LAYOUT:
+    raise ImportError(f"{__name__}: the kernel's layout changed; restate it here ({LAYOUT})")
 
 
 @dataclass(frozen=True)

@@ -1,6 +1,7 @@
 """Ctrl-C and SIGTERM honoured at step boundaries, so an interrupted log ends on a whole step.
 
-The command line installs :func:`install`; the run loops call :func:`check` once a step, which
+The command line installs :func:`install`; the run loops call :func:`check` between steps (the
+general loop every step, the co-simulation's lean loop every simulated second), which
 raises ``KeyboardInterrupt`` (or :class:`Terminated`) there instead of wherever the signal landed.
 """
 

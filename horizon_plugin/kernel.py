@@ -38,6 +38,7 @@ from .instrument import HorizonParams
 
 __all__ = [
     "COMPILED",
+    "LAYOUT",
     "PARAMS_SIZE",
     "PI",
     "PURE_PYTHON_ENV",
@@ -127,6 +128,16 @@ P_EPS, P_ALPHA, P_FMIN, P_PLIM, P_RLIM = 0, 1, 2, 3, 4
 P_COMP_COS, P_COMP_SIN = 5, 6  #: cosine and sine of the compensating tilt
 P_FORE_AFT = 7  #: 1.0 with the fore-aft erection, 0.0 without (lateral erection only)
 PARAMS_SIZE = 8
+
+#: Every constant above that compiled code bakes in, in one tuple. numba's cache keys a module's
+#: compiled code on that module's own file only, so a module whose compiled functions use these
+#: (``compiled``, ``batch``, ``row_step``) restates the tuple as a literal and checks it at import:
+#: a change here then fails there until that file is changed too, which recompiles it.
+LAYOUT = (
+    PI, TWO_PI, S_X, S_Y, S_Z, T_X, T_Y, TUMBLED, HAS_PREV, PREV_W, PREV_AX, PREV_AY, PREV_ERECT,
+    STATE_SIZE, STOP_MARGIN, TILT_MARGIN, P_EPS, P_ALPHA, P_FMIN, P_PLIM, P_RLIM, P_COMP_COS,
+    P_COMP_SIN, P_FORE_AFT, PARAMS_SIZE,
+)  # fmt: skip
 
 
 def params_array(params: HorizonParams) -> np.ndarray:

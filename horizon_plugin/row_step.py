@@ -23,9 +23,9 @@ import math
 import numpy as np
 
 from .compiled import SCALE_OFFSET, SCALE_SIZE
-from .kernel import PARAMS_SIZE, STATE_SIZE, jit, step_state
+from .kernel import LAYOUT, STATE_SIZE, jit, step_state
 from .properties import DEG_TO_RAD
-from .rows import REGIME_NUMBERS, ROW, ROW_SIZE
+from .rows import REGIME_NUMBERS, ROW_COLUMNS
 
 __all__ = ["LITE_INPUTS", "RAW_INPUTS", "cosim_row", "cosim_row_lite", "set_scale"]
 
@@ -38,16 +38,62 @@ RAW_INPUTS = (
 #: The subset :func:`cosim_row_lite` takes, in its argument order.
 LITE_INPUTS = ("roll", "pitch", "psi_dot", "altitude", "fx", "fy", "fz", "mass")
 
-# the scale's layout, from SCALE_OFFSET: the first 16 raw values' SI factors (the controls are
-# normalized), the ground-check altitude (m), the step (s), the block's rows
+# numba caches this module's compiled code by this file alone, so every constant it bakes in from
+# another module is a literal here, checked at import against its source: a change there fails
+# here until this file changes too (and is recompiled)
+_KERNEL_LAYOUT = (
+    math.pi,
+    2 * math.pi,
+    0,
+    1,
+    2,
+    3,
+    4,
+    5,
+    6,
+    7,
+    8,
+    9,
+    10,
+    11,
+    1e-06,
+    1e-12,
+    0,
+    1,
+    2,
+    3,
+    4,
+    5,
+    6,
+    7,
+    8,
+)
+_STATE_SIZE, _SCALE_OFFSET, _SCALE_SIZE = 11, 19, 20
+_DEG = 57.29577951308232  # as flight.tree.PropertyTreeSink publishes degrees: 1 / DEG_TO_RAD
+_R1, _R2, _R3, _R4 = 1.0, 2.0, 4.0, 3.0  # the published regime number of each regime index
+_OUT0 = 22  # the rows' first output column; the sample's columns (written by number below):
+_ROW_COLUMNS = (
+    "t_s", "roll_rad", "pitch_rad", "heading_rad", "p_rad_s", "q_rad_s", "r_rad_s", "turn_rate_rad_s",
+    "specific_force_x_m_s2", "specific_force_y_m_s2", "specific_force_z_m_s2", "tas_m_s", "altitude_m",
+    "alpha_rad", "beta_rad", "load_factor", "controls.aileron", "controls.elevator", "controls.rudder",
+    "controls.throttle", "has_controls", "suction_inhg", "indicated_roll_rad", "indicated_pitch_rad",
+    "roll_error_rad", "pitch_error_rad", "tilt_rad", "tilt_x_rad", "tilt_y_rad",
+    "apparent_vertical_tilt_rad", "regime_index", "tumbled", "spin_x", "spin_y", "spin_z",
+)  # fmt: skip
+if (
+    LAYOUT != _KERNEL_LAYOUT
+    or (_STATE_SIZE, _SCALE_OFFSET, _SCALE_SIZE) != (STATE_SIZE, SCALE_OFFSET, SCALE_SIZE)
+    or _DEG != 1.0 / DEG_TO_RAD
+    or (_R1, _R2, _R3, _R4) != REGIME_NUMBERS
+    or _ROW_COLUMNS != ROW_COLUMNS
+    or ROW_COLUMNS.index("indicated_roll_rad") != _OUT0
+):
+    raise ImportError(f"{__name__}: a constant it compiles in changed elsewhere; restate it here")
+# the scale's layout, from the workspace's _SCALE_OFFSET: the first 16 raw values' SI factors (the
+# controls are normalized), the ground-check altitude (m), the step (s), the block's rows
 _FACTORS, _GROUND, _DT, _ROWS = 16, 16, 17, 18
-assert SCALE_SIZE > _ROWS and SCALE_OFFSET == STATE_SIZE + PARAMS_SIZE
 _TWO_PI = 2.0 * math.pi
-_DEG = 1.0 / DEG_TO_RAD  # as flight.tree.PropertyTreeSink publishes degrees
-_R1, _R2, _R3, _R4 = REGIME_NUMBERS
-_OUT0 = ROW["indicated_roll_rad"]
 _NAN = math.nan
-assert ROW_SIZE == _OUT0 + 13 and ROW["suction_inhg"] == 21
 
 
 def set_scale(workspace: np.ndarray, factors: np.ndarray, ground_m: float, dt_s: float, rows: int) -> None:
@@ -66,10 +112,10 @@ def set_scale(workspace: np.ndarray, factors: np.ndarray, ground_m: float, dt_s:
     rows
         The rows of the block the steps are written into (step ``k`` goes to row ``k % rows``).
     """
-    s = workspace[SCALE_OFFSET:]
-    if len(s) != SCALE_SIZE or len(factors) != _FACTORS:
+    s = workspace[_SCALE_OFFSET:]
+    if len(s) != _SCALE_SIZE or len(factors) != _FACTORS:
         raise ValueError(
-            f"a workspace of {len(s)} scale values and {len(factors)} factors, expected {SCALE_SIZE} and {_FACTORS}"
+            f"a workspace of {len(s)} scale values and {len(factors)} factors, expected {_SCALE_SIZE} and {_FACTORS}"
         )
     s[:] = 0.0
     s[:_FACTORS] = factors
@@ -87,7 +133,7 @@ def _row(
 ) -> tuple[float, ...]:  # fmt: skip
     """The body of both row steps (see :func:`cosim_row`)."""
     z = (0.0,) * 13
-    s = ws[SCALE_OFFSET:]
+    s = ws[_SCALE_OFFSET:]
     roll = roll * s[0]
     pitch = pitch * s[1]
     heading = (heading * s[2]) % _TWO_PI
@@ -132,8 +178,8 @@ def _row(
     row[19] = throttle
     row[20] = 1.0
     row[21] = suction_inhg
-    state = ws[:STATE_SIZE]
-    params = ws[STATE_SIZE:SCALE_OFFSET]
+    state = ws[:_STATE_SIZE]
+    params = ws[_STATE_SIZE:_SCALE_OFFSET]
     o = step_state(state, params, dt_s if k else 0.0, psi_dot, fx, fy, fz, roll, pitch, 0.0, 0.0)
     if o[0] != 0.0:
         return (2.0, *z)
@@ -195,7 +241,7 @@ def cosim_row_lite(
     out = _row(ws, block, k, roll, pitch, 0.0, 0.0, 0.0, 0.0, psi_dot, 0.0, altitude, 0.0, 0.0, 0.0,
                fx, fy, fz, mass, 0.0, 0.0, 0.0, 0.0, _NAN)  # fmt: skip
     if out[0] != 1.0:
-        row = block[k % int(ws[SCALE_OFFSET + _ROWS])]
+        row = block[k % int(ws[_SCALE_OFFSET + _ROWS])]
         row[3] = row[4] = row[5] = row[6] = row[11] = row[13] = row[14] = row[15] = _NAN
         row[16] = row[17] = row[18] = row[19] = row[20] = _NAN
     return out

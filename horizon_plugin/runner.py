@@ -223,6 +223,9 @@ class Collector:
         out
             The instrument's output for it.
         """
+        if self._blocks:
+            raise ValueError("a collector takes steps or blocks of rows, not both")
+        self._rows = None
         self._t_s.append(fdm.t_s)
         self._roll_rad.append(fdm.roll_rad)
         self._tilt_rad.append(out.tilt_rad)
@@ -241,6 +244,8 @@ class Collector:
         rows
             ``(n, ROW_SIZE)`` rows (copied: the caller reuses the buffer).
         """
+        if self._t_s:
+            raise ValueError("a collector takes steps or blocks of rows, not both")
         self._rows = None
         self._blocks.append(np.array(rows if self.keep_all else rows[:, _SUMMARY_COLUMNS]))
 

@@ -160,3 +160,42 @@ def test_a_failing_sink_stops_the_run_and_the_others_keep_whole_steps_once() -> 
             lean_drive(c, StateNodes(c.fdm), make_instrument(c.params), [col, bad])
     assert bad.blocks == 2
     assert len(col.rows) == 240 and np.array_equal(col.t_s, np.arange(240) * (1 / 120))
+
+
+@pytest.mark.parametrize("logged", [False, True])
+def test_a_diverging_flight_is_one_line_whether_logged_or_not(tmp_path, logged) -> None:
+    """A NaN the lite step does not read (the wind, so TAS and alpha) still ends the run as the
+    general loop ends it: 'the flight diverged', one line, exit 1 (the review of #15's lean loop)."""
+    from helpers import INIT_FILE, horizon
+
+    src = SCRIPT.read_text()
+    bad = """
+    <event name="bad wind">
+      <condition logic="AND">
+        simulation/sim-time-sec ge 2.5
+        ap/armed eq 1
+      </condition>
+      <set name="atmosphere/wind-north-fps" value="1e300"/>
+    </event>
+  </run>"""
+    (tmp_path / "nan_wind.xml").write_text(src.replace("  </run>", bad))
+    (tmp_path / INIT_FILE.name).write_text(INIT_FILE.read_text())
+    out = ["--out", str(tmp_path / "x.mcap")] if logged else []
+    p = horizon("run", str(tmp_path / "nan_wind.xml"), *out)
+    assert p.returncode == 1 and "Traceback" not in p.stderr, p.stderr
+    assert len(p.stderr.strip().splitlines()) == 1 and "the flight diverged (NaN state) at t = 2.50" in p.stderr
+    for lean in (True, False):
+        with flight.Cosim(tmp_path / "nan_wind.xml") as c, pytest.raises(Exception) as e:
+            c.run(tmp_path / f"y{lean}.mcap" if logged else None, lean=lean)
+        assert "the flight diverged (NaN state) at t = 2.50" in str(e.value)
+
+
+def test_a_collector_refuses_steps_and_blocks_mixed(both: dict) -> None:
+    general = both[False][0].collector
+    col = Collector(keep_all=True)
+    col.write_step(0, general.fdm[0], general.out[0])
+    assert len(col.rows) == 1
+    col.write_step(1, general.fdm[1], general.out[1])
+    assert len(col.rows) == 2  # not a stale copy
+    with pytest.raises(ValueError, match="not both"):
+        col.write_block(2, general.rows[2:5])

@@ -468,6 +468,14 @@ class Cosim:
                     )
                     drive(self.samples(nodes, native), step, dt, sinks, progress)
             self._check_roll_in(col)
+        except ValueError as exc:  # the instrument refused a step's inputs: the run failed, in one line
+            failure = RunFailedError(f"{self.scenario.path}: {exc}")
+            if log is not None:
+                if log.steps_written > 0:
+                    log.close("incomplete", reason=str(failure))
+                else:
+                    log.abort()
+            raise failure from None
         except BaseException as exc:
             status = "incomplete"
             reason = "interrupted" if isinstance(exc, KeyboardInterrupt) else str(exc)

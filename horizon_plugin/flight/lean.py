@@ -10,7 +10,10 @@ step what :meth:`Cosim.samples <horizon_plugin.flight.cosim.Cosim.samples>`, the
 loops log the same numbers bit for bit (``tests/test_lean_loop.py``); only no
 :class:`~horizon_plugin.samples.FdmSample` or :class:`~horizon_plugin.instrument.HorizonOutput`
 is built. Interrupts and the progress callback are honoured between blocks (a simulated second,
-about 10 ms of wall time), so every sink still holds whole steps.
+about 10 ms of wall time), so every sink still holds whole steps. The log writer closes its chunks
+where it always did (after the first step of each simulated second), each once the block holding
+that step is handed over: a run killed outright (SIGKILL, power) loses up to about two simulated
+seconds, against one in the general loop; an interrupt loses nothing.
 """
 
 from __future__ import annotations
@@ -26,7 +29,7 @@ from ..errors import RunFailedError
 from ..instrument import bad_input_message
 from ..interrupts import check as check_interrupt
 from ..row_step import cosim_row, cosim_row_lite, set_scale
-from ..rows import ROW_SIZE
+from ..rows import ROW, ROW_SIZE
 from .tree import StateNodes
 
 __all__ = ["BlockSink", "lean_drive"]
@@ -119,7 +122,7 @@ def lean_drive(
             else:
                 r = row_lite(ws, block, k, l0(), l1(), l2(), l3(), l4(), l5(), l6(), l7())
             if r[0] != 0.0:
-                _unusual(r[0], k, dt, block[i], nodes, where)
+                _unusual(r[0], k, dt, block[i], nodes, where, ground_m, full)
             s0(r[1])
             s1(r[2])
             s2(r[3])
@@ -154,14 +157,33 @@ def lean_drive(
     return k0 + i
 
 
-def _unusual(status: float, k: int, dt: float, row: np.ndarray, nodes: StateNodes, where: Any) -> None:
-    """Raise for a step ``compiled.cosim_row`` did not do; return for one done near the ground, clear of it."""
+def _unusual(
+    status: float,
+    k: int,
+    dt: float,
+    row: np.ndarray,
+    nodes: StateNodes,
+    where: Any,
+    ground_m: float,
+    full: bool,
+) -> None:
+    """Raise for a step ``row_step.cosim_row`` did not do; return for one done near the ground, clear of it.
+
+    The general loop's order holds: a state that is not finite, then the ground, then inputs the
+    instrument refuses. A run on the lite step reads the whole state before blaming the inputs
+    (a NaN it does not read reaches the forces a step later).
+    """
     if status == 1.0:
         raise RunFailedError(f"{where}: the flight diverged (NaN state) at t = {k * dt:.3f} s")
-    if status == 3.0:
+    if status == 3.0 or row[ROW["altitude_m"]] <= ground_m:
         if nodes.altitude_agl_m() < 0.0:
             raise RunFailedError(f"{where}: the aircraft hit the ground at t = {k * dt:.3f} s")
-        return
+        if status == 3.0:
+            return
+    if not full:
+        s = nodes.sample(k * dt)
+        if not math.isfinite(sum(s[1:8]) + sum(s[9:14])):
+            raise RunFailedError(f"{where}: the flight diverged (NaN state) at t = {k * dt:.3f} s")
     h = dt if k else 0.0
     msg = bad_input_message(h, *(float(v) for v in (row[7], row[8], row[9], row[10], row[1], row[2])))
     raise ValueError(f"step {k} (t = {row[0]:.6f} s): {msg}")

@@ -3,7 +3,8 @@ file renamed into place when finished, and the guarded file that turns write err
 
 Writing goes to ``<name>.partial`` next to the requested path, created exclusively (a second writer
 aimed at the same path is refused), and is renamed to the requested path when finished. Chunks are
-closed at least once per simulated second, so a writer killed mid-way loses at most about a second:
+closed at least once per simulated second, so a writer killed mid-way loses at most about a second
+(two in the co-simulation's lean loop, which hands its steps over a second at a time):
 ``horizon recover`` rebuilds a valid log from the ``.partial`` file. Only mcap's public API is used.
 """
 
