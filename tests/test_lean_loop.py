@@ -183,7 +183,9 @@ def test_a_diverging_flight_is_one_line_whether_logged_or_not(tmp_path, logged) 
     out = ["--out", str(tmp_path / "x.mcap")] if logged else []
     p = horizon("run", str(tmp_path / "nan_wind.xml"), *out)
     assert p.returncode == 1 and "Traceback" not in p.stderr, p.stderr
-    assert len(p.stderr.strip().splitlines()) == 1 and "the flight diverged (NaN state) at t = 2.50" in p.stderr
+    assert (
+        len(p.stderr.strip().splitlines()) == 1 and "the flight diverged (NaN state) at t = 2.50" in p.stderr
+    )
     for lean in (True, False):
         with flight.Cosim(tmp_path / "nan_wind.xml") as c, pytest.raises(Exception) as e:
             c.run(tmp_path / f"y{lean}.mcap" if logged else None, lean=lean)
