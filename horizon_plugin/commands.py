@@ -263,10 +263,16 @@ def cmd_study(args: argparse.Namespace) -> int:
     int
         The exit status.
     """
+    import atexit
+    import gc
+
     from .flight import check_root, scenario_scripts
     from .report import summary_text
     from .study import run_study
 
+    # the flights in memory, numba, scipy and matplotlib are not scanned by the interpreter's last
+    # garbage collections at exit (~0.25 s); the operating system reclaims the process whole
+    atexit.register(gc.freeze)
     root = check_root(args.root)
     scripts = None
     folder = args.scripts or (str(root / "scripts") if root is not None else None)

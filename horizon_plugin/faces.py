@@ -243,7 +243,7 @@ class FacePair:
         top = 0.88 if title else 0.94
         axes = [fig.add_axes((x, 0.15, 0.46, top - 0.17)) for x in (0.02, 0.52)]
         for ax, name in zip(axes, ("indicated", "true")):
-            ax.set_title(name, fontsize="small", pad=2)
+            ax.set_title(name, fontsize="small", pad=2, y=1.0)  # placed, not measured (every frame)
         if title:
             fig.suptitle(title, fontsize="small", y=0.99)
         self.indicated = Face(axes[0])

@@ -112,12 +112,17 @@ def _comparison_axes(fig: Any | None) -> tuple[Any, np.ndarray]:
         fig, axes = pyplot().subplots(3, 3, figsize=(15, 10.5), sharex=True)
         fig.subplots_adjust(left=0.045, right=0.99, bottom=0.055, top=0.855, wspace=0.2, hspace=0.22)
         return fig, axes
+    return fig, np.array(_emptied(fig)).reshape(3, 3)
+
+
+def _emptied(fig: Any) -> list[Any]:
+    """``fig``'s axes, emptied of their lines and texts and the figure of its legends."""
     for ax in fig.axes:
         for artist in [*ax.lines, *ax.texts]:
             artist.remove()
     for legend in list(fig.legends):
         legend.remove()
-    return fig, np.array(fig.axes).reshape(3, 3)
+    return list(fig.axes)
 
 
 def draw_comparison(
@@ -212,22 +217,26 @@ def _heading_marks(s: Series) -> list[tuple[float, str]]:
     return out
 
 
-def draw_attitude(pair: Pair) -> Any:
+def draw_attitude(pair: Pair, fig: Any | None = None) -> Any:
     """Indicated and true bank and pitch over the whole flight (the horizon against the aircraft).
 
     Parameters
     ----------
     pair
         The flight (its ramps are not drawn).
+    fig
+        A figure this function drew before, to draw again in (its axes reused); ``None``: a new one.
 
     Returns
     -------
     matplotlib.figure.Figure
         The figure, laid out, open: the bank panel first, then the pitch.
     """
-    plt = pyplot()
     s = pair.as_right_turn().real
-    fig, (a_bank, a_pitch) = plt.subplots(2, 1, figsize=(11, 7.5), sharex=True)
+    if fig is None:
+        fig, (a_bank, a_pitch) = pyplot().subplots(2, 1, figsize=(11, 7.5), sharex=True)
+    else:
+        a_bank, a_pitch = _emptied(fig)
     marks = _heading_marks(s)
     mirror = "; a left turn, drawn mirrored" if pair.left else ""
     truth = "the aircraft, JSBSim" if s.source == "jsbsim" else f"the aircraft, {s.source}"
@@ -251,6 +260,8 @@ def draw_attitude(pair: Pair) -> Any:
             )
         title(ax, label)
         ax.grid(alpha=0.3)
+        ax.relim()  # a reused axes' limits from these lines alone
+        ax.autoscale()
     for t_mark, text in marks:
         a_bank.text(
             t_mark, 0.03, f" {text}", transform=a_bank.get_xaxis_transform(), fontsize=8, color="0.35"
@@ -446,6 +457,18 @@ def first_seconds_figure(pairs: Sequence[Pair], path: Path) -> Path:
     return save(draw_first_seconds(pairs), path, dpi=90)
 
 
+#: The figures :func:`scenario_figures` draws the next flight in (in this process), kept open: a new
+#: figure costs its axes, ticks and text layouts again (a third of the figure's time). They never
+#: leave this module.
+_KEPT: dict[str, Any] = {}
+
+
+def _kept(kind: str) -> Any | None:
+    """The kept figure of this kind, if it is still open (someone may have closed every figure)."""
+    fig = _KEPT.get(kind)
+    return fig if fig is not None and pyplot().fignum_exists(fig.number) else None
+
+
 def scenario_figures(pair: Pair, out: Path) -> list[str]:
     """A compared flight's figures: the first 2 s, the whole flight, the attitude, the (x, y) tilt plane.
 
@@ -462,10 +485,12 @@ def scenario_figures(pair: Pair, out: Path) -> list[str]:
         The files written.
     """
     name = pair.real.name
-    fig = draw_comparison(pair, (-0.2, 2.0))
+    fig = draw_comparison(pair, (-0.2, 2.0), _kept("comparison"))
     figs = [save(fig, out / f"{name}_first2s.png", dpi=80, close=False)]
-    figs.append(save(draw_comparison(pair, None, fig), out / f"{name}_whole.png", dpi=80))
-    figs.append(attitude_figure(pair, out / f"{name}_attitude.png"))
+    figs.append(save(draw_comparison(pair, None, fig), out / f"{name}_whole.png", dpi=80, close=False))
+    _KEPT["comparison"] = fig
+    att = _KEPT["attitude"] = draw_attitude(pair, _kept("attitude"))
+    figs.append(save(att, out / f"{name}_attitude.png", dpi=80, close=False))
     if pair.steady is not None:
         figs.append(steady_turn_figure(pair, out / f"{name}_xy.png"))
     return [str(f) for f in figs]

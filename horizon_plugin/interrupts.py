@@ -83,10 +83,17 @@ def worker_init(grace_s: float = 10.0) -> None:
     A worker's run stops at a step boundary on SIGINT or SIGTERM (its log finished, marked
     incomplete) and raises :class:`Terminated` or ``KeyboardInterrupt`` out of the task, so the
     parent can tell interrupted work from failed work. A thread watches the parent: when it is
-    gone the worker stops itself (``grace_s`` later at the latest), so no worker outlives it.
+    gone the worker stops itself (``grace_s`` later at the latest), so no worker outlives it. At
+    its exit the worker's objects are frozen out of the interpreter's last garbage collections
+    (which would scan every live object of numba, scipy and matplotlib: ~0.3 s a worker; its
+    cyclic garbage is the operating system's to reclaim, as any process's at exit).
     """
+    import atexit
+    import gc
     import os
     import threading
+
+    atexit.register(gc.freeze)
 
     _pending.clear()
     for sig in (signal.SIGINT, signal.SIGTERM):

@@ -30,7 +30,7 @@ from .report import summary_rows
 from .report_pages import StudyContent
 from .sensitivity import PARAM_SETS, sensitivity, sensitivity_of
 from .study_report import REPORT_OWNED, long_turn_of, write_report
-from .study_tasks import scenario_task
+from .study_tasks import follow_up_task, follow_ups_of, scenario_task
 from .textbook import TextbookRow
 from .vacuum_failure import FailureRow
 
@@ -177,53 +177,128 @@ def _run_study(
     root: Path | None = None,
 ) -> StudyResult:
     import os
-    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+    from concurrent.futures import ProcessPoolExecutor
 
     from tqdm import tqdm
 
-    from .interrupts import check as check_interrupt
-    from .interrupts import stop_children, worker_init
+    from .interrupts import worker_init
 
     (out_dir / "logs").mkdir(exist_ok=True)
     jobs = jobs or min(len(scripts), os.cpu_count() or 1) or 1
-    results: dict[str, dict[str, Any]] = {}
     bar = tqdm(total=len(scripts), desc="study", file=sys.stderr, disable=quiet, unit="scenario")
-    if jobs == 1:
-        for script in scripts:
-            results[script.stem] = scenario_task(script, out_dir, aircraft, root)
-            bar.update()
-    else:
+    pool = None
+    if jobs > 1:
         import multiprocessing
 
         pool = ProcessPoolExecutor(
             jobs, mp_context=multiprocessing.get_context("spawn"), initializer=worker_init
         )
-        try:
-            futs = {
-                pool.submit(scenario_task, sc, out_dir, aircraft, root): sc for sc in _longest_first(scripts)
-            }
-            pending = set(futs)
-            while pending:
-                check_interrupt()  # SIGINT/SIGTERM to this process: stop now, not at the end
-                done, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
-                for fut in done:
-                    sc = futs[fut]
-                    try:
-                        results[sc.stem] = fut.result()
-                    except KeyboardInterrupt:  # the worker was interrupted: so is the study
-                        raise
-                    except Exception as exc:  # a worker that died
-                        results[sc.stem] = {"name": sc.stem, "failure": f"{type(exc).__name__}: {exc}"}
-                    bar.set_postfix_str(sc.stem)
-                    bar.update()
-        except BaseException:
-            for fut in futs:
-                fut.cancel()
-            stop_children()  # each stops at a step boundary, its log finished and marked incomplete
-            raise
-        finally:
+    try:
+        results, extras = _fly(pool, scripts, out_dir, aircraft, root, bar)
+        bar.close()
+        return _analyse(pool, out_dir, scripts, results, extras)
+    finally:
+        if pool is not None:
             pool.shutdown(wait=True, cancel_futures=True)
-    bar.close()
+
+
+def _fly(
+    pool: Any, scripts: list[Path], out_dir: Path, aircraft: str | None, root: Path | None, bar: Any
+) -> tuple[dict[str, dict[str, Any]], dict[str, dict[str, Any]]]:
+    """Every scenario task and its follow-ups, in ``pool`` (or here if ``None``): the tasks' results
+    and the follow-ups', by scenario."""
+    from concurrent.futures import FIRST_COMPLETED, wait
+
+    from .interrupts import check as check_interrupt
+    from .interrupts import stop_children
+
+    results: dict[str, dict[str, Any]] = {}
+    extras: dict[str, dict[str, Any]] = {}  # the follow-ups' results, by flight and kind
+    if pool is None:
+        for script in scripts:
+            res = results[script.stem] = scenario_task(script, out_dir, aircraft, root)
+            for kind in follow_ups_of(res):
+                try:
+                    value = follow_up_task(kind, res["pair"].real, out_dir)
+                except Exception as exc:
+                    _follow_up_failed(results, script.stem, kind, exc)
+                else:
+                    extras.setdefault(script.stem, {})[kind] = value
+            bar.update()
+        return results, extras
+    from .figstyle import pyplot
+
+    futs: dict[Any, tuple[str, str]] = {}
+    try:
+        for sc in _longest_first(scripts):
+            futs[pool.submit(scenario_task, sc, out_dir, aircraft, root)] = (sc.stem, "")
+        pending = set(futs)
+        pyplot()  # matplotlib imported here while the workers fly, not after them
+        while pending:
+            check_interrupt()  # SIGINT/SIGTERM to this process: stop now, not at the end
+            done, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
+            for fut in done:
+                name, kind = futs[fut]
+                try:
+                    value = fut.result()
+                except KeyboardInterrupt:  # the worker was interrupted: so is the study
+                    raise
+                except Exception as exc:  # a worker that died
+                    if kind:
+                        _follow_up_failed(results, name, kind, exc)
+                    else:
+                        results[name] = {"name": name, "failure": f"{type(exc).__name__}: {exc}"}
+                    continue
+                if kind:
+                    extras.setdefault(name, {})[kind] = value
+                    continue
+                results[name] = value
+                # the flight's report pieces: tasks of their own, run beside the flights still flying
+                for k in follow_ups_of(value):
+                    f = pool.submit(follow_up_task, k, value["pair"].real, out_dir)
+                    futs[f] = (name, k)
+                    pending.add(f)
+                bar.set_postfix_str(name)
+                bar.update()
+    except BaseException:
+        for fut in futs:
+            fut.cancel()
+        stop_children()  # each stops at a step boundary, its log finished and marked incomplete
+        raise
+    return results, extras
+
+
+def _draw(pool: Any, draw: Any, *args: Any) -> list[Any]:
+    """``draw(*args)`` in a worker of ``pool`` (its future, to wait for), or here if ``None``."""
+    if pool is None:
+        draw(*args)
+        return []
+    return [pool.submit(draw, *args)]
+
+
+def _drawn(futures: list[Any]) -> None:
+    """Wait for the figures drawn in the workers (their errors raised here), stopping on an interrupt."""
+    from concurrent.futures import wait
+
+    from .interrupts import check as check_interrupt
+
+    pending = set(futures)
+    while pending:
+        check_interrupt()
+        _done, pending = wait(pending, timeout=0.2)
+    for fut in futures:
+        fut.result()
+
+
+def _analyse(
+    pool: Any,
+    out_dir: Path,
+    scripts: list[Path],
+    results: dict[str, dict[str, Any]],
+    extras: dict[str, dict[str, Any]],
+) -> StudyResult:
+    """The study's tables, figures and report from the scenarios' results (the pool's workers, idle
+    now, draw two of the figures while this process draws the third and writes the rest)."""
     ordered = [results[sc.stem] for sc in scripts]
     failures = [(r["name"], r["failure"]) for r in ordered if "failure" in r]
     pairs = [r["pair"] for r in ordered if "pair" in r]
@@ -237,11 +312,11 @@ def _run_study(
     figures.update({r["name"]: r["figures"] for r in ordered if "acceleration" in r})
     cmp = Comparison(pairs, [], [str(out_dir / "logs" / f"{r['name']}.mcap") for r in ordered if "pair" in r])
     rows = summary_rows(cmp) if pairs else []
-    if rows:
-        plots.summary_figure(rows, out_dir / "summary.png")
-        plots.first_seconds_figure(pairs, out_dir / "first2s_all.png")
+    drawing = _draw(pool, plots.summary_figure, rows, out_dir / "summary.png") if rows else []
     if sens:
-        plots.sensitivity_figure(sens, out_dir / "sensitivity.png")
+        drawing += _draw(pool, plots.sensitivity_figure, sens, out_dir / "sensitivity.png")
+    if rows:
+        plots.first_seconds_figure(pairs, out_dir / "first2s_all.png")
     _write_csv(out_dir / "summary.csv", [r.to_dict() for r in rows])
     _write_csv(out_dir / "sensitivity.csv", [r.to_dict() for r in sens])
     _write_csv(out_dir / "options.csv", [r.to_dict() for r in opts])
@@ -253,7 +328,8 @@ def _run_study(
         [{**{k: v for k, v in r.to_dict().items() if k != "first_over_deg"},
           **{f"first_over_{k}_deg_after_s": v for k, v in r.first_over_deg.items()}} for r in vac],
     )  # fmt: skip
-    lt = long_turn_of(pairs)
+    done = {n: ex for n, ex in extras.items() if "failure" not in results[n]}
+    lt = long_turn_of(pairs, {n: ex["long_turn"] for n, ex in done.items() if "long_turn" in ex})
     rel_figures = {k: [Path(f).name for f in v] for k, v in figures.items()}
     (out_dir / "study.json").write_bytes(
         orjson.dumps(
@@ -274,11 +350,21 @@ def _run_study(
     content = StudyContent(
         cmp if pairs else None, rows, sens, rel_figures, failures, lt, opts, accel, loops, vac, book
     )
-    animation = next((r["animation"] for r in ordered if r.get("animation")), None)
-    write_report(out_dir, content, animation=animation)
+    animation = next((ex["animation"] for ex in done.values() if "animation" in ex), None)
+    drawn = {n: ex["faces"] for n, ex in done.items() if "faces" in ex}
+    _drawn(drawing)  # report.html embeds every figure
+    write_report(out_dir, content, animation=animation, drawn=drawn)
     return StudyResult(
         out_dir, cmp if pairs else None, rows, sens, failures, lt, opts, accel, loops, vac, book
     )
+
+
+def _follow_up_failed(results: dict[str, dict[str, Any]], name: str, kind: str, exc: Exception) -> None:
+    """A follow-up that raised: the animation's failure is its scenario's (as when the scenario task
+    drew it); the faces and the long ramp are drawn again after the pool (the error, if any, is raised there)."""
+    if kind == "animation":
+        why = str(exc) if isinstance(exc, HorizonError) else f"{type(exc).__name__}: {exc}"
+        results[name] = {"name": name, "failure": f"analysis failed: {why}"}
 
 
 def _revive(obj: Any) -> Any:

@@ -42,7 +42,9 @@ __all__ = [
     "animate_flight",
     "draw_faces",
     "face_track_of",
+    "faces_of",
     "long_turn_of",
+    "long_turn_or_none",
     "write_report",
 ]
 
@@ -78,13 +80,16 @@ REPORT_OWNED = (
 LONG_TURN_SCENARIO = "turn_entry_25deg_1s_case_b"
 
 
-def long_turn_of(pairs: list[Pair]) -> LongTurn | None:
+def long_turn_of(pairs: list[Pair], known: dict[str, LongTurn | None] | None = None) -> LongTurn | None:
     """The limit-cycle page's long ramp (a ramp: half a second, where JSBSim would take seconds).
 
     Parameters
     ----------
     pairs
         The flights against their ramps.
+    known
+        Long ramps already flown (the study's workers fly :data:`LONG_TURN_SCENARIO`'s beside the
+        other flights), by flight; ``None`` for a flight whose long ramp failed.
 
     Returns
     -------
@@ -94,11 +99,35 @@ def long_turn_of(pairs: list[Pair]) -> LongTurn | None:
     cands = [p for p in pairs if p.steady is not None and p.steady.rollout_t_s is None]
     cands.sort(key=lambda p: p.real.name != LONG_TURN_SCENARIO)
     for p in cands:
+        if known is not None and p.real.name in known:
+            lt = known[p.real.name]
+            if lt is not None:
+                return lt
+            continue
         try:
             return long_turn(p.real)
         except HorizonError:
             continue
     return None
+
+
+def long_turn_or_none(s: Series) -> LongTurn | None:
+    """One flight's long ramp (:func:`~horizon_plugin.compare.long_turn`), ``None`` if it has none.
+
+    Parameters
+    ----------
+    s
+        The flight, a steady turn without a roll-out.
+
+    Returns
+    -------
+    LongTurn or None
+        The long ramp, or ``None`` where :func:`long_turn_of` would go on to the next flight.
+    """
+    try:
+        return long_turn(s)
+    except HorizonError:
+        return None
 
 
 def face_track_of(s: Series, log: Path) -> FaceTrack:
@@ -162,8 +191,48 @@ def _animate(track: FaceTrack, out_dir: Path) -> tuple[str, str]:
     return rel, note
 
 
+def faces_of(s: Series, log: Path, out_dir: Path, at: str) -> list[FaceShot]:
+    """One flight's faces at its instants (PNG in ``out_dir/faces``), as the first page shows them.
+
+    The study draws them in a worker, beside the other flights, instead of after them.
+
+    Parameters
+    ----------
+    s
+        The flight.
+    log
+        Its log (the frames name it).
+    out_dir
+        The study folder.
+    at
+        The instants (``horizon frames --at`` syntax; those never reached are skipped).
+
+    Returns
+    -------
+    list of FaceShot
+        The instants drawn.
+    """
+    (out_dir / "faces").mkdir(exist_ok=True)
+    return _faces(face_track_of(s, log), out_dir, at)
+
+
+def _faces(track: FaceTrack, out_dir: Path, at: str) -> list[FaceShot]:
+    name = track.series.name
+    found, _skipped = resolve(track, parse_at(at), skip_unreached=True)
+    files = [out_dir / "faces" / f"{name}_{inst.label}.png" for inst, _k in found]
+    readings = write_frames(track, found, files)
+    return [
+        FaceShot(name, inst.label, inst.title, f"faces/{f.name}", caption(r).replace("\n", "; "))
+        for (inst, _k), f, r in zip(found, files, readings)
+    ]
+
+
 def draw_faces(
-    out_dir: Path, cmp: Comparison | None, logs_dir: Path, animation: tuple[str, str] | None = None
+    out_dir: Path,
+    cmp: Comparison | None,
+    logs_dir: Path,
+    animation: tuple[str, str] | None = None,
+    drawn: dict[str, list[FaceShot]] | None = None,
 ) -> tuple[list[FaceShot], str | None, str]:
     """The main scenarios' faces at their instants (PNG) and one scenario's animation (GIF).
 
@@ -177,6 +246,8 @@ def draw_faces(
         The folder of the flights' logs (the frames name their log).
     animation
         The animated scenario's GIF and caption if already drawn (:func:`animate_flight`).
+    drawn
+        The faces already drawn at their :data:`FACE_INSTANTS` (:func:`faces_of`), by flight.
 
     Returns
     -------
@@ -193,16 +264,12 @@ def draw_faces(
     shots: list[FaceShot] = []
     tracks = []
     for pair, at in chosen:
-        track = face_track_of(pair.real, logs_dir / f"{pair.real.name}.mcap")
-        found, _skipped = resolve(track, parse_at(at), skip_unreached=True)
-        files = [out_dir / "faces" / f"{pair.real.name}_{inst.label}.png" for inst, _k in found]
-        readings = write_frames(track, found, files)
-        for (inst, _k), f, r in zip(found, files, readings):
-            shots.append(
-                FaceShot(
-                    pair.real.name, inst.label, inst.title, f"faces/{f.name}", caption(r).replace("\n", "; ")
-                )
-            )
+        name = pair.real.name
+        track = face_track_of(pair.real, logs_dir / f"{name}.mcap")
+        if drawn is not None and name in drawn and FACE_INSTANTS.get(name) == at:
+            shots += drawn[name]
+        else:
+            shots += _faces(track, out_dir, at)
         tracks.append(track)
     anim = next((t for t in tracks if t.series.name == ANIMATED), tracks[0])
     if animation is not None and anim.series.name == ANIMATED:
@@ -217,6 +284,7 @@ def write_report(
     content: StudyContent,
     logs_dir: Path | None = None,
     animation: tuple[str, str] | None = None,
+    drawn: dict[str, list[FaceShot]] | None = None,
 ) -> list[Path]:
     """Draw the faces, write every markdown page and ``report.html``.
 
@@ -230,13 +298,15 @@ def write_report(
         The flights' logs (default ``out_dir/logs``).
     animation
         The animation if a worker drew it (:func:`animate_flight`), else it is drawn here.
+    drawn
+        The faces a worker drew (:func:`faces_of`), by flight; the others are drawn here.
 
     Returns
     -------
     list of Path
         The pages written, ``report.md`` first and ``report.html`` last.
     """
-    shots, gif, note = draw_faces(out_dir, content.cmp, logs_dir or out_dir / "logs", animation)
+    shots, gif, note = draw_faces(out_dir, content.cmp, logs_dir or out_dir / "logs", animation, drawn)
     content = replace(content, faces=shots, animation=gif, animation_note=note)
     pages = study_pages(content)
     written = []

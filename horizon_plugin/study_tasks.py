@@ -25,14 +25,24 @@ from .errors import HorizonError, UserInputError
 from .instrument import HorizonParams
 from .metrics import Series, series_from_steps
 from .sensitivity import sensitivity_of
-from .study_report import ANIMATED, animate_flight
+from .study_report import (
+    ANIMATED,
+    FACE_INSTANTS,
+    LONG_TURN_SCENARIO,
+    animate_flight,
+    faces_of,
+    long_turn_or_none,
+)
 from .textbook import textbook_pattern
 from .vacuum_failure import failure_rows, failure_time_s, twin_without_failure
 
 __all__ = [
+    "FOLLOW_UPS",
     "OPTIONS_BANK_DEG",
     "SCENARIO_SETS",
     "fly_series",
+    "follow_up_task",
+    "follow_ups_of",
     "scenario_set",
     "scenario_task",
     "select_scenarios",
@@ -46,6 +56,12 @@ SCENARIO_SETS = ("paper", "beyond", "all")
 
 #: The steady bank of the flights the options' table replays, deg (the issue's 25 deg scenarios).
 OPTIONS_BANK_DEG = 25.0
+#: The report's pieces drawn from one flight after its scenario task, each a task of its own (the
+#: study's pool runs them beside the flights still flying): the animation of
+#: :data:`~horizon_plugin.study_report.ANIMATED`, the faces of
+#: :data:`~horizon_plugin.study_report.FACE_INSTANTS`' flights, and the limit-cycle page's long ramp
+#: of :data:`~horizon_plugin.study_report.LONG_TURN_SCENARIO`.
+FOLLOW_UPS = ("animation", "faces", "long_turn")
 
 
 def scenario_set(script: Path) -> str:
@@ -159,7 +175,8 @@ def scenario_task(
     -------
     dict
         ``name`` and the results of its kind (``pair``, ``figures``, ``sensitivity``, ``options``,
-        ``textbook``; ``acceleration``; ``closed_loop``; ``vacuum_failure``), or ``failure``.
+        ``textbook``; ``acceleration``; ``closed_loop``; ``vacuum_failure``), or ``failure``. A
+        turn's animation, faces and long ramp are drawn after it (:func:`follow_up_task`).
     """
     log = out_dir / "logs" / f"{script.stem}.mcap"
     try:
@@ -188,8 +205,6 @@ def scenario_task(
             if st is not None and abs(abs(st.bank_deg) - OPTIONS_BANK_DEG) < 1.0
             else []
         )
-        # the report's animation, drawn here beside the other flights rather than after them
-        anim = animate_flight(flown, log, out_dir) if script.stem == ANIMATED else None
         # a full turn rolled out: the texts' pattern beside the model's
         full = (
             st is not None
@@ -208,5 +223,58 @@ def scenario_task(
         "sensitivity": sens,
         "options": opts,
         "textbook": book,
-        "animation": anim,
     }
+
+
+def follow_ups_of(result: dict[str, Any]) -> list[str]:
+    """The :data:`FOLLOW_UPS` a scenario task's result calls for.
+
+    Parameters
+    ----------
+    result
+        What :func:`scenario_task` returned.
+
+    Returns
+    -------
+    list of str
+        The kinds, biggest first (none for a failure or a scenario that is not a compared turn).
+    """
+    pair = result.get("pair")
+    if pair is None:
+        return []
+    name = pair.real.name
+    kinds = ["animation"] if name == ANIMATED else []
+    st = pair.steady
+    if name == LONG_TURN_SCENARIO and st is not None and st.rollout_t_s is None:
+        kinds.append("long_turn")  # long_turn_of's first candidate
+    if name in FACE_INSTANTS:
+        kinds.append("faces")
+    return kinds
+
+
+def follow_up_task(kind: str, flown: Series, out_dir: Path) -> Any:
+    """One of :data:`FOLLOW_UPS` for a flight its scenario task compared; runs in a worker process.
+
+    Parameters
+    ----------
+    kind
+        ``"animation"``, ``"faces"`` or ``"long_turn"``.
+    flown
+        The flight (its pair's ``real``).
+    out_dir
+        The study's folder (the faces and the animation go to ``faces/``).
+
+    Returns
+    -------
+    tuple, list of FaceShot, LongTurn or None
+        :func:`~horizon_plugin.study_report.animate_flight`'s file and caption, the faces of
+        :func:`~horizon_plugin.study_report.faces_of`, or the long ramp (``None``: it has none).
+    """
+    log = out_dir / "logs" / f"{flown.name}.mcap"
+    if kind == "animation":
+        return animate_flight(flown, log, out_dir)
+    if kind == "faces":
+        return faces_of(flown, log, out_dir, FACE_INSTANTS[flown.name])
+    if kind == "long_turn":
+        return long_turn_or_none(flown)
+    raise ValueError(f"follow-up {kind!r}: expected one of {', '.join(FOLLOW_UPS)}")
