@@ -297,13 +297,15 @@ def attitude_figure(pair: Pair, path: Path) -> Path:
     return save(draw_attitude(pair), path, dpi=80)
 
 
-def draw_steady_turn(pair: Pair) -> Any:
+def draw_steady_turn(pair: Pair, fig: Any | None = None) -> Any:
     """The gyro's tilt in the (x, y) plane over the flight, with the fixed points of the paper's equations.
 
     Parameters
     ----------
     pair
         The flight and its ramps, with a steady turn.
+    fig
+        A figure this function drew before, to draw again in (its axes reused); ``None``: a new one.
 
     Returns
     -------
@@ -313,11 +315,13 @@ def draw_steady_turn(pair: Pair) -> Any:
     from .figstyle import ONE_SECOND_GID
     from .metrics import value_at
 
-    plt = pyplot()
     shown = pair.as_right_turn()
     s = shown.real
-    fig = plt.figure(figsize=(10, 6))
-    ax = fig.add_axes((0.08, 0.09, 0.5, 0.82))
+    if fig is None:
+        fig = pyplot().figure(figsize=(10, 6))
+        ax = fig.add_axes((0.08, 0.09, 0.5, 0.82))
+    else:
+        (ax,) = _emptied(fig)
     ax.plot(np.degrees(s.tilt_x_rad), np.degrees(s.tilt_y_rad), color="C0", lw=1.2, label="JSBSim flight")
     for method, (rs, _m, _mr) in shown.ramps.items():
         lab = f"linear ramp, {_METHOD_TEXT.get(method, method)}"
@@ -344,6 +348,8 @@ def draw_steady_turn(pair: Pair) -> Any:
         if st.orbit_centre_x_rad is not None and st.orbit_centre_y_rad is not None:
             c = (math.degrees(st.orbit_centre_x_rad), math.degrees(st.orbit_centre_y_rad))
             ax.plot([c[0]], [c[1]], "b+", ms=14, mew=2, label="simulated orbit centre (circle fit)")
+    ax.relim()  # a reused axes' limits from these lines alone
+    ax.autoscale()
     ax.set_xlabel("lateral tilt x, deg (toward the turn)")
     ax.set_ylabel("fore-aft tilt y, deg")
     ax.set_aspect("equal", adjustable="datalim")
@@ -492,5 +498,6 @@ def scenario_figures(pair: Pair, out: Path) -> list[str]:
     att = _KEPT["attitude"] = draw_attitude(pair, _kept("attitude"))
     figs.append(save(att, out / f"{name}_attitude.png", dpi=80, close=False))
     if pair.steady is not None:
-        figs.append(steady_turn_figure(pair, out / f"{name}_xy.png"))
+        xy = _KEPT["xy"] = draw_steady_turn(pair, _kept("xy"))
+        figs.append(save(xy, out / f"{name}_xy.png", dpi=90, close=False))
     return [str(f) for f in figs]

@@ -132,9 +132,14 @@ def state_at(spec: RampSpec, t_s: float) -> FdmSample:
     FdmSample
         Attitude, heading rate and specific force of the ideal turn (no controls).
     """
+    return _state(spec, t_s, spec.roll_in_time_s, None)
+
+
+def _state(spec: RampSpec, t_s: float, t1: float, held: float | None) -> FdmSample:
+    """:func:`state_at`, given the roll-in time ``t1`` and the steady bank ``held`` (the bank at
+    ``t1``, computed once for a run's samples; ``None``: computed here)."""
     sign = -1.0 if spec.left else 1.0
     tau = t_s - spec.lead_in_s
-    t1 = spec.roll_in_time_s
     c = spec.c_rad_s2
     g = spec.g_m_s2
     if tau <= 0.0:
@@ -144,7 +149,10 @@ def state_at(spec: RampSpec, t_s: float) -> FdmSample:
         heading = 0.0
     else:
         te = min(tau, t1)
-        bank = float(paper.bank_rad(te, c, spec.case, spec.v_m_s, g))  # type: ignore[arg-type]
+        if held is not None and te == t1:
+            bank = held
+        else:
+            bank = float(paper.bank_rad(te, c, spec.case, spec.v_m_s, g))  # type: ignore[arg-type]
         rate = c * te
         heading = 0.5 * c * te * te + (rate * (tau - t1) if tau > t1 else 0.0)
         if tau < t1:
@@ -189,8 +197,10 @@ def samples(spec: RampSpec) -> Iterator[FdmSample]:
     Iterator of FdmSample
         ``spec.steps + 1`` samples, the first at t = 0.
     """
+    t1 = spec.roll_in_time_s
+    held = float(paper.bank_rad(t1, spec.c_rad_s2, spec.case, spec.v_m_s, spec.g_m_s2))  # type: ignore[arg-type]
     for k in range(spec.steps + 1):
-        yield state_at(spec, k * spec.dt_s)
+        yield _state(spec, k * spec.dt_s, t1, held)
 
 
 def run_description(spec: RampSpec, params: HorizonParams) -> dict[str, object]:
