@@ -20,7 +20,6 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 __all__ = [
     "ALPHA_PAPER_RAD",
@@ -326,6 +325,8 @@ def solve(model: PaperModel, t_end_s: float, rtol: float = 1e-12, atol: float = 
     PaperSolution
         The regime segments with their dense output.
     """
+    from scipy.integrate import solve_ivp  # here, not with the module: scipy takes ~0.3 s to import
+
     from .instrument import regime_name
 
     t0 = 0.0

@@ -233,7 +233,11 @@ def _fly(
         for sc in _longest_first(scripts):
             futs[pool.submit(scenario_task, sc, out_dir, aircraft, root)] = (sc.stem, "")
         pending = set(futs)
-        pyplot()  # matplotlib imported here while the workers fly, not after them
+        # imported here while the workers fly, not after them: matplotlib, and scipy's integrator
+        # (the paper's ramps in the first seconds' figure)
+        pyplot()
+        import scipy.integrate  # noqa: F401
+
         while pending:
             check_interrupt()  # SIGINT/SIGTERM to this process: stop now, not at the end
             done, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
