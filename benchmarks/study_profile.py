@@ -25,6 +25,7 @@ import json  # noqa: E402
 import os  # noqa: E402
 import sys  # noqa: E402
 import tempfile  # noqa: E402
+import types  # noqa: E402
 from pathlib import Path  # noqa: E402
 from typing import Any  # noqa: E402
 
@@ -87,6 +88,9 @@ def _patch(phases: tuple[tuple[str, str, str], ...]) -> None:
         if not getattr(fn, "_study_profile", False):
             wrapped = _timed(name, fn)
             wrapped._study_profile = True  # type: ignore[attr-defined]
+            # pickled by this name if the study submits it to a worker (which runs it untimed)
+            if isinstance(owner, types.ModuleType):
+                wrapped.__module__, wrapped.__qualname__ = owner.__name__, last
             setattr(owner, last, wrapped)
 
 

@@ -14,6 +14,7 @@ import contextlib
 import csv
 import math
 import sys
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -226,18 +227,11 @@ def _fly(
                     extras.setdefault(script.stem, {})[kind] = value
             bar.update()
         return results, extras
-    from .figstyle import pyplot
-
     futs: dict[Any, tuple[str, str]] = {}
     try:
         for sc in _longest_first(scripts):
             futs[pool.submit(scenario_task, sc, out_dir, aircraft, root)] = (sc.stem, "")
         pending = set(futs)
-        # imported here while the workers fly, not after them: matplotlib, and scipy's integrator
-        # (the paper's ramps in the first seconds' figure)
-        pyplot()
-        import scipy.integrate  # noqa: F401
-
         while pending:
             check_interrupt()  # SIGINT/SIGTERM to this process: stop now, not at the end
             done, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
@@ -259,7 +253,10 @@ def _fly(
                 results[name] = value
                 # the flight's report pieces: tasks of their own, run beside the flights still flying
                 for k in follow_ups_of(value):
-                    f = pool.submit(follow_up_task, k, value["pair"].real, out_dir)
+                    try:
+                        f = pool.submit(follow_up_task, k, value["pair"].real, out_dir)
+                    except BrokenProcessPool:  # a worker died: the piece is drawn after the pool
+                        continue
                     futs[f] = (name, k)
                     pending.add(f)
                 bar.set_postfix_str(name)
@@ -272,26 +269,33 @@ def _fly(
     return results, extras
 
 
-def _draw(pool: Any, draw: Any, *args: Any) -> list[Any]:
-    """``draw(*args)`` in a worker of ``pool`` (its future, to wait for), or here if ``None``."""
-    if pool is None:
-        draw(*args)
-        return []
-    return [pool.submit(draw, *args)]
+def _draw(pool: Any, draw: Any, *args: Any) -> list[tuple[Any, Any, tuple[Any, ...]]]:
+    """``draw(*args)`` in a worker of ``pool`` (its future, to wait for), or here if ``None`` (or broken)."""
+    if pool is not None:
+        try:
+            return [(pool.submit(draw, *args), draw, args)]
+        except BrokenProcessPool:
+            pass
+    draw(*args)
+    return []
 
 
-def _drawn(futures: list[Any]) -> None:
-    """Wait for the figures drawn in the workers (their errors raised here), stopping on an interrupt."""
+def _drawn(drawing: list[tuple[Any, Any, tuple[Any, ...]]]) -> None:
+    """Wait for the figures drawn in the workers (their errors raised here; one whose worker died is
+    drawn here), stopping on an interrupt."""
     from concurrent.futures import wait
 
     from .interrupts import check as check_interrupt
 
-    pending = set(futures)
+    pending = {fut for fut, _draw, _args in drawing}
     while pending:
         check_interrupt()
         _done, pending = wait(pending, timeout=0.2)
-    for fut in futures:
-        fut.result()
+    for fut, draw, args in drawing:
+        try:
+            fut.result()
+        except BrokenProcessPool:
+            draw(*args)
 
 
 def _analyse(
@@ -302,7 +306,7 @@ def _analyse(
     extras: dict[str, dict[str, Any]],
 ) -> StudyResult:
     """The study's tables, figures and report from the scenarios' results (the pool's workers, idle
-    now, draw two of the figures while this process draws the third and writes the rest)."""
+    now, draw the last three figures while this process writes the rest: it never imports matplotlib)."""
     ordered = [results[sc.stem] for sc in scripts]
     failures = [(r["name"], r["failure"]) for r in ordered if "failure" in r]
     pairs = [r["pair"] for r in ordered if "pair" in r]
@@ -316,11 +320,12 @@ def _analyse(
     figures.update({r["name"]: r["figures"] for r in ordered if "acceleration" in r})
     cmp = Comparison(pairs, [], [str(out_dir / "logs" / f"{r['name']}.mcap") for r in ordered if "pair" in r])
     rows = summary_rows(cmp) if pairs else []
-    drawing = _draw(pool, plots.summary_figure, rows, out_dir / "summary.png") if rows else []
+    drawing: list[tuple[Any, Any, tuple[Any, ...]]] = []
+    if rows:
+        drawing += _draw(pool, plots.first_seconds_figure, pairs, out_dir / "first2s_all.png")
+        drawing += _draw(pool, plots.summary_figure, rows, out_dir / "summary.png")
     if sens:
         drawing += _draw(pool, plots.sensitivity_figure, sens, out_dir / "sensitivity.png")
-    if rows:
-        plots.first_seconds_figure(pairs, out_dir / "first2s_all.png")
     _write_csv(out_dir / "summary.csv", [r.to_dict() for r in rows])
     _write_csv(out_dir / "sensitivity.csv", [r.to_dict() for r in sens])
     _write_csv(out_dir / "options.csv", [r.to_dict() for r in opts])
