@@ -6,6 +6,12 @@ Writes under ``out`` (default ``logs/study/``): ``logs/*.mcap`` (the flights; th
 instrument's options of issue 16 on the 25 deg flights), ``acceleration.csv`` (the acceleration
 scenarios, which have no roll-in and no matched ramp: :mod:`horizon_plugin.acceleration`) and
 ``study.json``. A scenario that fails is reported and the others go on.
+
+The scenarios are flown in a pool of worker processes, the longest first; a flight's pieces of the
+report (its animation, faces, long ramp: :data:`~horizon_plugin.study_tasks.FOLLOW_UPS`) are tasks
+of their own, queued once it is flown, and the last three figures are drawn in the workers too
+while this process writes the tables and the report (``python benchmarks/study_profile.py`` shows
+the timeline).
 """
 
 from __future__ import annotations

@@ -151,8 +151,8 @@ def face_track_of(s: Series, log: Path) -> FaceTrack:
 def animate_flight(s: Series, log: Path, out_dir: Path) -> tuple[str, str]:
     """The animation of one flight's faces (GIF in ``out_dir/faces``), as the report embeds it.
 
-    The study draws it in the worker that flew :data:`ANIMATED`, beside the other flights, instead
-    of after them.
+    The study draws it in a worker, a task of its own once :data:`ANIMATED` is flown, beside the
+    other flights, instead of after them.
 
     Parameters
     ----------
