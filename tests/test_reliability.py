@@ -233,7 +233,7 @@ def test_interrupted_run_finishes_a_valid_log_marked_incomplete(tmp_path, sig):
 
 def test_two_runs_on_the_same_path_never_interleave(tmp_path):
     out = tmp_path / "same.mcap"
-    first = _start_ramp(out, 600)
+    first = _start_ramp(out, 1800)  # long enough to outlast the second start (ramps got faster)
     partial = hlog.partial_path(out)
     deadline = time.time() + 60
     while time.time() < deadline and not partial.exists():
