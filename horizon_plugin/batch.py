@@ -24,7 +24,6 @@ import numpy as np
 
 from .instrument import GyroHorizon, HorizonParams, apparent_vertical
 from .kernel import (
-    LAYOUT,
     P_ALPHA,
     P_COMP_COS,
     P_COMP_SIN,
@@ -35,6 +34,7 @@ from .kernel import (
     PI,
     STOP_MARGIN,
     TILT_MARGIN,
+    check_layout,
     integrate,
     jit,
     latch,
@@ -52,38 +52,9 @@ __all__ = [
 ]
 
 
-#: numba caches this module's compiled code by this file alone: the kernel's layout it bakes in is
-#: restated here (:data:`~horizon_plugin.kernel.LAYOUT`), so a change there fails here until this
-#: file changes too (and is recompiled)
-_KERNEL_LAYOUT = (
-    math.pi,
-    2 * math.pi,
-    0,
-    1,
-    2,
-    3,
-    4,
-    5,
-    6,
-    7,
-    8,
-    9,
-    10,
-    11,
-    1e-06,
-    1e-12,
-    0,
-    1,
-    2,
-    3,
-    4,
-    5,
-    6,
-    7,
-    8,
-)
-if LAYOUT != _KERNEL_LAYOUT:
-    raise ImportError(f"{__name__}: the kernel's layout changed; restate it here ({LAYOUT})")
+# numba caches this module's compiled code by this file alone: the kernel's layout it compiles in
+# is restated here (kernel.check_layout), so that a change there means a change here
+check_layout(__name__, (math.pi, 2 * math.pi, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 1e-06, 1e-12, 0, 1, 2, 3, 4, 5, 6, 7, 8))  # fmt: skip
 
 
 @dataclass(frozen=True)

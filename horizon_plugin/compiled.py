@@ -20,7 +20,6 @@ import numpy as np
 from .instrument import REGIMES, GyroHorizon, HorizonOutput, HorizonParams, bad_input_message, rotor_state
 from .kernel import (
     COMPILED,
-    LAYOUT,
     P_EPS,
     PARAMS_SIZE,
     S_X,
@@ -30,6 +29,7 @@ from .kernel import (
     T_X,
     T_Y,
     TUMBLED,
+    check_layout,
     jit,
     params_array,
     step_state,
@@ -47,38 +47,9 @@ __all__ = [
 ]
 
 
-#: numba caches this module's compiled code by this file alone: the kernel's layout it bakes in is
-#: restated here (:data:`~horizon_plugin.kernel.LAYOUT`), so a change there fails here until this
-#: file changes too (and is recompiled)
-_KERNEL_LAYOUT = (
-    math.pi,
-    2 * math.pi,
-    0,
-    1,
-    2,
-    3,
-    4,
-    5,
-    6,
-    7,
-    8,
-    9,
-    10,
-    11,
-    1e-06,
-    1e-12,
-    0,
-    1,
-    2,
-    3,
-    4,
-    5,
-    6,
-    7,
-    8,
-)
-if LAYOUT != _KERNEL_LAYOUT:
-    raise ImportError(f"{__name__}: the kernel's layout changed; restate it here ({LAYOUT})")
+# numba caches this module's compiled code by this file alone: the kernel's layout it compiles in
+# is restated here (kernel.check_layout), so that a change there means a change here
+check_layout(__name__, (math.pi, 2 * math.pi, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 1e-06, 1e-12, 0, 1, 2, 3, 4, 5, 6, 7, 8))  # fmt: skip
 
 
 class CompiledGyroHorizon:

@@ -13,16 +13,13 @@ every step for the output. They are the first RK4 stage's angles and the start o
 switching functions, the same floating-point values the reference computes again, so results
 are unchanged while each step makes two to four fewer ``atan2`` calls.
 
-:class:`~horizon_plugin.compiled.CompiledGyroHorizon` steps on :func:`step_state`, a drop-in
-for :class:`~horizon_plugin.instrument.GyroHorizon`; :func:`~horizon_plugin.compiled.make_instrument`
-returns it, or the pure-Python reference when numba is not installed or the environment sets
-``HORIZON_PURE_PYTHON=1``. :func:`~horizon_plugin.batch.batch_loop` runs many parameter sets over
-one flight's inputs on the same per-step functions.
-
-Compilation is cached on disk (``cache=True``): numba writes its cache beside this file in
-``__pycache__`` when that directory is writable, else in a user-wide directory
-(``$NUMBA_CACHE_DIR`` if set, otherwise ``~/.cache/numba`` or the platform's equivalent, through
-numba's own fallback), so a second process loads the machine code instead of compiling it.
+:class:`~horizon_plugin.compiled.CompiledGyroHorizon` (a drop-in for the reference; without
+numba, or with ``HORIZON_PURE_PYTHON=1``, :func:`~horizon_plugin.compiled.make_instrument` returns
+the reference) steps on :func:`step_state`; the batch replay runs the same per-step functions.
+Compilation is cached on disk (``cache=True``): beside this file in ``__pycache__`` when that is
+writable, else in numba's user-wide directory (``$NUMBA_CACHE_DIR``, ``~/.cache/numba``), so a
+second process loads the machine code instead of compiling it (:data:`LAYOUT` on what the cache
+does not see).
 """
 
 from __future__ import annotations
@@ -58,6 +55,7 @@ __all__ = [
     "TUMBLED",
     "T_X",
     "T_Y",
+    "check_layout",
     "integrate",
     "jit",
     "latch",
@@ -131,13 +129,25 @@ PARAMS_SIZE = 8
 
 #: Every constant above that compiled code bakes in, in one tuple. numba's cache keys a module's
 #: compiled code on that module's own file only, so a module whose compiled functions use these
-#: (``compiled``, ``batch``, ``row_step``) restates the tuple as a literal and checks it at import:
+#: (``compiled``, ``batch``, ``row_step``) restates the tuple as a literal (:func:`check_layout`):
 #: a change here then fails there until that file is changed too, which recompiles it.
-LAYOUT = (
-    PI, TWO_PI, S_X, S_Y, S_Z, T_X, T_Y, TUMBLED, HAS_PREV, PREV_W, PREV_AX, PREV_AY, PREV_ERECT,
-    STATE_SIZE, STOP_MARGIN, TILT_MARGIN, P_EPS, P_ALPHA, P_FMIN, P_PLIM, P_RLIM, P_COMP_COS,
-    P_COMP_SIN, P_FORE_AFT, PARAMS_SIZE,
-)  # fmt: skip
+LAYOUT = (PI, TWO_PI, S_X, S_Y, S_Z, T_X, T_Y, TUMBLED, HAS_PREV, PREV_W, PREV_AX, PREV_AY, PREV_ERECT,
+          STATE_SIZE, STOP_MARGIN, TILT_MARGIN, P_EPS, P_ALPHA, P_FMIN, P_PLIM, P_RLIM, P_COMP_COS,
+          P_COMP_SIN, P_FORE_AFT, PARAMS_SIZE)  # fmt: skip
+
+
+def check_layout(module: str, restated: tuple[float, ...]) -> None:
+    """Refuse to import ``module`` (ImportError) unless the :data:`LAYOUT` it restates is the kernel's.
+
+    Parameters
+    ----------
+    module
+        The module's name, for the message.
+    restated
+        :data:`LAYOUT` as a literal in that module's source.
+    """
+    if restated != LAYOUT:
+        raise ImportError(f"{module}: the kernel's layout changed; restate it there as {LAYOUT}")
 
 
 def params_array(params: HorizonParams) -> np.ndarray:

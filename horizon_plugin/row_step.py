@@ -23,7 +23,7 @@ import math
 import numpy as np
 
 from .compiled import SCALE_OFFSET, SCALE_SIZE
-from .kernel import LAYOUT, STATE_SIZE, jit, step_state
+from .kernel import STATE_SIZE, check_layout, jit, step_state
 from .properties import DEG_TO_RAD
 from .rows import REGIME_NUMBERS, ROW_COLUMNS
 
@@ -41,33 +41,7 @@ LITE_INPUTS = ("roll", "pitch", "psi_dot", "altitude", "fx", "fy", "fz", "mass")
 # numba caches this module's compiled code by this file alone, so every constant it bakes in from
 # another module is a literal here, checked at import against its source: a change there fails
 # here until this file changes too (and is recompiled)
-_KERNEL_LAYOUT = (
-    math.pi,
-    2 * math.pi,
-    0,
-    1,
-    2,
-    3,
-    4,
-    5,
-    6,
-    7,
-    8,
-    9,
-    10,
-    11,
-    1e-06,
-    1e-12,
-    0,
-    1,
-    2,
-    3,
-    4,
-    5,
-    6,
-    7,
-    8,
-)
+check_layout(__name__, (math.pi, 2 * math.pi, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 1e-06, 1e-12, 0, 1, 2, 3, 4, 5, 6, 7, 8))  # fmt: skip
 _STATE_SIZE, _SCALE_OFFSET, _SCALE_SIZE = 11, 19, 20
 _DEG = 57.29577951308232  # as flight.tree.PropertyTreeSink publishes degrees: 1 / DEG_TO_RAD
 _R1, _R2, _R3, _R4 = 1.0, 2.0, 4.0, 3.0  # the published regime number of each regime index
@@ -81,8 +55,7 @@ _ROW_COLUMNS = (
     "apparent_vertical_tilt_rad", "regime_index", "tumbled", "spin_x", "spin_y", "spin_z",
 )  # fmt: skip
 if (
-    LAYOUT != _KERNEL_LAYOUT
-    or (_STATE_SIZE, _SCALE_OFFSET, _SCALE_SIZE) != (STATE_SIZE, SCALE_OFFSET, SCALE_SIZE)
+    (_STATE_SIZE, _SCALE_OFFSET, _SCALE_SIZE) != (STATE_SIZE, SCALE_OFFSET, SCALE_SIZE)
     or _DEG != 1.0 / DEG_TO_RAD
     or (_R1, _R2, _R3, _R4) != REGIME_NUMBERS
     or _ROW_COLUMNS != ROW_COLUMNS
