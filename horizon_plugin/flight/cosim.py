@@ -34,7 +34,6 @@ indication of that same frame in both implementations (``t_s`` is that frame's t
 
 from __future__ import annotations
 
-import math
 import re
 import shutil
 import tempfile
@@ -458,24 +457,19 @@ class Cosim:
         status, reason = "complete", None
         try:
             with captured_output(not self.verbose):
-                if lean:
-                    # the common case: the compiled step without input options, no per-step objects
-                    assert isinstance(instrument, CompiledGyroHorizon)
-                    lean_drive(self, nodes, instrument, sinks, progress, full=log is not None or keep_all)
-                else:
-                    step: Callable[[int, float, FdmSample], HorizonOutput] = (
-                        native if native is not None else instrument_step(instrument)  # type: ignore[arg-type]
-                    )
-                    drive(self.samples(nodes, native), step, dt, sinks, progress)
+                try:
+                    if lean:
+                        # the common case: the compiled step without input options, no per-step objects
+                        assert isinstance(instrument, CompiledGyroHorizon)
+                        lean_drive(self, nodes, instrument, sinks, progress, full=log is not None or keep_all)
+                    else:
+                        step: Callable[[int, float, FdmSample], HorizonOutput] = (
+                            native if native is not None else instrument_step(instrument)  # type: ignore[arg-type]
+                        )
+                        drive(self.samples(nodes, native), step, dt, sinks, progress)
+                except ValueError as exc:  # the instrument refused a step's inputs: the run failed
+                    raise RunFailedError(f"{self.scenario.path}: {exc}") from None
             self._check_roll_in(col)
-        except ValueError as exc:  # the instrument refused a step's inputs: the run failed, in one line
-            failure = RunFailedError(f"{self.scenario.path}: {exc}")
-            if log is not None:
-                if log.steps_written > 0:
-                    log.close("incomplete", reason=str(failure))
-                else:
-                    log.abort()
-            raise failure from None
         except BaseException as exc:
             status = "incomplete"
             reason = "interrupted" if isinstance(exc, KeyboardInterrupt) else str(exc)
@@ -563,19 +557,7 @@ class Cosim:
             if k > 0 and native is None:
                 alive = self.run_frame(k)
             s = nodes.sample(k * dt)
-            state_sum = (
-                s.roll_rad
-                + s.pitch_rad
-                + s.heading_rad
-                + s.p_rad_s
-                + s.q_rad_s
-                + s.r_rad_s
-                + s.turn_rate_rad_s
-            ) + (s.tas_m_s + s.altitude_m + s.alpha_rad + s.beta_rad + s.load_factor)
-            if not math.isfinite(state_sum):  # any NaN or infinity makes the sum one
-                raise RunFailedError(f"{where}: the flight diverged (NaN state) at t = {k * dt:.3f} s")
-            if nodes.below_ground(s, terrain_m):
-                raise RunFailedError(f"{where}: the aircraft hit the ground at t = {k * dt:.3f} s")
+            nodes.check(s, terrain_m, where)
             yield s
             if native is not None:
                 alive = native.alive

@@ -25,11 +25,10 @@ from typing import Any, Protocol
 import numpy as np
 
 from ..compiled import CompiledGyroHorizon
-from ..errors import RunFailedError
 from ..instrument import bad_input_message
 from ..interrupts import check as check_interrupt
 from ..row_step import cosim_row, cosim_row_lite, set_scale
-from ..rows import ROW, ROW_SIZE
+from ..rows import ROW_SIZE
 from .tree import StateNodes
 
 __all__ = ["BlockSink", "lean_drive"]
@@ -96,7 +95,8 @@ def lean_drive(
     per_block = max(1, int(round(1.0 / dt)))
     block = np.zeros((per_block, ROW_SIZE))
     ws = instrument.workspace
-    factors, ground_m = nodes.scale(nodes.terrain_elevation_m())
+    terrain_m = nodes.terrain_elevation_m()
+    factors, ground_m = nodes.scale(terrain_m)
     set_scale(ws, factors, ground_m, dt, per_block)
     g0, g1, g2, g3, g4, g5, g6, g7, g8, g9, g10, g11, g12, g13, g14, g15, g16, g17, g18, g19 = nodes.raw
     l0, l1, l2, l3, l4, l5, l6, l7 = nodes.lite
@@ -122,7 +122,7 @@ def lean_drive(
             else:
                 r = row_lite(ws, block, k, l0(), l1(), l2(), l3(), l4(), l5(), l6(), l7())
             if r[0] != 0.0:
-                _unusual(r[0], k, dt, block[i], nodes, where, ground_m, full)
+                _unusual(r[0], k, dt, block[i], nodes, terrain_m, where)
             s0(r[1])
             s1(r[2])
             s2(r[3])
@@ -146,44 +146,25 @@ def lean_drive(
                     progress(k * dt)
             if not alive:
                 break
-    except BaseException:
-        if i:  # the whole steps before the failure
+    finally:  # the whole steps not handed over yet, also those before a failure
+        if i:
             for w in writers:
                 w(k0, block[:i])
-        raise
-    if i:
-        for w in writers:
-            w(k0, block[:i])
     return k0 + i
 
 
 def _unusual(
-    status: float,
-    k: int,
-    dt: float,
-    row: np.ndarray,
-    nodes: StateNodes,
-    where: Any,
-    ground_m: float,
-    full: bool,
+    status: float, k: int, dt: float, row: np.ndarray, nodes: StateNodes, terrain_m: float, where: Any
 ) -> None:
     """Raise for a step ``row_step.cosim_row`` did not do; return for one done near the ground, clear of it.
 
-    The general loop's order holds: a state that is not finite, then the ground, then inputs the
-    instrument refuses. A run on the lite step reads the whole state before blaming the inputs
-    (a NaN it does not read reaches the forces a step later).
+    The general loop's checks in its order (:meth:`StateNodes.check`: a state that is not finite,
+    then the ground) on the whole sample, read again (the lite step reads only part of the state:
+    a NaN it does not read reaches the forces a step later), then the inputs the instrument refused.
     """
-    if status == 1.0:
-        raise RunFailedError(f"{where}: the flight diverged (NaN state) at t = {k * dt:.3f} s")
-    if status == 3.0 or row[ROW["altitude_m"]] <= ground_m:
-        if nodes.altitude_agl_m() < 0.0:
-            raise RunFailedError(f"{where}: the aircraft hit the ground at t = {k * dt:.3f} s")
-        if status == 3.0:
-            return
-    if not full:
-        s = nodes.sample(k * dt)
-        if not math.isfinite(sum(s[1:8]) + sum(s[9:14])):
-            raise RunFailedError(f"{where}: the flight diverged (NaN state) at t = {k * dt:.3f} s")
+    nodes.check(nodes.sample(k * dt), terrain_m, where)
+    if status == 3.0:
+        return
     h = dt if k else 0.0
     msg = bad_input_message(h, *(float(v) for v in (row[7], row[8], row[9], row[10], row[1], row[2])))
     raise ValueError(f"step {k} (t = {row[0]:.6f} s): {msg}")

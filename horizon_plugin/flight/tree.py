@@ -138,6 +138,31 @@ class StateNodes:
         """The ground's elevation below the aircraft, m (read once a run: see :meth:`below_ground`)."""
         return self._terrain() * P.TERRAIN_ELEVATION.to_si
 
+    def check(self, s: FdmSample, terrain_m: float, where: object) -> None:
+        """Refuse a sample whose state is not finite, then one below the ground (the run's checks).
+
+        Parameters
+        ----------
+        s
+            This frame's sample.
+        terrain_m
+            The terrain elevation read at the run's start, m.
+        where
+            The scenario, for the message.
+
+        Raises
+        ------
+        RunFailedError
+            The flight diverged (a NaN or infinite state) or the aircraft hit the ground.
+        """
+        state_sum = (
+            s.roll_rad + s.pitch_rad + s.heading_rad + s.p_rad_s + s.q_rad_s + s.r_rad_s + s.turn_rate_rad_s
+        ) + (s.tas_m_s + s.altitude_m + s.alpha_rad + s.beta_rad + s.load_factor)
+        if not math.isfinite(state_sum):  # any NaN or infinity makes the sum one
+            raise RunFailedError(f"{where}: the flight diverged (NaN state) at t = {s.t_s:.3f} s")
+        if self.below_ground(s, terrain_m):
+            raise RunFailedError(f"{where}: the aircraft hit the ground at t = {s.t_s:.3f} s")
+
     def below_ground(self, s: FdmSample, terrain_m: float) -> bool:
         """Whether the aircraft of sample ``s`` is below the ground.
 

@@ -27,7 +27,7 @@ from mcap.writer import CompressionType, IndexType, Writer
 from .. import __version__
 from ..errors import RunFailedError, UserInputError
 from ..instrument import HorizonOutput
-from ..rows import ROW_SIZE, outputs_from_rows, samples_from_rows, step_row
+from ..rows import outputs_from_rows, samples_from_rows, step_row
 from ..samples import FdmSample
 from . import cdr
 from .frames import aircraft_quaternion, frame_transform, gyro_quaternion
@@ -231,8 +231,8 @@ class LogWriter:
 
     def _flush_cdr(self) -> None:
         """Encode the pending steps (or copied messages) as one chunk and write it."""
-        if self._pending or self._pending_blocks:
-            self._pieces(np.empty(0, dtype=np.int64), np.empty((0, ROW_SIZE)))
+        self._pend_steps()
+        if self._pending_blocks:
             blocks, self._pending_blocks = self._pending_blocks, []
             steps = np.concatenate([b[0] for b in blocks])
             self._write_rows(steps, np.concatenate([b[1] for b in blocks]))
@@ -279,27 +279,26 @@ class LogWriter:
             return
         steps = np.arange(first_step, first_step + n, dtype=np.int64)
         t_ns = steps * self.dt_ns
+        self._pend_steps()
         j = 0
         while j < n:
             # the chunk closes after the first step at or past the next simulated second
             end = j + int(np.searchsorted(t_ns[j:], self._next_flush_ns))
+            self._pending_blocks.append((steps[j : end + 1], np.array(rows[j : end + 1], dtype=np.float64)))
             if end >= n:
-                self._pieces(steps[j:], rows[j:])
                 break
-            self._pieces(steps[j : end + 1], rows[j : end + 1])
             self._flush_cdr()
             self._next_flush_ns = (int(t_ns[end]) // NS_PER_S + 1) * NS_PER_S
             j = end + 1
         self._last_step = first_step + n - 1
         self._last_t_s = float(rows[-1, 0])
 
-    def _pieces(self, steps: np.ndarray, rows: np.ndarray) -> None:
-        """Add rows to the pending chunk (after the steps pending one at a time)."""
+    def _pend_steps(self) -> None:
+        """Move the steps pending one at a time (:meth:`write_step`) into the pending blocks, in order."""
         if self._pending:
             s, r = zip(*self._pending)
             self._pending = []
             self._pending_blocks.append((np.array(s, dtype=np.int64), np.array(r, dtype=np.float64)))
-        self._pending_blocks.append((steps, np.array(rows, dtype=np.float64)))
 
     def __enter__(self) -> LogWriter:
         return self
