@@ -464,34 +464,42 @@ def test_killed_writer_loses_at_most_the_last_second(tmp_path):
     assert read_log(tmp_path / "fixed.mcap").status == "incomplete"
 
 
-#: sha256 and size of a 3 s ramp log (c = 0.05 rad/s^2, case a, 25 deg; default instrument) written to a
-#: BytesIO as JSON (``encoding="json"``; the only encoding then) by the code before the log package (commit 0f83677, horizon_plugin/mcaplog.py with its fast
-#: writer reaching into mcap's private chunk builder), by this script run at that commit:
-#:   spec = ramp.RampSpec(0.05, "a", 25.0, duration_s=3.0); gh = GyroHorizon(HorizonParams())
-#:   w = LogWriter(None, ramp.run_description(spec, HorizonParams()), stream=buf)
-#:   for k, s in enumerate(ramp.samples(spec)): w.write_step(k, s, step_instrument(gh, k, spec.dt_s, s))
-#:   w.close(); hashlib.sha256(buf.getvalue()).hexdigest()
-OLD_JSON_LOG = (79864, "85557cbce3ae3162dabc450d6817f78862dbeeb8aaada28daecd2e2e5fabad43")
-
-
-def test_json_log_is_byte_identical_to_the_previous_writers():
-    # the log package writes through mcap's public Writer.add_message; a JSON log must be the old
-    # fast writer's file byte for byte
-    import hashlib
+def test_json_log_is_deterministic_and_decodes_to_the_values_written(tmp_path):
+    # the JSON encoding (logs written before the binary one stay writable): the same steps written
+    # twice give the same file byte for byte (two outputs of this run, so no stored hash of float
+    # output that holds on one CPU only), and every field decodes to the float written (orjson's
+    # shortest round-trip repr: tolerance zero)
     import io
 
     from horizon_plugin.instrument import GyroHorizon
     from horizon_plugin.runner import step_instrument
 
     spec = ramp.RampSpec(0.05, "a", 25.0, duration_s=3.0)
-    gh = GyroHorizon(HorizonParams())
-    buf = io.BytesIO()
-    w = hlog.LogWriter(None, ramp.run_description(spec, HorizonParams()), stream=buf, encoding="json")
-    for k, s in enumerate(ramp.samples(spec)):
-        w.write_step(k, s, step_instrument(gh, k, spec.dt_s, s))
-    w.close()
-    data = buf.getvalue()
-    assert (len(data), hashlib.sha256(data).hexdigest()) == OLD_JSON_LOG
+    samples = list(ramp.samples(spec))
+
+    def write() -> tuple[bytes, list]:
+        gh = GyroHorizon(HorizonParams())
+        buf = io.BytesIO()
+        w = hlog.LogWriter(None, ramp.run_description(spec, HorizonParams()), stream=buf, encoding="json")
+        outs = []
+        for k, s in enumerate(samples):
+            outs.append(step_instrument(gh, k, spec.dt_s, s))
+            w.write_step(k, s, outs[-1])
+        w.close()
+        return buf.getvalue(), outs
+
+    (a, outs), (b, _) = write(), write()
+    assert a == b
+    path = tmp_path / "json.mcap"
+    path.write_bytes(a)
+    log = read_log(path)
+    assert {c.message_encoding for c in hlog.scan(path).channels.values()} == {"json"}
+    fdm, hor = log.topic("/fdm"), log.topic("/horizon")
+    assert len(fdm["t_s"]) == len(samples) == spec.steps + 1
+    for name in ("t_s", "roll_rad", "pitch_rad", "turn_rate_rad_s", "tas_m_s"):
+        np.testing.assert_array_equal(fdm[name], [getattr(s, name) for s in samples], err_msg=name)
+    for name in ("indicated_roll_rad", "roll_error_rad", "tilt_rad", "tilt_x_rad", "tilt_y_rad"):
+        np.testing.assert_array_equal(hor[name], [getattr(o, name) for o in outs], err_msg=name)
 
 
 def test_cdr_log_decodes_with_mcap_ros2_to_the_readers_values(ramp_log):
