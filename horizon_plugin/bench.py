@@ -203,7 +203,7 @@ def run_bench(
                     else:
                         log = work / f"bench_{r}.mcap" if variant == "c_logged" else None
                         t0 = time.perf_counter()
-                        c.run(log)
+                        c.run(log, summary_only=variant == "b_coupled")
                         times[variant].append(time.perf_counter() - t0)
         for k, v in times.items():
             res["variants"][k] = _stats(v, steps)

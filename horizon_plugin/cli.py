@@ -35,6 +35,22 @@ def _json_arg(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout (nothing else)")
 
 
+def _flight_args(p: argparse.ArgumentParser) -> None:
+    """The initial condition's speed and altitude in place of the initialization file's."""
+    p.add_argument(
+        "--speed-kmh",
+        type=float,
+        metavar="V",
+        help="fly at this true airspeed, km/h, in place of the initialization file's",
+    )
+    p.add_argument(
+        "--altitude-m",
+        type=float,
+        metavar="H",
+        help="fly at this altitude above sea level, m, in place of the initialization file's",
+    )
+
+
 def _root_arg(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--root",
@@ -103,6 +119,14 @@ def build_parser() -> argparse.ArgumentParser:
         help="fly the exported JSBSim system (export-system, with these parameters) aboard the aircraft "
         "instead of the Python instrument; the log records which",
     )
+    sp.add_argument(
+        "--roll-in-start-s",
+        type=float,
+        metavar="S",
+        help="the roll-in starts at this time, s (default: the script's ap/roll-in-start-s, else found "
+        "from the flight: the bank passing 10 deg from below 5 deg)",
+    )
+    _flight_args(sp)
     _root_arg(sp)
     _json_arg(sp)
     add_instrument_args(sp)

@@ -194,9 +194,14 @@ def cmd_run(args: argparse.Namespace) -> int:
         root=args.root,
         location_name=choice.location_name,
         latitude_from_flight=choice.latitude_from_flight,
+        roll_in_start_s=args.roll_in_start_s,
+        speed_kmh=args.speed_kmh,
+        altitude_m=args.altitude_m,
     )
     obj = res.to_dict()
     if args.json:
+        for w in res.warnings:  # stdout holds the JSON alone; its "warnings" repeat these
+            sys.stderr.write(f"warning: {w}\n")
         print_json(obj)
     else:
         sys.stdout.write(run_summary_text(obj))

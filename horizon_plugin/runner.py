@@ -11,6 +11,7 @@ import numpy as np
 
 from .instrument import HorizonOutput
 from .interrupts import check as check_interrupt
+from .manoeuvres import FlightColumns
 from .rows import ROW, ROW_SIZE, outputs_from_rows, samples_from_rows, step_row
 from .samples import FdmSample, option_inputs
 
@@ -202,9 +203,7 @@ class Collector:
     """
 
     def __init__(self, keep_all: bool = False) -> None:
-        self._t_s: list[float] = []
-        self._roll_rad: list[float] = []
-        self._tilt_rad: list[float] = []
+        self._steps: list[tuple[float, ...]] = []
         self.keep_all = keep_all
         self._fdm: list[FdmSample] = []
         self._out: list[HorizonOutput] = []
@@ -226,9 +225,17 @@ class Collector:
         if self._blocks:
             raise ValueError("a collector takes steps or blocks of rows, not both")
         self._rows = None
-        self._t_s.append(fdm.t_s)
-        self._roll_rad.append(fdm.roll_rad)
-        self._tilt_rad.append(out.tilt_rad)
+        f = fdm.specific_force_body_m_s2
+        self._steps.append(
+            (
+                *(getattr(fdm, name) for name in _FLIGHT_FDM_FIELDS),
+                f[0],
+                f[1],
+                f[2],
+                *(getattr(out, name) for name in _FLIGHT_OUT_FIELDS),
+                1.0 if out.tumbled else 0.0,
+            )
+        )
         if self.keep_all:
             self._fdm.append(fdm)
             self._out.append(out)
@@ -244,18 +251,43 @@ class Collector:
         rows
             ``(n, ROW_SIZE)`` rows (copied: the caller reuses the buffer).
         """
-        if self._t_s:
+        if self._steps:
             raise ValueError("a collector takes steps or blocks of rows, not both")
         self._rows = None
-        self._blocks.append(np.array(rows if self.keep_all else rows[:, _SUMMARY_COLUMNS]))
+        self._blocks.append(np.array(rows if self.keep_all else rows[:, FLIGHT_COLUMNS]))
+
+    def flight(self) -> np.ndarray:
+        """The kept steps' :data:`FLIGHT_COLUMN_NAMES` columns, ``(n, len(FLIGHT_COLUMNS))``."""
+        if not self._blocks:
+            return np.array(self._steps, dtype=float).reshape(-1, len(FLIGHT_COLUMNS))
+        b = np.concatenate(self._blocks)
+        return b[:, FLIGHT_COLUMNS] if self.keep_all else b
+
+    def flight_columns(self, terrain_m: float = math.nan) -> FlightColumns:
+        """The kept steps as the columns a flight is analysed on (:mod:`~horizon_plugin.manoeuvres`).
+
+        Parameters
+        ----------
+        terrain_m
+            The ground's elevation below the start, m (NaN: unknown).
+
+        Returns
+        -------
+        FlightColumns
+            One array per column.
+        """
+        b = self.flight()
+        col = {name: b[:, i] for name, i in _FLIGHT_INDEX.items()}
+        f = b[:, [_FLIGHT_INDEX[f"specific_force_{a}_m_s2"] for a in "xyz"]]
+        return FlightColumns(
+            **{k: v for k, v in col.items() if k in FlightColumns.__dataclass_fields__},
+            specific_force_norm_m_s2=np.sqrt(np.sum(f * f, axis=1)),
+            terrain_m=terrain_m,
+        )
 
     def _summary_columns(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        if not self._blocks:
-            return np.asarray(self._t_s), np.asarray(self._roll_rad), np.asarray(self._tilt_rad)
-        b = np.concatenate(self._blocks)
-        if self.keep_all:
-            b = b[:, _SUMMARY_COLUMNS]
-        return b[:, 0], b[:, 1], b[:, 2]
+        b = self.flight()
+        return b[:, 0], b[:, 1], b[:, _FLIGHT_INDEX["tilt_rad"]]
 
     @property
     def t_s(self) -> np.ndarray:
@@ -317,8 +349,22 @@ class Collector:
         return summarize(t, roll, tilt, dt_s, roll_in_start_s)
 
 
-#: The rows' time, roll and tilt columns, what a summary needs.
-_SUMMARY_COLUMNS = [ROW["t_s"], ROW["roll_rad"], ROW["tilt_rad"]]
+#: The sample's and the output's fields a collector always keeps: what a summary, the flight's
+#: manoeuvres and its whole-flight figures need (:mod:`~horizon_plugin.manoeuvres`).
+_FLIGHT_FDM_FIELDS = (
+    "t_s", "roll_rad", "pitch_rad", "heading_rad", "p_rad_s", "q_rad_s", "r_rad_s", "tas_m_s", "altitude_m",
+)  # fmt: skip
+_FLIGHT_OUT_FIELDS = ("roll_error_rad", "pitch_error_rad", "tilt_rad")
+#: The names of the columns a collector keeps, in order (rows' names, :data:`~horizon_plugin.rows.ROW`).
+FLIGHT_COLUMN_NAMES = (
+    *_FLIGHT_FDM_FIELDS,
+    *(f"specific_force_{a}_m_s2" for a in "xyz"),
+    *_FLIGHT_OUT_FIELDS,
+    "tumbled",
+)
+#: Their indices in a row.
+FLIGHT_COLUMNS = [ROW[name] for name in FLIGHT_COLUMN_NAMES]
+_FLIGHT_INDEX = {name: i for i, name in enumerate(FLIGHT_COLUMN_NAMES)}
 
 
 def _wants_extra_inputs(instrument: Instrument) -> bool:

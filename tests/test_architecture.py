@@ -34,7 +34,9 @@ LAYERS: tuple[frozenset[str], ...] = (
     frozenset({"params", "mounting"}),
     frozenset({"instrument", "kernel", "paper", "rows"}),
     frozenset({"compiled", "row_step"}),
-    frozenset({"runner", "native", "batch", "paper_tables", "paper_report", "fmu_slave", "fmu"}),
+    frozenset(
+        {"runner", "manoeuvres", "native", "batch", "paper_tables", "paper_report", "fmu_slave", "fmu"}
+    ),
     frozenset({"log"}),
     frozenset({"ramp", "replay", "flight", "importers"}),
     frozenset(

@@ -34,6 +34,7 @@ indication of that same frame in both implementations (``t_s`` is that frame's t
 
 from __future__ import annotations
 
+import math
 import re
 import shutil
 import tempfile
@@ -48,6 +49,7 @@ import numpy as np
 from .. import properties as P
 from ..errors import RunFailedError, UserInputError
 from ..instrument import HorizonOutput, HorizonParams
+from ..manoeuvres import FlightFigures, FlightKind, SettleCheck, flight_figures, flight_kind, settle_check
 from ..runner import Collector, RollInSummary, drive, instrument_step, roll_in_missing
 from ..samples import FdmSample
 from .console import captured_output, last_jsbsim_message
@@ -68,7 +70,7 @@ from .scenario import (
 from .tree import NativeOutputs, PropertyTreeSink, StateNodes, create_output_properties
 from .trim import SETTLE_S, TrimResult, engage_autopilot, jsbsim_trim, settle, trim_level
 
-__all__ = ["NATIVE_SYSTEM", "Cosim", "CosimResult"]
+__all__ = ["NATIVE_SYSTEM", "Cosim", "CosimResult", "check_flight_options", "confine_outputs"]
 
 #: The file name (stem) of the exported gyro-horizon system the project's aircraft carries.
 NATIVE_SYSTEM = "gyro_horizon"
@@ -90,9 +92,21 @@ class CosimResult:
     collector: Collector | None = field(default=None, repr=False)
     #: the run description (the log's ``run.json``)
     run: dict[str, Any] = field(default_factory=dict, repr=False)
+    #: what kind of flight it was (declared by the script or found from the flight), ``None`` if not analysed
+    flight: FlightKind | None = None
+    #: whether the aircraft was settled before the manoeuvre (``None``: no manoeuvre, or not analysed)
+    settle: SettleCheck | None = None
+    #: the whole flight's largest errors and tilt, and when
+    figures: FlightFigures | None = None
+
+    @property
+    def warnings(self) -> list[str]:
+        """What the run found that a user must know (a settle that did not hold), one line each."""
+        return list(self.settle.warnings) if self.settle is not None else []
 
     def to_dict(self) -> dict[str, Any]:
-        """The result as a JSON-ready dict: the log, the summary, the scenario, the status and the trim."""
+        """The result as a JSON-ready dict: the log, the summary, the scenario, the status, the trim,
+        the flight's kind, the settle check, the whole-flight figures and the warnings."""
         return {
             "log": self.log,
             **self.summary.to_dict(),
@@ -103,6 +117,10 @@ class CosimResult:
             "reason": self.reason,
             "wall_s": self.wall_s,
             "trim": self.trim.to_dict() if self.trim else None,
+            "flight": self.flight.to_dict() if self.flight else None,
+            "settle": self.settle.to_dict() if self.settle else None,
+            "figures": self.figures.to_dict() if self.figures else None,
+            "warnings": self.warnings,
         }
 
 
@@ -127,6 +145,10 @@ class Cosim:
     root
         A JSBSim root (``aircraft/``, ``engine/``, ``systems/``, ``scripts/``) searched before the
         project's data and JSBSim's stock aircraft.
+    roll_in_start_s
+        The roll-in's start, s, in place of the script's (or of the one found from the flight).
+    speed_kmh, altitude_m
+        Fly at this true airspeed (km/h) and altitude (m) in place of the initialization file's.
     """
 
     def __init__(
@@ -138,9 +160,17 @@ class Cosim:
         duration_s: float | None = None,
         native: bool = False,
         root: str | Path | None = None,
+        roll_in_start_s: float | None = None,
+        speed_kmh: float | None = None,
+        altitude_m: float | None = None,
     ) -> None:
         self.root = check_root(root)
         self.scenario = parse_script(resolve_script(script, self.root))
+        check_flight_options(roll_in_start_s, speed_kmh, altitude_m)
+        #: the roll-in start the user gave (``--roll-in-start-s``), else ``None``
+        self.roll_in_override_s = roll_in_start_s
+        self.speed_kmh = speed_kmh
+        self.altitude_m = altitude_m
         self.aircraft, self.aircraft_base = resolve_aircraft(aircraft or self.scenario.aircraft, self.root)
         #: the aircraft's own folder, as found (the attachments come from here, not from a copy)
         self.aircraft_source = self.aircraft_base / self.aircraft
@@ -156,6 +186,8 @@ class Cosim:
         self._work = tempfile.TemporaryDirectory(prefix="horizon-jsbsim-")
         self.work = Path(self._work.name)
         self.fdm: Any = None
+        #: the ``<output>`` files JSBSim writes into the work folder (a script flown as JSBSim flies it)
+        self.outputs: list[str] = []
         self.trim: TrimResult | None = None
         self.autopilot = False
         #: how the instrument's parameters were resolved from the aircraft (``flight.run``), if they were
@@ -229,11 +261,33 @@ class Cosim:
             xml.write_text(xml_text)
         self.aircraft_base = base
 
+    def speed_altitude_heading(self) -> tuple[float, float, float]:
+        """The TAS (m/s), altitude (m) and heading (rad) the run starts at: the initialization
+        file's, with ``speed_kmh`` and ``altitude_m`` in their place where given.
+
+        Returns
+        -------
+        tuple of float
+            TAS, m/s, altitude, m, and heading, rad.
+        """
+        tas, alt, psi = initial_speed_altitude(self.init_file)
+        if self.speed_kmh is not None:
+            tas = self.speed_kmh / 3.6
+        if self.altitude_m is not None:
+            alt = self.altitude_m
+        return tas, alt, psi
+
     def load(self) -> None:
-        """Create the FDM, load the script (and aircraft), trim, engage the autopilot."""
+        """Create the FDM, load the script (and aircraft), trim, engage the autopilot.
+
+        A script that declares no manoeuvre is loaded as JSBSim's own runner loads it
+        (:meth:`load_as_jsbsim`)."""
+        if not self.scenario.declared:
+            self.load_as_jsbsim()
+            return
         self.prepare_aircraft()
         script = prepared_script(self.scenario, self.aircraft, self.aircraft_base, self.work, self.init_file)
-        tas, alt, psi = initial_speed_altitude(self.init_file)
+        tas, alt, psi = self.speed_altitude_heading()
         with captured_output(not self.verbose) as console:
             fdm = self.new_fdm(console)
             if not self.has_autopilot:
@@ -285,6 +339,54 @@ class Cosim:
                 fdm[P.NATIVE_CAGE] = 0.0  # release the native gyro, erect, at the scenario's start
         self.fdm = fdm
 
+    def load_as_jsbsim(self) -> None:
+        """Load a script as JSBSim's own runner does: the script, its initial condition, the trim
+        its initialization file asks for, and nothing of the project's (no trim of its own, no
+        autopilot); the script's and the aircraft's ``<output>`` files go into the run's work folder.
+        The script is loaded from where it is (the files it names are found beside it) unless
+        another aircraft, a copy of the aircraft, or an initialization file beside the script
+        makes a copy naming them necessary.
+        """
+        self.prepare_aircraft()
+        as_is = (
+            self.aircraft == self.scenario.aircraft
+            and self.aircraft_base == self.aircraft_source.parent
+            and self.init_file.parent == self.aircraft_source
+        )
+        script = (
+            self.scenario.path
+            if as_is
+            else prepared_script(self.scenario, self.aircraft, self.aircraft_base, self.work, self.init_file)
+        )
+        with captured_output(not self.verbose) as console:
+            fdm = self.new_fdm(console)
+            try:
+                ok = fdm.load_script(str(script))
+            except Exception as exc:  # JSBSim raises plain RuntimeError/BaseException types
+                msg = last_jsbsim_message(console()) or str(exc)
+                raise UserInputError(
+                    f"{self.scenario.path} with aircraft {self.aircraft}: JSBSim could not load it: {msg}"
+                ) from None
+            if not ok:
+                msg = last_jsbsim_message(console())
+                raise UserInputError(
+                    f"{self.scenario.path} with aircraft {self.aircraft}: JSBSim could not load it"
+                    + (f": {msg}" if msg else "")
+                )
+            self.outputs = confine_outputs(fdm)
+            if self.speed_kmh is not None:
+                P.set_si(fdm, P.IC_VT, self.speed_kmh / 3.6)
+            if self.altitude_m is not None:
+                P.set_si(fdm, P.IC_H, self.altitude_m)
+            try:
+                fdm.run_ic()
+                requested = fdm.get_ic().trim_requested()
+                if requested != jsbsim.TrimMode.NONE:
+                    jsbsim.FGTrim(fdm, requested).do_trim()
+            except Exception as exc:
+                raise self.jsbsim_error(exc, "initialization failed") from None
+        self.fdm = fdm
+
     def load_plain(self) -> None:
         """Load the script as a plain JSBSim user runs it: no trim, the autopilot engaged at the
         initial condition's speed and altitude (the bench's bare-JSBSim variants)."""
@@ -307,8 +409,11 @@ class Cosim:
 
     def _check_roll_in(self, col: Collector) -> None:
         """Fail a turn whose roll-in never happened (e.g. its autopilot acts on nothing here)."""
-        why = roll_in_missing(np.asarray(col.t_s), np.asarray(col.roll_rad), self.scenario.roll_in_start_s)
-        if why is not None and self.scenario.has_roll_in:
+        stated = self.stated_roll_in_s()
+        if stated is None:
+            return
+        why = roll_in_missing(np.asarray(col.t_s), np.asarray(col.roll_rad), stated)
+        if why is not None:
             hint = (
                 " (this aircraft has no horizon_autopilot system, so the script's ap/* commands act on "
                 "nothing: fly a scenario that moves the controls itself, e.g. turn_entry_25deg_1s_pilot.xml, "
@@ -386,8 +491,18 @@ class Cosim:
             "script": self.scenario.path.name,
             "scenario": self.scenario.name,
             "dt_s": float(self.fdm.get_delta_t()),
-            "roll_in_start_s": self.scenario.roll_in_start_s,
+            "roll_in_start_s": self.stated_roll_in_s()
+            if self.stated_roll_in_s() is not None or not self.scenario.declared
+            else self.scenario.roll_in_start_s,
             "scenario_kind": self.scenario.kind,
+            **(
+                {"manoeuvre": "found from the flight (the metadata's flight, roll_in_start_s)"}
+                if not self.scenario.declared and self.roll_in_override_s is None
+                else {}
+            ),
+            **({"speed_kmh": self.speed_kmh} if self.speed_kmh is not None else {}),
+            **({"altitude_m": self.altitude_m} if self.altitude_m is not None else {}),
+            **({"jsbsim_outputs": self.outputs} if self.outputs else {}),
             "instrument": self.params.to_dict(),
             **({"instrument_origin": self.instrument_origin} if self.instrument_origin else {}),
             "case": self.scenario.mode_case,
@@ -410,6 +525,7 @@ class Cosim:
         keep_all: bool = False,
         progress: Callable[[float], None] | None = None,
         lean: bool = True,
+        summary_only: bool = False,
     ) -> CosimResult:
         """Fly the script with the instrument coupled every step.
 
@@ -428,6 +544,9 @@ class Cosim:
         lean
             Fly the lean loop (:mod:`~horizon_plugin.flight.lean`) where it applies (the compiled
             instrument without input options); ``False`` flies the general per-step loop.
+        summary_only
+            Keep only the roll-in summary (the lean loop then reads only the instrument's inputs):
+            no flight analysis (kind, settle check, whole-flight figures; the speed bench's run).
 
         Returns
         -------
@@ -455,13 +574,15 @@ class Cosim:
             sinks.append(log)
         sinks.append(col)
         status, reason = "complete", None
+        terrain_m = nodes.terrain_elevation_m()
+        full = log is not None or keep_all or not summary_only
         try:
             with captured_output(not self.verbose):
                 try:
                     if lean:
                         # the common case: the compiled step without input options, no per-step objects
                         assert isinstance(instrument, CompiledGyroHorizon)
-                        lean_drive(self, nodes, instrument, sinks, progress, full=log is not None or keep_all)
+                        lean_drive(self, nodes, instrument, sinks, progress, full=full)
                     else:
                         step: Callable[[int, float, FdmSample], HorizonOutput] = (
                             native if native is not None else instrument_step(instrument)  # type: ignore[arg-type]
@@ -470,6 +591,7 @@ class Cosim:
                 except ValueError as exc:  # the instrument refused a step's inputs: the run failed
                     raise RunFailedError(f"{self.scenario.path}: {exc}") from None
             self._check_roll_in(col)
+            kind, settle, figures = (None, None, None) if summary_only else self.analyse(col, terrain_m)
         except BaseException as exc:
             status = "incomplete"
             reason = "interrupted" if isinstance(exc, KeyboardInterrupt) else str(exc)
@@ -479,9 +601,16 @@ class Cosim:
                 else:
                     log.abort()
             raise
+        start_s = self.manoeuvre_start_s(kind)
         if log is not None:
-            log.close("complete")
-        summary = col.summary(dt, self.scenario.roll_in_start_s)
+            found: dict[str, Any] = {}
+            if kind is not None:
+                found = {"flight": kind.to_dict(), "settle": settle.to_dict() if settle else None}
+                found["figures"] = figures.to_dict() if figures else None
+                if run["roll_in_start_s"] is None and start_s is not None:
+                    found["roll_in_start_s"] = start_s
+            log.close("complete", **found)
+        summary = col.summary(dt, start_s if start_s is not None else math.nan)
         return CosimResult(
             summary,
             self.scenario,
@@ -493,7 +622,67 @@ class Cosim:
             time.perf_counter() - wall0,
             col if keep_all else None,
             run,
+            kind,
+            settle,
+            figures,
         )
+
+    def stated_roll_in_s(self) -> float | None:
+        """The roll-in start the user or the script states, s (``None``: none is stated)."""
+        if self.roll_in_override_s is not None:
+            return self.roll_in_override_s
+        return self.scenario.roll_in_start_s if self.scenario.has_roll_in else None
+
+    def manoeuvre_start_s(self, kind: FlightKind | None) -> float | None:
+        """When the run's manoeuvre starts, s: as stated, else the roll-in found from the flight.
+
+        Parameters
+        ----------
+        kind
+            The flight's analysis (``None``: not analysed).
+
+        Returns
+        -------
+        float or None
+            The start, ``None`` for a flight with no manoeuvre to count from.
+        """
+        stated = self.stated_roll_in_s()
+        if stated is not None:
+            return stated
+        if self.scenario.declared:
+            return self.scenario.roll_in_start_s  # an acceleration scenario's start
+        return kind.roll_in_start_s if kind is not None else None
+
+    def analyse(
+        self, col: Collector, terrain_m: float
+    ) -> tuple[FlightKind, SettleCheck | None, FlightFigures]:
+        """What the flight was, whether it was settled before its manoeuvre, and its largest errors.
+
+        Parameters
+        ----------
+        col
+            The flown steps.
+        terrain_m
+            The ground's elevation below the start, m.
+
+        Returns
+        -------
+        tuple
+            The :class:`~horizon_plugin.manoeuvres.FlightKind`, the
+            :class:`~horizon_plugin.manoeuvres.SettleCheck` (``None`` without a manoeuvre) and the
+            :class:`~horizon_plugin.manoeuvres.FlightFigures`.
+        """
+        c = col.flight_columns(terrain_m)
+        sc = self.scenario
+        kind = flight_kind(
+            c,
+            sc.kind if sc.declared else None,
+            self.stated_roll_in_s(),
+            "option" if self.roll_in_override_s is not None else "declared",
+        )
+        start = self.manoeuvre_start_s(kind)
+        settle = settle_check(c, start) if start is not None else None
+        return kind, settle, flight_figures(c)
 
     def n_steps(self) -> int:
         """The steps this run flies: from the scenario's start to its end or ``duration_s``.
@@ -512,6 +701,18 @@ class Cosim:
             else min(self.scenario.end_s, start + self.duration_s)
         )
         return int(round((end_s - start) / dt))
+
+    def ground_floor_m(self, nodes: StateNodes) -> float:
+        """The terrain elevation the run's ground check uses, m: the terrain below the start, or
+        minus infinity (no check) for a script flown as JSBSim flies it, whose flight may well be
+        on the ground (a take-off, a landing, a runway test).
+
+        Returns
+        -------
+        float
+            The elevation, m.
+        """
+        return nodes.terrain_elevation_m() if self.scenario.declared else -math.inf
 
     def run_frame(self, k: int) -> bool:
         """One JSBSim ``run()``; False once the script has ended (an error becomes one line).
@@ -551,7 +752,7 @@ class Cosim:
         assert self.fdm is not None
         dt = float(self.fdm.get_delta_t())
         where = self.scenario.path
-        terrain_m = nodes.terrain_elevation_m()
+        terrain_m = self.ground_floor_m(nodes)
         alive = True
         for k in range(self.n_steps()):
             if k > 0 and native is None:
@@ -577,3 +778,63 @@ class _NativeStep:
     def __call__(self, k: int, dt_s: float, s: FdmSample) -> HorizonOutput:
         self.alive = self.cosim.run_frame(k + 1)
         return self.outputs.read()
+
+
+#: The fastest true airspeed ``--speed-kmh`` accepts, km/h (the flyable envelope of JSBSim's aircraft).
+MAX_SPEED_KMH = 4000.0
+#: The altitude band ``--altitude-m`` accepts, m (the Dead Sea to the stratosphere).
+ALTITUDE_RANGE_M = (-500.0, 30000.0)
+
+
+def check_flight_options(
+    roll_in_start_s: float | None, speed_kmh: float | None, altitude_m: float | None
+) -> None:
+    """Refuse a roll-in start, speed or altitude that no flight can have (one line naming the option).
+
+    Parameters
+    ----------
+    roll_in_start_s, speed_kmh, altitude_m
+        ``--roll-in-start-s``, ``--speed-kmh``, ``--altitude-m``, or ``None``.
+    """
+    if roll_in_start_s is not None and not math.isfinite(roll_in_start_s):
+        raise UserInputError(f"--roll-in-start-s {roll_in_start_s}: expected a finite time in seconds")
+    if speed_kmh is not None and not (math.isfinite(speed_kmh) and 0.0 < speed_kmh <= MAX_SPEED_KMH):
+        raise UserInputError(
+            f"--speed-kmh {speed_kmh}: expected a true airspeed in (0, {MAX_SPEED_KMH:g}] km/h"
+        )
+    lo, hi = ALTITUDE_RANGE_M
+    if altitude_m is not None and not (math.isfinite(altitude_m) and lo <= altitude_m <= hi):
+        raise UserInputError(f"--altitude-m {altitude_m}: expected an altitude in [{lo:g}, {hi:g}] m")
+
+
+def confine_outputs(fdm: Any) -> list[str]:
+    """Keep every ``<output>`` file of the loaded script and aircraft inside JSBSim's output path.
+
+    JSBSim writes an output's file relative to its output path (the run's work folder), but a name
+    with a folder in it (``../x.csv``) or an absolute one leaves it: each such name is replaced by
+    its last component, so a user's script cannot overwrite a file outside the run.
+
+    Parameters
+    ----------
+    fdm
+        The FDM, its script loaded.
+
+    Returns
+    -------
+    list of str
+        The outputs' file names, as JSBSim writes them now.
+    """
+    work = Path(fdm.get_output_path()).resolve()
+    names = []
+    for n in range(256):  # JSBSim has no count of its outputs: an index past the last gives ""
+        try:
+            name = fdm.get_output_filename(n)  # the output path joined with the file's name
+        except Exception:
+            break
+        if not name:
+            break
+        path = Path(name)
+        if path.resolve().parent != work and not fdm.set_output_filename(n, path.name or f"output{n}"):
+            raise UserInputError(f"output {name!r}: could not be kept inside the run's folder")
+        names.append(Path(fdm.get_output_filename(n)).name)
+    return names

@@ -95,7 +95,7 @@ def lean_drive(
     per_block = max(1, int(round(1.0 / dt)))
     block = np.zeros((per_block, ROW_SIZE))
     ws = instrument.workspace
-    terrain_m = nodes.terrain_elevation_m()
+    terrain_m = cosim.ground_floor_m(nodes)
     factors, ground_m = nodes.scale(terrain_m)
     set_scale(ws, factors, ground_m, dt, per_block)
     g0, g1, g2, g3, g4, g5, g6, g7, g8, g9, g10, g11, g12, g13, g14, g15, g16, g17, g18, g19 = nodes.raw

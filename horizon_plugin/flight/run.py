@@ -84,6 +84,9 @@ def run_script(
     root: str | Path | None = None,
     location_name: str | None = None,
     latitude_from_flight: bool = False,
+    roll_in_start_s: float | None = None,
+    speed_kmh: float | None = None,
+    altitude_m: float | None = None,
 ) -> CosimResult:
     """Load, trim and fly one script with the instrument coupled; log it if ``log_path`` is given.
 
@@ -100,6 +103,9 @@ def run_script(
         As :func:`resolve_instrument`'s: place the instrument at a named location of the
         aircraft's file, and take the inertial option's latitude from the initial condition; the
         log's run description records how (``instrument_origin``).
+    roll_in_start_s, speed_kmh, altitude_m
+        As :class:`Cosim`'s: the roll-in's start in place of the script's (or the flight's), and
+        the initial condition's true airspeed (km/h) and altitude (m).
 
     Returns
     -------
@@ -114,6 +120,8 @@ def run_script(
         location_name,
         latitude_from_flight,
     )
-    with Cosim(script, aircraft, params, verbose, duration_s, native, root) as c:
+    with Cosim(
+        script, aircraft, params, verbose, duration_s, native, root, roll_in_start_s, speed_kmh, altitude_m
+    ) as c:
         c.instrument_origin = origin
         return c.run(log_path, keep_all=keep_all)

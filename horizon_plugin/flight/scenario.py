@@ -28,6 +28,7 @@ __all__ = [
     "PROJECT_AIRCRAFT_DIR",
     "PROJECT_SCRIPTS_DIR",
     "SCENARIO_KINDS",
+    "UNDECLARED",
     "Scenario",
     "aircraft_search_path",
     "check_root",
@@ -58,6 +59,9 @@ SCENARIO_KINDS: dict[float, tuple[str, str]] = {
     0.0: ("turn", P.AP_ROLL_IN_START.name),
     1.0: ("acceleration", P.AP_MANOEUVRE_START.name),
 }
+#: The kind of a script that declares none (any JSBSim script): flown as JSBSim flies it, its
+#: manoeuvre found from the flight (:mod:`~horizon_plugin.manoeuvres`).
+UNDECLARED = "undeclared"
 
 
 @dataclass(frozen=True)
@@ -66,7 +70,8 @@ class Scenario:
 
     ``roll_in_start_s`` is the time the manoeuvre starts and the run's analysis counts from: a
     turn's roll-in, or an acceleration scenario's start (the logs' ``roll_in_start_s`` carries it,
-    and their run description's ``scenario_kind`` says which).
+    and their run description's ``scenario_kind`` says which); NaN for a script that states none
+    (its manoeuvre is found from the flight).
     """
 
     path: Path
@@ -79,22 +84,29 @@ class Scenario:
     roll_in_start_s: float
     description: str
     properties: dict[str, float] = field(default_factory=dict)
-    #: ``"turn"`` or ``"acceleration"`` (:data:`SCENARIO_KINDS`)
+    #: ``"turn"`` or ``"acceleration"`` (:data:`SCENARIO_KINDS`), or :data:`UNDECLARED`
     kind: str = "turn"
 
     @property
     def has_roll_in(self) -> bool:
-        """Whether the scenario rolls into a turn (its roll-in is checked and matched with a ramp)."""
+        """Whether the scenario declares a roll-in (it is checked to happen and matched with a ramp)."""
         return self.kind == "turn"
+
+    @property
+    def declared(self) -> bool:
+        """Whether the script states its manoeuvre (the project's ``ap/*`` properties); else it is
+        flown as JSBSim flies it and its manoeuvre is found from the flight."""
+        return self.kind != UNDECLARED
 
     @property
     def flown_from_s(self) -> float:
         """Where the plugin's run starts, s: the script's start, or 0 when the script starts earlier.
 
         A script's time before 0 is its plain-JSBSim settle (the autopilot flying the shipped trim
-        until the engine and speed loop are steady); the plugin's own trim replaces it.
+        until the engine and speed loop are steady); the plugin's own trim replaces it. A script
+        that declares no manoeuvre is flown as JSBSim flies it, from its own start.
         """
-        return max(self.start_s, 0.0)
+        return max(self.start_s, 0.0) if self.declared else self.start_s
 
     @property
     def mode_case(self) -> str:
@@ -215,10 +227,12 @@ def parse_script(path: str | Path) -> Scenario:
             + ")"
         )
     kind, start_prop = SCENARIO_KINDS[code]
-    if start_prop not in props:
+    declared = P.AP_SCENARIO_KIND.name in props or start_prop in props
+    if declared and start_prop not in props:
         what = "roll-in start" if kind == "turn" else f"{kind} start"
         raise UserInputError(
-            f'{p}: no {what} time (expected <property value="...">{start_prop}</property> in <run>)'
+            f"{p}: {P.AP_SCENARIO_KIND.name} is set but there is no {what} time (expected <property "
+            f'value="...">{start_prop}</property> in <run>, or neither: the manoeuvre is then found from the flight)'
         )
     desc = " ".join((root.findtext("description") or "").split())
     return Scenario(
@@ -229,10 +243,10 @@ def parse_script(path: str | Path) -> Scenario:
         start,
         end,
         dt,
-        props[start_prop],
+        props[start_prop] if declared else math.nan,
         desc,
         props,
-        kind,
+        kind if declared else UNDECLARED,
     )
 
 

@@ -55,9 +55,10 @@ class StateNodes:
         self._force_to_si = P.FX_TOTAL.to_si
         self._mass = node(P.MASS.name).get_double_value
         self._mass_to_si = P.MASS.to_si
-        # normalized control positions where the aircraft defines them, else the commands
+        # normalized control positions where the aircraft defines them, else the commands (created
+        # at 0 where the vehicle has none, e.g. a ball's throttle: nothing commands it)
         self._controls = tuple(
-            (node(pos.name) if pm.hasNode(pos.name) else node(cmd.name)).get_double_value
+            (node(pos.name) if pm.hasNode(pos.name) else node(cmd.name, True)).get_double_value
             for pos, cmd in (
                 (P.AILERON_POS, P.AILERON_CMD),
                 (P.ELEVATOR_POS, P.ELEVATOR_CMD),
