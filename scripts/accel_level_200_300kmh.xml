@@ -13,6 +13,9 @@
   </description>
   <use aircraft="a5m4" initialize="init_200kmh_2000m"/>
   <run start="-40.0" end="40.0" dt="0.008333333333333333">
+    <!-- A timed event's condition sits half a step before the frame it is meant for (ge 4.9958333
+         for 5.0 s at dt = 1/120 s): JSBSim adds dt to its clock every frame, and that sum may fall
+         just short of the frame's time (from -40 s, 5,400 steps sum to 4.999999999998 s). -->
     <property value="1"> ap/scenario-kind </property>
     <property value="5.0"> ap/manoeuvre-start-s </property>
     <event name="engage">
@@ -42,7 +45,7 @@
         manoeuvre, as the plugin frees it after its own trim.
       </description>
       <condition logic="AND">
-        simulation/sim-time-sec ge 4
+        simulation/sim-time-sec ge 3.9958333
         ap/plugin-trim eq 0
       </condition>
       <set name="instrumentation/gyro-horizon/cage" value="0"/>
@@ -57,7 +60,7 @@
     </event>
     <event name="accelerate">
       <condition logic="AND">
-        simulation/sim-time-sec ge 5.0
+        simulation/sim-time-sec ge 4.9958333
         ap/armed eq 1
       </condition>
       <set name="ap/throttle-manual-norm" value="1"/>

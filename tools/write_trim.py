@@ -51,18 +51,49 @@ ENGAGE = """    <event name="engage">
         {what}, as the plugin frees it after its own trim.
       </description>
       <condition logic="AND">
-        simulation/sim-time-sec ge {release_s:g}
+        simulation/sim-time-sec ge {release_condition_s}
         ap/plugin-trim eq 0
       </condition>
       <set name="instrumentation/gyro-horizon/cage" value="0"/>
     </event>
 """
+#: The margin of a timed event's condition below the time it is meant for, in steps: JSBSim adds dt
+#: to its clock every frame, and the sum falls either side of the frame's time (5,400 steps of
+#: 1/120 s from -40 s sum to 4.999999999998 s, so ``ge 5.0`` fires a frame late); half a step fires
+#: on the intended frame whatever that rounding.
+CONDITION_MARGIN_STEPS = 0.5
 #: The plain run frees the gyro this long before the roll-in start, s.
 RELEASE_LEAD_S = 1.0
 #: Plain JSBSim settles for this long before t = 0 (the script's run starts at minus this): the
 #: speed loop's ~24 s oscillation after the manifold-pressure transient has decayed to ~1 mrad of
 #: apparent-vertical offset. The plugin's own trim replaces this part (it flies from t = 0).
 PLAIN_SETTLE_S = 40.0
+
+
+def condition_time(t_s: float, dt_s: float) -> str:
+    """The threshold of a ``simulation/sim-time-sec ge`` condition meant to fire on the frame at ``t_s``.
+
+    Parameters
+    ----------
+    t_s
+        The time of the frame the event is meant for, s.
+    dt_s
+        The script's step, s.
+
+    Returns
+    -------
+    str
+        ``t_s`` less :data:`CONDITION_MARGIN_STEPS` steps, to 1e-7 s (``4.9958333`` for 5 s at 1/120 s).
+    """
+    return f"{t_s - CONDITION_MARGIN_STEPS * dt_s:.7f}".rstrip("0").rstrip(".")
+
+
+def script_dt_s(text: str) -> float:
+    """A script's step, s (its ``<run dt="...">``)."""
+    m = re.search(r'<run [^>]*dt="([^"]+)"', text)
+    if m is None:
+        raise ValueError("no <run dt=...>")
+    return float(m.group(1))
 
 
 def trimmed_values(
@@ -159,7 +190,7 @@ def main() -> int:
         block = ENGAGE.format(
             init=init_name,
             sets=set_lines,
-            release_s=release_s,
+            release_condition_s=condition_time(release_s, script_dt_s(s)),
             release_lead_s=RELEASE_LEAD_S,
             settle_s=PLAIN_SETTLE_S,
             what="roll-in" if prop == P.AP_ROLL_IN_START.name else "manoeuvre",
