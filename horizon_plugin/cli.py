@@ -23,7 +23,7 @@ from .commands import (
 from .commands_logs import cmd_import, cmd_info, cmd_recover, cmd_replay
 from .errors import HorizonError
 from .instrument_args import add_instrument_args
-from .properties import OUT_PREFIX
+from .properties import OUT_PREFIX, VACUUM_SUCTION
 
 __all__ = [
     "build_parser",
@@ -114,7 +114,16 @@ def build_parser() -> argparse.ArgumentParser:
         "--prefix",
         default=OUT_PREFIX,
         metavar="PATH",
-        help="property prefix of its inputs and outputs (default instrumentation/gyro-horizon)",
+        help="property prefix of its inputs and outputs (default instrumentation/gyro-horizon; "
+        "instrumentation/attitude-indicator: FlightGear's attitude indicator's inputs and outputs, "
+        "with the rotor and air supply)",
+    )
+    sp.add_argument(
+        "--suction-property",
+        default=VACUUM_SUCTION.name,
+        metavar="PATH",
+        help="the suction the rotor reads, inHg, where the aircraft has it "
+        "(default systems/vacuum/suction-inhg, FlightGear's)",
     )
     add_instrument_args(sp)
     sp.set_defaults(func=cmd_export_system)

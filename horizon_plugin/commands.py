@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import re
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -426,15 +425,13 @@ def cmd_export_system(args: argparse.Namespace) -> int:
     int
         The exit status.
     """
-    from .native import write_system
+    from .native import check_property_path, write_system
 
     out = file_out(args.out, args.force, f"e.g. {args.out}/gyro_horizon.xml")
-    prefix = args.prefix.strip("/")
-    if not prefix or not _PROPERTY_PATH.fullmatch(prefix):
-        raise UserInputError(
-            f"--prefix {args.prefix!r}: expected a property path like instrumentation/gyro-horizon"
-        )
-    write_system(out, instrument_params(args), prefix)
+    # a leading "/" is kept: the root of the property tree (FlightGear's global tree)
+    prefix = check_property_path(args.prefix.rstrip("/"), "--prefix")
+    suction = check_property_path(args.suction_property, "--suction-property")
+    write_system(out, instrument_params(args), prefix, suction=suction)
     sys.stdout.write(
         f'wrote {out}: include it in an aircraft with <system file="{out.stem}"/> '
         f"(in the aircraft's Systems/ folder)\n"
@@ -467,9 +464,6 @@ def cmd_export_fmu(args: argparse.Namespace) -> int:
 
 
 #: A JSBSim property path: names of letters, digits, '_' and '-', joined by '/' (no '.', no '..').
-_PROPERTY_PATH = re.compile(r"[A-Za-z_][A-Za-z0-9_-]*(/[A-Za-z_][A-Za-z0-9_-]*)*")
-
-
 def cmd_compensate(args: argparse.Namespace) -> int:
     """``horizon compensate``: the compensating tilt that best cancels a turn's error, from the model.
 

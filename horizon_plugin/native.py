@@ -35,13 +35,14 @@ This module writes text; it imports nothing of JSBSim.
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 from . import properties as P
 from .errors import UserInputError
 from .instrument import HorizonParams
 
-__all__ = ["FT_PER_M", "system_xml", "write_system"]
+__all__ = ["FT_PER_M", "check_property_path", "flightgear_interface", "system_xml", "write_system"]
 
 FT_PER_M = 1.0 / 0.3048
 
@@ -49,6 +50,51 @@ FT_PER_M = 1.0 / 0.3048
 #: 30 Hz, a display's rate. The outputs it computes (degrees, errors, axis tilts, the
 #: apparent-vertical tilt, regime, tumbled, serviceable) hold their last value in between.
 DISPLAY_EXECRATE = 4
+
+#: A JSBSim property path: names of letters, digits, ``_`` and ``-`` joined by ``/``; a leading
+#: ``/`` names the root of the property tree (inside FlightGear, the global tree rather than
+#: ``/fdm/jsbsim``).
+_PROPERTY_PATH = re.compile(r"/?[A-Za-z_][A-Za-z0-9_-]*(/[A-Za-z_][A-Za-z0-9_-]*)*")
+
+#: FlightGear's tumble-norm measures the tumble in units of 45 deg of roll, deg.
+FG_TUMBLE_UNIT_DEG = 45.0
+
+
+def check_property_path(path: str, what: str) -> str:
+    """``path`` if it is a JSBSim property path, else a :class:`UserInputError` naming ``what``.
+
+    Parameters
+    ----------
+    path
+        The property path (``instrumentation/gyro-horizon``; ``/instrumentation/...`` for the root).
+    what
+        How the error names it (an option, a parameter).
+
+    Returns
+    -------
+    str
+        ``path``.
+    """
+    if not isinstance(path, str) or not _PROPERTY_PATH.fullmatch(path):
+        raise UserInputError(f"{what} {path!r}: expected a property path like {P.OUT_PREFIX}")
+    return path
+
+
+def flightgear_interface(prefix: str) -> bool:
+    """True when ``prefix`` is FlightGear's attitude indicator's node: the system then speaks its names.
+
+    Parameters
+    ----------
+    prefix
+        The system's property prefix (a leading ``/`` allowed).
+
+    Returns
+    -------
+    bool
+        Whether the system takes FlightGear's inputs (``caged-flag``, ``serviceable``, the suction)
+        and gives its outputs (``tumble-norm``, ``spin``) besides the project's.
+    """
+    return prefix.lstrip("/") == P.FG_ATTITUDE_INDICATOR
 
 
 def _p(name: str) -> str:
@@ -60,7 +106,11 @@ def _v(x: float) -> str:
 
 
 def system_xml(
-    params: HorizonParams | None = None, prefix: str = P.OUT_PREFIX, *, display_rate: int = DISPLAY_EXECRATE
+    params: HorizonParams | None = None,
+    prefix: str = P.OUT_PREFIX,
+    *,
+    display_rate: int = DISPLAY_EXECRATE,
+    suction: str = P.VACUUM_SUCTION.name,
 ) -> str:
     """The ``<system>`` XML text for the given instrument parameters.
 
@@ -73,8 +123,17 @@ def system_xml(
         Instrument parameters (default: the paper's).
     prefix
         The property path the system publishes under (its outputs, ``internal/`` and ``cage``).
+        FlightGear's attitude indicator's, ``instrumentation/attitude-indicator``
+        (:func:`flightgear_interface`), gives it that instrument's interface: the inputs
+        ``caged-flag`` (instead of ``cage``) and ``serviceable``, the outputs ``tumble-norm`` and
+        ``spin`` (and no ``serviceable`` output), and always the rotor and air supply.
     display_rate
         The ``execrate`` of the display-only outputs' channel (1: every frame).
+    suction
+        The property the rotor reads its suction from, inHg (FlightGear's attitude indicator's
+        ``suction`` setting, default ``systems/vacuum/suction-inhg``). The system declares it at
+        -1 where no other system has: a negative suction is none measured, and the rotor then
+        takes ``params.suction_inhg``. Read only with the rotor.
 
     Returns
     -------
@@ -85,12 +144,17 @@ def system_xml(
     if isinstance(display_rate, bool) or not isinstance(display_rate, int) or display_rate < 1:
         raise ValueError(f"display_rate: got {display_rate!r}, expected an integer >= 1 (frames)")
     p = params if params is not None else HorizonParams()
-    if p.inertial_rotation or p.rotor_model or p.compensating_tilt_rad != 0.0:
+    if p.inertial_rotation or p.compensating_tilt_rad != 0.0:
         raise UserInputError(
-            "the native system models the paper's instrument and its location option only: "
-            f"inertial_rotation={p.inertial_rotation}, rotor_model={p.rotor_model}, "
+            "the native system models the paper's instrument, its location and rotor options only: "
+            f"inertial_rotation={p.inertial_rotation}, "
             f"compensating_tilt_rad={p.compensating_tilt_rad} are Python-only (horizon run without --native)"
         )
+    check_property_path(prefix, "prefix")
+    check_property_path(suction, "suction")
+    fg = flightgear_interface(prefix)
+    rotor = p.rotor_model or fg
+    cage = f"{prefix}/{P.FG_CAGED_FLAG}" if fg else f"{prefix}/cage"
     eps, alpha = p.eps_per_s, p.alpha_rad
     fmin2 = (p.min_specific_force_m_s2 * FT_PER_M) ** 2
     i = f"{prefix}/internal"
@@ -120,14 +184,24 @@ def system_xml(
         '  Include it in an aircraft with <system file="gyro_horizon"/> (file in the aircraft\'s Systems/).\n'
         f"  Outputs: {prefix}/indicated-roll-deg, indicated-pitch-deg, indicated-roll-rad, indicated-pitch-rad,\n"
         "  roll-error-deg, pitch-error-deg, roll-error-rad, pitch-error-rad, tilt-rad, tilt-deg, tilt-x-rad,\n"
-        "  tilt-y-rad, apparent-vertical-tilt-rad, regime (1 I, 2 II, 3 III, 4 IV), tumbled, serviceable.\n"
-        f"  Input: {prefix}/cage (1 holds the gyro erect).\n"
+        f"  tilt-y-rad, apparent-vertical-tilt-rad, regime (1 I, 2 II, 3 III, 4 IV), {_outputs_tail(fg, rotor)}.\n"
+        f"{_inputs_comment(p, prefix, cage, suction, fg, rotor)}"
         f"  Every frame: indicated-roll-rad, indicated-pitch-rad, tilt-rad; every {display_rate} frame(s): the others.\n-->\n"
     )
     a(
-        f'<system name="gyro-horizon">\n  <property value="0">{prefix}/cage</property>\n'
-        f'  <property value="0">{i}/zero</property>\n'
+        f'<system name="gyro-horizon">\n  <property value="0">{cage}</property>\n  <property value="0">{i}/zero</property>\n'
     )
+    if rotor:
+        # the rotor's inputs and state: FlightGear's serviceable (1 by default), the suction (-1
+        # where no other system declared it: none measured), the suction the rotor ran on in the
+        # previous frame (stored by the last channel) and the rotor's speed, fraction of full
+        if fg:
+            a(f'  <property value="1">{prefix}/{P.FG_SERVICEABLE}</property>\n')
+        a(
+            f'  <property value="-1">{suction}</property>\n'
+            f'  <property value="{p.suction_inhg!r}">{i}/suction-inhg</property>\n'
+            f'  <property value="{p.initial_rotor_speed_frac!r}">{i}/rotor-speed</property>\n'
+        )
     # Three channels (issue #15 item 4; each component costs JSBSim a call per frame, about four
     # times an element of an expression, so components are few and sub-expressions are shared only
     # where it pays):
@@ -160,7 +234,7 @@ def system_xml(
         a(
             f'    <pid name="{i}/int-s{ax}">\n      <input>{i}/ds{ax}</input>\n'
             f'      <kp>0</kp>\n      <ki type="ab2">1</ki>\n      <kd>0</kd>\n'
-            f"      <pvdot>{i}/zero</pvdot>\n      <trigger>-{prefix}/cage</trigger>\n    </pid>\n"
+            f"      <pvdot>{i}/zero</pvdot>\n      <trigger>-{cage}</trigger>\n    </pid>\n"
         )
     # sz = 1 + int-sz once (read by nine expressions)
     a(fn(f"{i}/sz", f"<sum>{_v(1.0)}{P_(f'{i}/int-sz')}</sum>"))
@@ -214,13 +288,17 @@ def system_xml(
     a(fn(f"{i}/ry", vane(hf, sy)))
     rx, ry = P_(f"{i}/rx"), P_(f"{i}/ry")
     e_ = _v(eps)
+    if rotor:
+        out.extend(_rotor_components(p, prefix, fg))
+        e_ = P_(f"{i}/eps")
     # ds/dt = Omega x s, Omega = (-eps ry, eps rx, psi-dot)
     a(fn(f"{i}/dsx", f"<difference><product>{e_}{rx}{sz}</product><product>{w}{sy}</product></difference>"))
     a(fn(f"{i}/dsy", f"<sum><product>{w}{sx}</product><product>{e_}{ry}{sz}</product></sum>"))
     a(
         fn(
             f"{i}/dsz",
-            f"<product>{_v(-eps)}<sum><product>{ry}{sy}</product><product>{rx}{sx}</product></sum></product>",
+            f"<product>{_v(-1.0) + e_ if rotor else _v(-eps)}"
+            f"<sum><product>{ry}{sy}</product><product>{rx}{sx}</product></sum></product>",
         )
     )
     # the indication: the aircraft's attitude measured from the spin axis. Both angles are ratios
@@ -260,18 +338,32 @@ def system_xml(
             "</difference></product></sum>",
         )
     )
+    # tumbled: a gimbal stop hit, or (rotor) the rotor too slow to hold a vertical
+    slow = f"<lt>{P_(f'{i}/rotor-speed')}{_v(p.min_rotor_speed_frac)}</lt>" if rotor else ""
     a(
         fn(
             f"{prefix}/tumbled",
             f"<or><gt><abs>{ip}</abs>{_v(p.pitch_limit_rad)}</gt>"
-            f"<gt><abs>{ir}</abs>{_v(p.roll_limit_rad)}</gt></or>",
+            f"<gt><abs>{ir}</abs>{_v(p.roll_limit_rad)}</gt>{slow}</or>",
         )
     )
-    a(fn(f"{prefix}/serviceable", f"<not>{P_(f'{prefix}/tumbled')}</not>"))
+    if not fg:  # FlightGear's serviceable is an input
+        a(fn(f"{prefix}/serviceable", f"<not>{P_(f'{prefix}/tumbled')}</not>"))
+    if rotor:
+        a(fn(f"{prefix}/{P.FG_SPIN}", f"<max>{_v(0.0)}<min>{_v(1.0)}{P_(f'{i}/rotor-speed')}</min></max>"))
+    if fg:
+        # FlightGear's tumble-norm: its indicated roll is the true roll plus 45 deg times it, so
+        # here the roll error over 45 deg, within [-1, 1]
+        err = f"<quotient>{P_(f'{prefix}/roll-error-deg')}{_v(FG_TUMBLE_UNIT_DEG)}</quotient>"
+        a(fn(f"{prefix}/{P.FG_TUMBLE_NORM}", f"<max>{_v(-1.0)}<min>{_v(1.0)}{err}</min></max>"))
     a("  </channel>\n")
     a('  <channel name="gyro horizon inputs">\n')
     a(fn(f"{i}/phi", P_(P.ROLL.name)))
     a(fn(f"{i}/theta", P_(P.PITCH.name)))
+    if rotor:
+        # this frame's suction for the next frame's rotor step (none measured: the given suction)
+        s_ = P_(suction)
+        a(fn(f"{i}/suction-inhg", f"<ifthen><lt>{s_}{_v(0.0)}</lt>{_v(p.suction_inhg)}{s_}</ifthen>"))
     if p.located:
         for ax, rate in zip("pqr", (P.P, P.Q, P.R)):
             a(fn(f"{i}/{ax}-prev", P_(f"{i}/{ax}")))
@@ -280,6 +372,58 @@ def system_xml(
         a(fn(f"{i}/has-prev", f"<gt>{P_(P.DT.name)}{_v(0.0)}</gt>"))
     a("  </channel>\n</system>\n")
     return "".join(out)
+
+
+def _rotor_components(p: HorizonParams, prefix: str, fg: bool) -> list[str]:
+    """The rotor and air supply (:func:`horizon_plugin.instrument.rotor_state`), as components.
+
+    The rotor's speed n approaches the suction's ratio to normal, ``n_ss``, exactly for a suction
+    held over the frame: ``n_ss + (n - n_ss) exp(-dt / tau)``, ``tau`` the spin-up time constant
+    when ``n_ss > n`` and the run-down one otherwise, on the previous frame's suction (the frame
+    the system steps). FlightGear's ``serviceable`` = 0 stops it at once, as FlightGear's gyro
+    does. The erection constant is ``eps n_ss / n``, 0 below the speed that holds a vertical.
+    """
+    i = f"{prefix}/internal"
+    n, ratio, dt = _p(f"{i}/rotor-speed"), _p(f"{i}/suction-ratio"), _p(P.DT.name)
+    rate = f"<ifthen><gt>{ratio}{n}</gt>{_v(1.0 / p.spin_up_time_s)}{_v(1.0 / p.run_down_time_s)}</ifthen>"
+    speed = (
+        f"<sum>{ratio}<product><difference>{n}{ratio}</difference>"
+        f"<exp><product>{_v(-1.0)}{dt}{rate}</product></exp></product></sum>"
+    )
+    if fg:
+        speed = f"<ifthen>{_p(f'{prefix}/{P.FG_SERVICEABLE}')}{speed}{_v(0.0)}</ifthen>"
+    eps = (
+        f"<ifthen><lt>{n}{_v(p.min_rotor_speed_frac)}</lt>{_v(0.0)}"
+        f"<quotient><product>{_v(p.eps_per_s)}{ratio}</product>{n}</quotient></ifthen>"
+    )
+
+    def fn(name: str, body: str) -> str:
+        return f'    <fcs_function name="{name}">\n      <function>{body}</function>\n    </fcs_function>\n'
+
+    return [
+        fn(
+            f"{i}/suction-ratio", f"<quotient>{_p(f'{i}/suction-inhg')}{_v(p.normal_suction_inhg)}</quotient>"
+        ),
+        fn(f"{i}/rotor-speed", speed),
+        fn(f"{i}/eps", eps),
+    ]
+
+
+def _outputs_tail(fg: bool, rotor: bool) -> str:
+    """The header comment's last outputs."""
+    if fg:
+        return "tumbled; FlightGear's tumble-norm, spin"
+    return "tumbled, serviceable, spin" if rotor else "tumbled, serviceable"
+
+
+def _inputs_comment(p: HorizonParams, prefix: str, cage: str, suction: str, fg: bool, rotor: bool) -> str:
+    """The header comment's inputs."""
+    if not rotor:
+        return f"  Input: {cage} (1 holds the gyro erect).\n"
+    line = f"  Inputs: {cage} (1 holds the gyro erect)"
+    if fg:
+        line += f", {prefix}/{P.FG_SERVICEABLE} (0 stops the rotor)"
+    return line + f",\n  {suction} (inHg; {p.suction_inhg:.6g} where none is measured).\n"
 
 
 def _lever_terms(r_m: tuple[float, float, float], rates: list[str], accels: list[str]) -> list[str]:
@@ -299,7 +443,13 @@ def _lever_terms(r_m: tuple[float, float, float], rates: list[str], accels: list
     return out
 
 
-def write_system(path: str | Path, params: HorizonParams | None = None, prefix: str = P.OUT_PREFIX) -> Path:
+def write_system(
+    path: str | Path,
+    params: HorizonParams | None = None,
+    prefix: str = P.OUT_PREFIX,
+    *,
+    suction: str = P.VACUUM_SUCTION.name,
+) -> Path:
     """Write :func:`system_xml` to ``path`` (the file an aircraft includes from its Systems/ folder).
 
     Parameters
@@ -309,7 +459,10 @@ def write_system(path: str | Path, params: HorizonParams | None = None, prefix: 
     params
         Instrument parameters (default: the paper's).
     prefix
-        The property path the system publishes under.
+        The property path the system publishes under (``instrumentation/attitude-indicator``:
+        FlightGear's attitude indicator's interface, see :func:`system_xml`).
+    suction
+        The property the rotor reads its suction from, inHg.
 
     Returns
     -------
@@ -317,5 +470,5 @@ def write_system(path: str | Path, params: HorizonParams | None = None, prefix: 
         ``path``.
     """
     p = Path(path)
-    p.write_text(system_xml(params, prefix))
+    p.write_text(system_xml(params, prefix, suction=suction))
     return p

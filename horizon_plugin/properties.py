@@ -41,6 +41,11 @@ __all__ = [
     "DYNAMIC_PRESSURE",
     "ELEVATOR_CMD",
     "ELEVATOR_POS",
+    "FG_ATTITUDE_INDICATOR",
+    "FG_CAGED_FLAG",
+    "FG_SERVICEABLE",
+    "FG_SPIN",
+    "FG_TUMBLE_NORM",
     "FORCE_AERO",
     "FORCE_PROP",
     "FT_TO_M",
@@ -302,3 +307,17 @@ OUT_PROPERTIES = (
 REGIME_NUMBER = {"I": 1, "II": 2, "III": 3, "IV": 4}
 #: the exported native system's caging input (1 holds it erect)
 NATIVE_CAGE = f"{OUT_PREFIX}/cage"
+
+# -- FlightGear's attitude indicator (src/Instrumentation/attitude_indicator.cxx) ------------
+#: The node of FlightGear's attitude indicator (its default name, number 0). The exported native
+#: system under this prefix (or ``/`` + it, the global tree's root inside FlightGear) takes the
+#: instrument's inputs and gives its outputs, so a panel bound to them shows this model.
+FG_ATTITUDE_INDICATOR = "instrumentation/attitude-indicator"
+#: input, 1: caged (the native system holds the gyro erect)
+FG_CAGED_FLAG = "caged-flag"
+#: input, 0: the gyro broken (FlightGear stops its rotor at once)
+FG_SERVICEABLE = "serviceable"
+#: output: the rotor's speed, fraction of full, in [0, 1]
+FG_SPIN = "spin"
+#: output: the tumble in FlightGear's measure, in [-1, 1] (FlightGear adds 45 deg times it to the roll)
+FG_TUMBLE_NORM = "tumble-norm"
