@@ -40,7 +40,7 @@ from pathlib import Path
 
 from . import properties as P
 from .errors import UserInputError
-from .instrument import HorizonParams
+from .instrument import HorizonParams, rotor_state
 
 __all__ = ["FT_PER_M", "check_property_path", "flightgear_interface", "system_xml", "write_system"]
 
@@ -193,14 +193,18 @@ def system_xml(
     )
     if rotor:
         # the rotor's inputs and state: FlightGear's serviceable (1 by default), the suction (-1
-        # where no other system declared it: none measured), the suction the rotor ran on in the
-        # previous frame (stored by the last channel) and the rotor's speed, fraction of full
+        # where no other system declared it: none measured), the rotor's speed (fraction of full)
+        # at the end of the step the integrators take next, and at the frame the outputs refer to
+        # (stored by the last channel)
         if fg:
             a(f'  <property value="1">{prefix}/{P.FG_SERVICEABLE}</property>\n')
+        n0 = repr(p.initial_rotor_speed_frac)
+        eps0, _, _ = rotor_state(p, p.initial_rotor_speed_frac, 0.0, None)
         a(
             f'  <property value="-1">{suction}</property>\n'
-            f'  <property value="{p.suction_inhg!r}">{i}/suction-inhg</property>\n'
-            f'  <property value="{p.initial_rotor_speed_frac!r}">{i}/rotor-speed</property>\n'
+            f'  <property value="{n0}">{i}/rotor-speed</property>\n'
+            f'  <property value="{n0}">{i}/rotor-speed-shown</property>\n'
+            f'  <property value="{eps0!r}">{i}/eps-prev</property>\n'
         )
     # Three channels (issue #15 item 4; each component costs JSBSim a call per frame, about four
     # times an element of an expression, so components are few and sub-expressions are shared only
@@ -289,7 +293,7 @@ def system_xml(
     rx, ry = P_(f"{i}/rx"), P_(f"{i}/ry")
     e_ = _v(eps)
     if rotor:
-        out.extend(_rotor_components(p, prefix, fg))
+        out.extend(_rotor_components(p, prefix, cage, suction, fg))
         e_ = P_(f"{i}/eps")
     # ds/dt = Omega x s, Omega = (-eps ry, eps rx, psi-dot)
     a(fn(f"{i}/dsx", f"<difference><product>{e_}{rx}{sz}</product><product>{w}{sy}</product></difference>"))
@@ -339,7 +343,8 @@ def system_xml(
         )
     )
     # tumbled: a gimbal stop hit, or (rotor) the rotor too slow to hold a vertical
-    slow = f"<lt>{P_(f'{i}/rotor-speed')}{_v(p.min_rotor_speed_frac)}</lt>" if rotor else ""
+    shown = P_(f"{i}/rotor-speed-shown")
+    slow = f"<lt>{shown}{_v(p.min_rotor_speed_frac)}</lt>" if rotor else ""
     a(
         fn(
             f"{prefix}/tumbled",
@@ -350,7 +355,7 @@ def system_xml(
     if not fg:  # FlightGear's serviceable is an input
         a(fn(f"{prefix}/serviceable", f"<not>{P_(f'{prefix}/tumbled')}</not>"))
     if rotor:
-        a(fn(f"{prefix}/{P.FG_SPIN}", f"<max>{_v(0.0)}<min>{_v(1.0)}{P_(f'{i}/rotor-speed')}</min></max>"))
+        a(fn(f"{prefix}/{P.FG_SPIN}", f"<max>{_v(0.0)}<min>{_v(1.0)}{shown}</min></max>"))
     if fg:
         # FlightGear's tumble-norm: its indicated roll is the true roll plus 45 deg times it, so
         # here the roll error over 45 deg, within [-1, 1]
@@ -361,9 +366,9 @@ def system_xml(
     a(fn(f"{i}/phi", P_(P.ROLL.name)))
     a(fn(f"{i}/theta", P_(P.PITCH.name)))
     if rotor:
-        # this frame's suction for the next frame's rotor step (none measured: the given suction)
-        s_ = P_(suction)
-        a(fn(f"{i}/suction-inhg", f"<ifthen><lt>{s_}{_v(0.0)}</lt>{_v(p.suction_inhg)}{s_}</ifthen>"))
+        # the speed at the frame the next run()'s outputs refer to (this run's step's end)
+        a(fn(f"{i}/rotor-speed-shown", P_(f"{i}/rotor-speed")))
+        a(fn(f"{i}/eps-prev", P_(f"{i}/eps-step")))
     if p.located:
         for ax, rate in zip("pqr", (P.P, P.Q, P.R)):
             a(fn(f"{i}/{ax}-prev", P_(f"{i}/{ax}")))
@@ -374,16 +379,27 @@ def system_xml(
     return "".join(out)
 
 
-def _rotor_components(p: HorizonParams, prefix: str, fg: bool) -> list[str]:
+def _rotor_components(p: HorizonParams, prefix: str, cage: str, suction: str, fg: bool) -> list[str]:
     """The rotor and air supply (:func:`horizon_plugin.instrument.rotor_state`), as components.
 
     The rotor's speed n approaches the suction's ratio to normal, ``n_ss``, exactly for a suction
     held over the frame: ``n_ss + (n - n_ss) exp(-dt / tau)``, ``tau`` the spin-up time constant
-    when ``n_ss > n`` and the run-down one otherwise, on the previous frame's suction (the frame
-    the system steps). FlightGear's ``serviceable`` = 0 stops it at once, as FlightGear's gyro
-    does. The erection constant is ``eps n_ss / n``, 0 below the speed that holds a vertical.
+    when ``n_ss > n`` and the run-down one otherwise. FlightGear's ``serviceable`` = 0 stops it at
+    once, as FlightGear's gyro does. The erection constant is ``eps n_ss / n``, 0 below the speed
+    that holds a vertical. The Python instrument holds a step's erection constant at the step's end
+    speed and suction. The integrators' Adams-Bashforth step weighs this frame's rate 3/2 and the
+    previous one's -1/2, so a rate scaled by the erection constant of the step it starts would lag
+    the Python instrument's by half a frame of the constant's change (2.4e-5 rad after a pump
+    failure), and one scaled by the next step's would lead it by as much. The speed is therefore
+    stepped to the frame JSBSim now holds, on this frame's suction (a vacuum system listed before
+    this one has computed it), one frame ahead of the outputs (which read the speed stored by the
+    last channel), and the rate is scaled by the mean of that step's constant and the previous
+    one's: exact for a constant changing linearly.
     """
     i = f"{prefix}/internal"
+    s_ = _p(suction)
+    # none measured (negative): the given suction
+    measured = f"<ifthen><lt>{s_}{_v(0.0)}</lt>{_v(p.suction_inhg)}{s_}</ifthen>"
     n, ratio, dt = _p(f"{i}/rotor-speed"), _p(f"{i}/suction-ratio"), _p(P.DT.name)
     rate = f"<ifthen><gt>{ratio}{n}</gt>{_v(1.0 / p.spin_up_time_s)}{_v(1.0 / p.run_down_time_s)}</ifthen>"
     speed = (
@@ -392,6 +408,9 @@ def _rotor_components(p: HorizonParams, prefix: str, fg: bool) -> list[str]:
     )
     if fg:
         speed = f"<ifthen>{_p(f'{prefix}/{P.FG_SERVICEABLE}')}{speed}{_v(0.0)}</ifthen>"
+    # caged: the speed held, as FlightGear's caged instrument holds its gyro (and as the Python
+    # instrument starts at its initial speed when JSBSim, which cages it while trimming, frees it)
+    speed = f"<ifthen>{_p(cage)}{n}{speed}</ifthen>"
     eps = (
         f"<ifthen><lt>{n}{_v(p.min_rotor_speed_frac)}</lt>{_v(0.0)}"
         f"<quotient><product>{_v(p.eps_per_s)}{ratio}</product>{n}</quotient></ifthen>"
@@ -401,11 +420,10 @@ def _rotor_components(p: HorizonParams, prefix: str, fg: bool) -> list[str]:
         return f'    <fcs_function name="{name}">\n      <function>{body}</function>\n    </fcs_function>\n'
 
     return [
-        fn(
-            f"{i}/suction-ratio", f"<quotient>{_p(f'{i}/suction-inhg')}{_v(p.normal_suction_inhg)}</quotient>"
-        ),
+        fn(f"{i}/suction-ratio", f"<quotient>{measured}{_v(p.normal_suction_inhg)}</quotient>"),
         fn(f"{i}/rotor-speed", speed),
-        fn(f"{i}/eps", eps),
+        fn(f"{i}/eps-step", eps),
+        fn(f"{i}/eps", f"<product>{_v(0.5)}<sum>{_p(f'{i}/eps-step')}{_p(f'{i}/eps-prev')}</sum></product>"),
     ]
 
 
