@@ -99,7 +99,10 @@ def test_run_at_the_aircraft_panel_with_the_flight_latitude(tmp_path):
             ),
             ("--latitude-deg",),
         ),
-        (("run", SCRIPT, "--native", "--rotor"), ("native system", "rotor_model=True")),
+        (
+            ("run", SCRIPT, "--native", "--compensating-tilt-deg", "3"),
+            ("native system", "compensating_tilt_rad"),
+        ),
         (("export-system", "--compensating-tilt-deg", "3"), ("native system", "compensating_tilt_rad")),
     ],
 )
