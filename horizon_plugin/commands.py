@@ -130,7 +130,7 @@ def cmd_ramp(args: argparse.Namespace) -> int:
         The exit status.
     """
     from . import ramp
-    from .report import run_summary_text
+    from .run_text import run_summary_text
 
     spec = ramp.RampSpec(
         args.c,
@@ -175,7 +175,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         The exit status.
     """
     from . import flight
-    from .report import run_summary_text
+    from .run_text import run_summary_text
 
     choice = instrument_choice(args)
     from .flight import check_run_size

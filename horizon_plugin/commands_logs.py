@@ -50,7 +50,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
         The exit status.
     """
     from .replay import replay
-    from .report import run_summary_text
+    from .run_text import run_summary_text
 
     out = log_out(args.out, args.force) if args.out else None
     choice = instrument_choice(args)

@@ -44,6 +44,7 @@ __all__ = [
 #: The errors whose first times are reported, deg.
 THRESHOLDS_DEG = (5.0, 10.0)
 
+_RUN_DT = re.compile(r'<run\b[^>]*\bdt="([0-9.eE+-]+)"')
 _FAIL = re.compile(
     r'(<condition logic="AND">\s*simulation/sim-time-sec ge ([0-9.]+)\s*ap/armed eq 1\s*</condition>\s*)'
     rf'<set name="{P.VACUUM_SERVICEABLE.name}" value="0"/>'
@@ -53,6 +54,10 @@ _FAIL = re.compile(
 def failure_time_s(script_text: str) -> float:
     """The time the scenario fails the pump (its ``systems/vacuum/serviceable`` = 0 event), s.
 
+    The event's condition sits half a step before its frame (so that it fires on that frame
+    whatever the float sum of the steps): the time is the first frame at or after it, on the
+    script's ``<run dt>`` grid from 0 (rounded to 1e-9 s).
+
     Parameters
     ----------
     script_text
@@ -61,7 +66,12 @@ def failure_time_s(script_text: str) -> float:
     m = _FAIL.search(script_text)
     if m is None:
         raise UserInputError(f"the script has no timed event setting {P.VACUUM_SERVICEABLE.name} to 0")
-    return float(m.group(2))
+    threshold_s = float(m.group(2))
+    dt = _RUN_DT.search(script_text)
+    if dt is None:
+        return threshold_s
+    dt_s = float(dt.group(1))
+    return round(math.ceil(threshold_s / dt_s - 1e-6) * dt_s, 9)
 
 
 def twin_without_failure(script: Path, out_dir: Path) -> Path:

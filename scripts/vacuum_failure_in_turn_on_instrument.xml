@@ -71,7 +71,7 @@
     </event>
     <event name="pump failure">
       <condition logic="AND">
-        simulation/sim-time-sec ge 60.0
+        simulation/sim-time-sec ge 59.9958333
         ap/armed eq 1
       </condition>
       <set name="systems/vacuum/serviceable" value="0"/>

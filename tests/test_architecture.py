@@ -57,6 +57,7 @@ LAYERS: tuple[frozenset[str], ...] = (
     frozenset(
         {
             "report",
+            "run_text",
             "plots",
             "flight_plots",
             "figstyle",

@@ -115,12 +115,7 @@ TIME_TERM = "simulation/sim-time-sec ge "
 #: condition terms true all through a plain run (the plugin's own gates)
 PLAIN_RUN_GATES = {"ap/armed eq 1", "ap/plugin-trim eq 0"}
 #: timed events left firing a frame late, and why
-LEFT_LATE = {
-    ("vacuum_failure_in_turn_on_instrument.xml", "pump failure"): (
-        "its `ge 60.0` is the failure time vacuum_failure.failure_time_s reads (and "
-        "tests/test_vacuum_failure.py expects); 12,000 steps from -40 s sum to 59.999999999996 s"
-    ),
-}
+LEFT_LATE: dict[tuple[str, str], str] = {}
 
 
 def timed_events(script: Path) -> list[tuple[str, str, list[tuple[str, bool]]]]:

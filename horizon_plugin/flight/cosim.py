@@ -40,7 +40,6 @@ import shutil
 import tempfile
 import time
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -49,14 +48,15 @@ import numpy as np
 from .. import properties as P
 from ..errors import RunFailedError, UserInputError
 from ..instrument import HorizonOutput, HorizonParams
-from ..manoeuvres import FlightFigures, FlightKind, SettleCheck, flight_figures, flight_kind, settle_check
-from ..runner import Collector, RollInSummary, drive, instrument_step, roll_in_missing
+from ..runner import Collector, drive, instrument_step, roll_in_missing
 from ..samples import FdmSample
+from .as_jsbsim import check_flight_options, confine_outputs, load_as_jsbsim
 from .console import captured_output, last_jsbsim_message
+from .findings import analyse, manoeuvre_start_s, run_description, stated_roll_in_s
 from .jsbsim_env import JSBSIM_ROOT, jsbsim
 from .lean import lean_drive
+from .result import CosimResult
 from .scenario import (
-    Scenario,
     aircraft_search_path,
     check_root,
     initial_speed_altitude,
@@ -75,53 +75,6 @@ __all__ = ["NATIVE_SYSTEM", "Cosim", "CosimResult", "check_flight_options", "con
 #: The file name (stem) of the exported gyro-horizon system the project's aircraft carries.
 NATIVE_SYSTEM = "gyro_horizon"
 _NATIVE_LINE = re.compile(r'[ \t]*<system\s+file="gyro_horizon"\s*/>[ \t]*\n?')
-
-
-@dataclass(frozen=True)
-class CosimResult:
-    """What a co-simulation run produced."""
-
-    summary: RollInSummary
-    scenario: Scenario
-    aircraft: str
-    trim: TrimResult | None
-    status: str
-    reason: str | None
-    log: str | None
-    wall_s: float
-    collector: Collector | None = field(default=None, repr=False)
-    #: the run description (the log's ``run.json``)
-    run: dict[str, Any] = field(default_factory=dict, repr=False)
-    #: what kind of flight it was (declared by the script or found from the flight), ``None`` if not analysed
-    flight: FlightKind | None = None
-    #: whether the aircraft was settled before the manoeuvre (``None``: no manoeuvre, or not analysed)
-    settle: SettleCheck | None = None
-    #: the whole flight's largest errors and tilt, and when
-    figures: FlightFigures | None = None
-
-    @property
-    def warnings(self) -> list[str]:
-        """What the run found that a user must know (a settle that did not hold), one line each."""
-        return list(self.settle.warnings) if self.settle is not None else []
-
-    def to_dict(self) -> dict[str, Any]:
-        """The result as a JSON-ready dict: the log, the summary, the scenario, the status, the trim,
-        the flight's kind, the settle check, the whole-flight figures and the warnings."""
-        return {
-            "log": self.log,
-            **self.summary.to_dict(),
-            "script": str(self.scenario.path),
-            "scenario": self.scenario.name,
-            "aircraft": self.aircraft,
-            "status": self.status,
-            "reason": self.reason,
-            "wall_s": self.wall_s,
-            "trim": self.trim.to_dict() if self.trim else None,
-            "flight": self.flight.to_dict() if self.flight else None,
-            "settle": self.settle.to_dict() if self.settle else None,
-            "figures": self.figures.to_dict() if self.figures else None,
-            "warnings": self.warnings,
-        }
 
 
 class Cosim:
@@ -340,52 +293,8 @@ class Cosim:
         self.fdm = fdm
 
     def load_as_jsbsim(self) -> None:
-        """Load a script as JSBSim's own runner does: the script, its initial condition, the trim
-        its initialization file asks for, and nothing of the project's (no trim of its own, no
-        autopilot); the script's and the aircraft's ``<output>`` files go into the run's work folder.
-        The script is loaded from where it is (the files it names are found beside it) unless
-        another aircraft, a copy of the aircraft, or an initialization file beside the script
-        makes a copy naming them necessary.
-        """
-        self.prepare_aircraft()
-        as_is = (
-            self.aircraft == self.scenario.aircraft
-            and self.aircraft_base == self.aircraft_source.parent
-            and self.init_file.parent == self.aircraft_source
-        )
-        script = (
-            self.scenario.path
-            if as_is
-            else prepared_script(self.scenario, self.aircraft, self.aircraft_base, self.work, self.init_file)
-        )
-        with captured_output(not self.verbose) as console:
-            fdm = self.new_fdm(console)
-            try:
-                ok = fdm.load_script(str(script))
-            except Exception as exc:  # JSBSim raises plain RuntimeError/BaseException types
-                msg = last_jsbsim_message(console()) or str(exc)
-                raise UserInputError(
-                    f"{self.scenario.path} with aircraft {self.aircraft}: JSBSim could not load it: {msg}"
-                ) from None
-            if not ok:
-                msg = last_jsbsim_message(console())
-                raise UserInputError(
-                    f"{self.scenario.path} with aircraft {self.aircraft}: JSBSim could not load it"
-                    + (f": {msg}" if msg else "")
-                )
-            self.outputs = confine_outputs(fdm)
-            if self.speed_kmh is not None:
-                P.set_si(fdm, P.IC_VT, self.speed_kmh / 3.6)
-            if self.altitude_m is not None:
-                P.set_si(fdm, P.IC_H, self.altitude_m)
-            try:
-                fdm.run_ic()
-                requested = fdm.get_ic().trim_requested()
-                if requested != jsbsim.TrimMode.NONE:
-                    jsbsim.FGTrim(fdm, requested).do_trim()
-            except Exception as exc:
-                raise self.jsbsim_error(exc, "initialization failed") from None
-        self.fdm = fdm
+        """Load the script as JSBSim's own runner does (:func:`~horizon_plugin.flight.as_jsbsim.load_as_jsbsim`)."""
+        load_as_jsbsim(self)
 
     def load_plain(self) -> None:
         """Load the script as a plain JSBSim user runs it: no trim, the autopilot engaged at the
@@ -473,51 +382,8 @@ class Cosim:
         return fdm
 
     def run_description(self) -> dict[str, Any]:
-        """The run description a JSBSim log carries (``run.json`` and the metadata); after :meth:`load`.
-
-        Returns
-        -------
-        dict
-            Source ``"jsbsim"``, the instrument and its implementation, aircraft, script, step (s),
-            roll-in start (s), case, trim, the JSBSim version and the frame pairing of the log.
-        """
-        assert self.fdm is not None
-        return {
-            "source": "jsbsim",
-            "instrument_implementation": "native JSBSim system (horizon export-system)"
-            if self.native
-            else "python",
-            "aircraft": self.aircraft,
-            "script": self.scenario.path.name,
-            "scenario": self.scenario.name,
-            "dt_s": float(self.fdm.get_delta_t()),
-            "roll_in_start_s": self.stated_roll_in_s()
-            if self.stated_roll_in_s() is not None or not self.scenario.declared
-            else self.scenario.roll_in_start_s,
-            "scenario_kind": self.scenario.kind,
-            **(
-                {"manoeuvre": "found from the flight (the metadata's flight, roll_in_start_s)"}
-                if not self.scenario.declared and self.roll_in_override_s is None
-                else {}
-            ),
-            **({"speed_kmh": self.speed_kmh} if self.speed_kmh is not None else {}),
-            **({"altitude_m": self.altitude_m} if self.altitude_m is not None else {}),
-            **({"jsbsim_outputs": self.outputs} if self.outputs else {}),
-            "instrument": self.params.to_dict(),
-            **({"instrument_origin": self.instrument_origin} if self.instrument_origin else {}),
-            "case": self.scenario.mode_case,
-            "description": self.scenario.description,
-            "trim": self.trim.to_dict() if self.trim else None,
-            "autopilot": self.autopilot,
-            "jsbsim_version": jsbsim.__version__,
-            "specific_force": "CG, (aero + propulsion + ground forces) / mass (forces/f*-total-lbs), paired "
-            "with the state they were computed from: both read after the same run() (frame k = JSBSim's "
-            "state after k run() calls and that frame's forces; frame 0 = the trimmed state)",
-            "published_outputs": "instrumentation/gyro-horizon/*: python, the indication of the state "
-            "JSBSim holds after run() (frame k); native, of the frame before it (the system runs inside "
-            "run() before the forces are summed); every log message pairs a frame's truth with its own "
-            "indication",
-        }
+        """The run description a JSBSim log carries (:func:`~horizon_plugin.flight.findings.run_description`)."""
+        return run_description(self)
 
     def run(
         self,
@@ -591,7 +457,7 @@ class Cosim:
                 except ValueError as exc:  # the instrument refused a step's inputs: the run failed
                     raise RunFailedError(f"{self.scenario.path}: {exc}") from None
             self._check_roll_in(col)
-            kind, settle, figures = (None, None, None) if summary_only else self.analyse(col, terrain_m)
+            kind, settle, figures = (None, None, None) if summary_only else analyse(self, col, terrain_m)
         except BaseException as exc:
             status = "incomplete"
             reason = "interrupted" if isinstance(exc, KeyboardInterrupt) else str(exc)
@@ -601,7 +467,7 @@ class Cosim:
                 else:
                     log.abort()
             raise
-        start_s = self.manoeuvre_start_s(kind)
+        start_s = manoeuvre_start_s(self, kind)
         if log is not None:
             found: dict[str, Any] = {}
             if kind is not None:
@@ -629,60 +495,7 @@ class Cosim:
 
     def stated_roll_in_s(self) -> float | None:
         """The roll-in start the user or the script states, s (``None``: none is stated)."""
-        if self.roll_in_override_s is not None:
-            return self.roll_in_override_s
-        return self.scenario.roll_in_start_s if self.scenario.has_roll_in else None
-
-    def manoeuvre_start_s(self, kind: FlightKind | None) -> float | None:
-        """When the run's manoeuvre starts, s: as stated, else the roll-in found from the flight.
-
-        Parameters
-        ----------
-        kind
-            The flight's analysis (``None``: not analysed).
-
-        Returns
-        -------
-        float or None
-            The start, ``None`` for a flight with no manoeuvre to count from.
-        """
-        stated = self.stated_roll_in_s()
-        if stated is not None:
-            return stated
-        if self.scenario.declared:
-            return self.scenario.roll_in_start_s  # an acceleration scenario's start
-        return kind.roll_in_start_s if kind is not None else None
-
-    def analyse(
-        self, col: Collector, terrain_m: float
-    ) -> tuple[FlightKind, SettleCheck | None, FlightFigures]:
-        """What the flight was, whether it was settled before its manoeuvre, and its largest errors.
-
-        Parameters
-        ----------
-        col
-            The flown steps.
-        terrain_m
-            The ground's elevation below the start, m.
-
-        Returns
-        -------
-        tuple
-            The :class:`~horizon_plugin.manoeuvres.FlightKind`, the
-            :class:`~horizon_plugin.manoeuvres.SettleCheck` (``None`` without a manoeuvre) and the
-            :class:`~horizon_plugin.manoeuvres.FlightFigures`.
-        """
-        c = col.flight_columns(terrain_m)
-        sc = self.scenario
-        kind = flight_kind(
-            c,
-            sc.kind if sc.declared else None,
-            self.stated_roll_in_s(),
-            "option" if self.roll_in_override_s is not None else "declared",
-        )
-        start = self.manoeuvre_start_s(kind)
-        settle = settle_check(c, start) if start is not None else None
-        return kind, settle, flight_figures(c)
+        return stated_roll_in_s(self)
 
     def n_steps(self) -> int:
         """The steps this run flies: from the scenario's start to its end or ``duration_s``.
@@ -778,63 +591,3 @@ class _NativeStep:
     def __call__(self, k: int, dt_s: float, s: FdmSample) -> HorizonOutput:
         self.alive = self.cosim.run_frame(k + 1)
         return self.outputs.read()
-
-
-#: The fastest true airspeed ``--speed-kmh`` accepts, km/h (the flyable envelope of JSBSim's aircraft).
-MAX_SPEED_KMH = 4000.0
-#: The altitude band ``--altitude-m`` accepts, m (the Dead Sea to the stratosphere).
-ALTITUDE_RANGE_M = (-500.0, 30000.0)
-
-
-def check_flight_options(
-    roll_in_start_s: float | None, speed_kmh: float | None, altitude_m: float | None
-) -> None:
-    """Refuse a roll-in start, speed or altitude that no flight can have (one line naming the option).
-
-    Parameters
-    ----------
-    roll_in_start_s, speed_kmh, altitude_m
-        ``--roll-in-start-s``, ``--speed-kmh``, ``--altitude-m``, or ``None``.
-    """
-    if roll_in_start_s is not None and not math.isfinite(roll_in_start_s):
-        raise UserInputError(f"--roll-in-start-s {roll_in_start_s}: expected a finite time in seconds")
-    if speed_kmh is not None and not (math.isfinite(speed_kmh) and 0.0 < speed_kmh <= MAX_SPEED_KMH):
-        raise UserInputError(
-            f"--speed-kmh {speed_kmh}: expected a true airspeed in (0, {MAX_SPEED_KMH:g}] km/h"
-        )
-    lo, hi = ALTITUDE_RANGE_M
-    if altitude_m is not None and not (math.isfinite(altitude_m) and lo <= altitude_m <= hi):
-        raise UserInputError(f"--altitude-m {altitude_m}: expected an altitude in [{lo:g}, {hi:g}] m")
-
-
-def confine_outputs(fdm: Any) -> list[str]:
-    """Keep every ``<output>`` file of the loaded script and aircraft inside JSBSim's output path.
-
-    JSBSim writes an output's file relative to its output path (the run's work folder), but a name
-    with a folder in it (``../x.csv``) or an absolute one leaves it: each such name is replaced by
-    its last component, so a user's script cannot overwrite a file outside the run.
-
-    Parameters
-    ----------
-    fdm
-        The FDM, its script loaded.
-
-    Returns
-    -------
-    list of str
-        The outputs' file names, as JSBSim writes them now.
-    """
-    work = Path(fdm.get_output_path()).resolve()
-    names = []
-    for n in range(256):  # JSBSim has no count of its outputs: an index past the last gives ""
-        try:
-            name = fdm.get_output_filename(n)  # the output path joined with the file's name
-        except Exception:
-            break
-        if not name:
-            break
-        path = Path(name)
-        if path.resolve().parent != work and not fdm.set_output_filename(n, path.name or f"output{n}"):
-            raise UserInputError(f"output {name!r}: could not be kept inside the run's folder")
-        names.append(Path(fdm.get_output_filename(n)).name)
-    return names

@@ -3,6 +3,7 @@ as numpy columns (:class:`LogData`, :func:`read_log`), the samples it recorded, 
 
 from __future__ import annotations
 
+import contextlib
 import io
 import math
 import struct
@@ -275,16 +276,11 @@ class LogData:
 
     @property
     def roll_in_start_s(self) -> float:
-        """When the manoeuvre starts, s: as the run stated it, else as found from the flight (the
-        metadata's, written when the run finished), else NaN (a flight without one)."""
+        """The manoeuvre's start, s: as stated, else as found (the metadata's), else NaN."""
         t0 = self.run.get("roll_in_start_s", 0.0)
-        if t0 is not None:
-            return float(t0)
-        try:
-            found = float(self.metadata.get("roll_in_start_s", "nan"))
-        except ValueError:
-            return math.nan
-        return found if math.isfinite(found) else math.nan
+        with contextlib.suppress(ValueError):
+            t0 = float(self.metadata.get("roll_in_start_s", "nan")) if t0 is None else float(t0)
+        return t0 if isinstance(t0, float) and math.isfinite(t0) else math.nan
 
     @property
     def status(self) -> str:
@@ -521,10 +517,8 @@ def check_run(p: Path, run: dict[str, Any]) -> None:
     dt = run.get("dt_s")
     if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not (math.isfinite(dt) and dt > 0):
         raise LogError(f"{p}: {RUN_ATTACHMENT} dt_s = {dt!r}, expected a positive step in seconds")
-    t0 = run.get("roll_in_start_s", 0.0)
-    if t0 is None:  # a flight's own, found when it finished (the metadata's)
-        return
-    if isinstance(t0, bool) or not isinstance(t0, (int, float)) or not math.isfinite(t0):
+    t0 = run.get("roll_in_start_s", 0.0)  # None: found from the flight when it finished (the metadata's)
+    if t0 is not None and (isinstance(t0, bool) or not isinstance(t0, (int, float)) or not math.isfinite(t0)):
         raise LogError(f"{p}: {RUN_ATTACHMENT} roll_in_start_s = {t0!r}, expected a time in seconds")
 
 
