@@ -186,7 +186,7 @@ def steady_turn(s: Series) -> SteadyTurn | None:
     # is enough; the saturated equations turn the tilt about their fixed point)
     cx = cy = None
     n_per = 0
-    in3 = (s.regime == "III") & (s.t_s < t_end)
+    in3 = (s.regime == 3) & (s.t_s < t_end)  # regime III
     if np.count_nonzero(in3) > 50 and math.isfinite(period):
         x = np.abs(s.tilt_x_rad[in3])
         y = s.tilt_y_rad[in3]

@@ -17,7 +17,14 @@ import math
 
 import numpy as np
 
-from .instrument import REGIMES, GyroHorizon, HorizonOutput, HorizonParams, bad_input_message, rotor_state
+from .instrument import (
+    REGIME_OF_INDEX,
+    GyroHorizon,
+    HorizonOutput,
+    HorizonParams,
+    bad_input_message,
+    rotor_state,
+)
 from .kernel import (
     COMPILED,
     P_EPS,
@@ -203,7 +210,7 @@ class CompiledGyroHorizon:
         if slow:
             self._state[TUMBLED] = 1.0
         return HorizonOutput(
-            r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], REGIMES[int(r[9])], r[10] != 0.0 or slow, (r[11], r[12], r[13])
+            r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], REGIME_OF_INDEX[int(r[9])], r[10] != 0.0 or slow, (r[11], r[12], r[13])
         )  # fmt: skip
 
     def inputs(
@@ -337,7 +344,7 @@ class CompiledGyroHorizon:
             "tilt_x_rad": out[:, 6],
             "tilt_y_rad": out[:, 7],
             "apparent_vertical_tilt_rad": out[:, 8],
-            "regime": np.array(REGIMES)[out[:, 9].astype(np.int64)] if n else np.array([], dtype=str),
+            "regime": np.array(REGIME_OF_INDEX, dtype=np.int64)[out[:, 9].astype(np.int64)],
             "tumbled": out[:, 10] != 0.0,
             "spin_axis": out[:, 11:14],
         }

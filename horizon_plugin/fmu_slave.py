@@ -66,7 +66,6 @@ __all__ = [
     "OUTPUTS",
     "PARAMETERS",
     "PARAMS_FILE",
-    "REGIME_CODES",
     "UNITS",
     "FmuVariable",
     "GyroHorizonSlave",
@@ -78,8 +77,6 @@ __all__ = [
 MODEL_NAME = "gyro_horizon"
 #: The file in the FMU's ``resources/`` that holds the export's instrument parameters.
 PARAMS_FILE = "horizon_params.json"
-#: The ``regime`` output: the paper's regimes I-IV as 1-4 (as in the binary log).
-REGIME_CODES = {"I": 1, "II": 2, "III": 3, "IV": 4}
 #: Standard gravity, m/s^2: the level-flight specific force of the inputs' start values.
 G0_M_S2 = 9.80665
 
@@ -379,7 +376,7 @@ class GyroHorizonSlave(Fmi2Slave):
             setattr(self, var.name, 0.0)
             kw = {"causality": Fmi2Causality.output, "description": var.description}
             if var.name == "regime":
-                self.regime = REGIME_CODES["I"]
+                self.regime = 1  # regime I
                 self.register_variable(Integer(var.name, variability=Fmi2Variability.discrete, **kw))
             elif var.name == "tumbled":
                 self.tumbled = False
@@ -541,5 +538,5 @@ class GyroHorizonSlave(Fmi2Slave):
         self.tilt_y_rad = out.tilt_y_rad
         self.tilt_rad = out.tilt_rad
         self.apparent_vertical_tilt_rad = out.apparent_vertical_tilt_rad
-        self.regime = REGIME_CODES[out.regime]
+        self.regime = int(out.regime)
         self.tumbled = bool(out.tumbled)

@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from .instrument import regime_name
 from .log import NS_PER_S, TOPIC_FDM, TOPIC_HORIZON, read_log
 from .runner import summarize
 
@@ -46,7 +47,7 @@ def describe(path: str | Path) -> dict[str, Any]:
     if regimes.size:
         change = np.flatnonzero(regimes[1:] != regimes[:-1]) + 1
         starts = np.concatenate([[0], change])
-        history = [{"regime": str(regimes[i]), "t_s": float(t[i])} for i in starts]
+        history = [{"regime": regime_name(int(regimes[i])), "t_s": float(t[i])} for i in starts]
     return {
         "log": str(path),
         "size_bytes": Path(path).stat().st_size,

@@ -29,7 +29,7 @@ With no specific force (free fall, ``|f|`` below
 ``HorizonParams.min_specific_force_m_s2``) the vanes feel no vertical and
 there is no erection; the spin axis is then only carried round by the frame.
 
-This module imports nothing but :mod:`math` and :mod:`dataclasses`: it is the
+This module imports nothing but :mod:`math` and the pure :mod:`.params` and :mod:`.mounting`: it is the
 hot path of every run and of every replay.
 """
 
@@ -42,7 +42,8 @@ from .mounting import frame_rate, located_inputs, rotor_erection, rotor_speed, s
 from .params import HorizonParams
 
 __all__ = [
-    "REGIMES",
+    "REGIME_NAMES",
+    "REGIME_OF_INDEX",
     "GyroHorizon",
     "HorizonOutput",
     "HorizonParams",
@@ -55,31 +56,26 @@ __all__ = [
 
 TWO_PI = 2.0 * math.pi
 
-#: Regime names of the paper's Table 1, indexed by ``2 * x_saturated + y_saturated``
-#: (I: none saturated, II: y only, IV: x only, III: both).
-REGIMES = ("I", "II", "IV", "III")
+#: The paper's regimes (Table 1) by number, as the logs, the FMU and the published property give
+#: them: regime ``n`` is ``REGIME_NAMES[n - 1]`` (I: no vane port saturated, II: y, III: both, IV: x).
+REGIME_NAMES = ("I", "II", "III", "IV")
+#: The regime number of each saturation index ``2 * x_saturated + y_saturated``.
+REGIME_OF_INDEX = (1, 2, 4, 3)
 
 
-def regime_name(x_saturated: bool, y_saturated: bool) -> str:
-    """Name of the paper's regime (Table 1) for the two saturation flags.
-
-    Parameters
-    ----------
-    x_saturated
-        The lateral vane port is fully open (the x erection saturates at eps alpha).
-    y_saturated
-        The fore-aft port is fully open.
-
-    Returns
-    -------
-    str
-        ``"I"`` (neither), ``"II"`` (y only), ``"III"`` (both) or ``"IV"`` (x only).
-    """
-    return REGIMES[2 * int(x_saturated) + int(y_saturated)]
+def regime_name(regime: int) -> str:
+    """The Roman name of regime number ``regime`` (1-4) for text: ``"I"``, ``"II"``, ``"III"`` or ``"IV"``."""
+    if regime not in (1, 2, 3, 4):
+        raise ValueError(f"regime {regime!r}: expected a number 1-4")
+    return REGIME_NAMES[int(regime) - 1]
 
 
 class HorizonOutput(NamedTuple):
-    """What the instrument indicates after a step, and its internal quantities."""
+    """What the instrument indicates after a step (rad), and its internal quantities.
+
+    ``regime`` is the paper's regime as its number 1-4, as in the logs and the FMU
+    (:func:`regime_name` gives "I"-"IV").
+    """
 
     indicated_roll_rad: float
     indicated_pitch_rad: float
@@ -89,7 +85,7 @@ class HorizonOutput(NamedTuple):
     tilt_x_rad: float
     tilt_y_rad: float
     apparent_vertical_tilt_rad: float
-    regime: str
+    regime: int
     tumbled: bool
     spin_axis: tuple[float, float, float]
 
@@ -541,7 +537,7 @@ class GyroHorizon:
             tilt_x,
             tilt_y,
             av_tilt,
-            REGIMES[2 * x_sat + y_sat],
+            REGIME_OF_INDEX[2 * x_sat + y_sat],
             self.tumbled,
             self._s,
         )

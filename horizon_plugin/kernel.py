@@ -524,7 +524,7 @@ def step_state(
         tilt_rad, tilt_x_rad, tilt_y_rad, apparent_vertical_tilt_rad, regime_index, tumbled,
         sx, sy, sz)``; ``status`` is 1.0 (and the state untouched) for an input that is not
         finite or a negative ``dt_s``, 0.0 otherwise; ``regime_index`` indexes
-        :data:`~horizon_plugin.instrument.REGIMES`.
+        :data:`~horizon_plugin.instrument.REGIME_OF_INDEX`.
     """
     if (
         not (

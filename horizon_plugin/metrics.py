@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from .instrument import HorizonOutput
+from .instrument import HorizonOutput, regime_name
 from .log import LogData
 from .samples import FdmSample
 
@@ -175,14 +175,15 @@ def regime_history(s: Series) -> list[tuple[str, float]]:
     Returns
     -------
     list of (str, float)
-        The regime's name and its start, s from the roll-in start; the first entry is the run's start.
+        The regime's name ("I"-"IV", for text) and its start, s from the roll-in start; the first
+        entry is the run's start.
     """
     r = s.regime
     if r.size == 0:
         return []
     change = np.flatnonzero(r[1:] != r[:-1]) + 1
     starts = np.concatenate([[0], change])
-    return [(str(r[i]), float(s.tau_s[i])) for i in starts]
+    return [(regime_name(int(r[i])), float(s.tau_s[i])) for i in starts]
 
 
 def rollout_index(s: Series) -> int | None:
@@ -541,7 +542,7 @@ def series_from_steps(
         roll_error_rad=col(o.roll_error_rad for o in out),
         pitch_error_rad=col(o.pitch_error_rad for o in out),
         apparent_vertical_tilt_rad=col(o.apparent_vertical_tilt_rad for o in out),
-        regime=np.array([o.regime for o in out]),
+        regime=np.array([o.regime for o in out], dtype=np.int64),
         tumbled=np.array([o.tumbled for o in out], bool),
         roll_in_start_s=roll_in_start_s,
         dt_s=dt_s,

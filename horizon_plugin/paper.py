@@ -327,7 +327,7 @@ def solve(model: PaperModel, t_end_s: float, rtol: float = 1e-12, atol: float = 
     """
     from scipy.integrate import solve_ivp  # here, not with the module: scipy takes ~0.3 s to import
 
-    from .instrument import regime_name
+    from .instrument import REGIME_OF_INDEX, regime_name
 
     t0 = 0.0
     state = np.zeros(2)
@@ -368,7 +368,7 @@ def solve(model: PaperModel, t_end_s: float, rtol: float = 1e-12, atol: float = 
         if sol.status < 0:  # pragma: no cover - solver failure is a bug
             raise RuntimeError(f"paper model integration failed: {sol.message}")
         t1 = float(sol.t[-1])
-        segments.append(RegimeSegment(regime_name(x_sat, y_sat), t0, t1))
+        segments.append(RegimeSegment(regime_name(REGIME_OF_INDEX[2 * x_sat + y_sat]), t0, t1))
         dense.append(sol.sol)
         if sol.status == 0 or t1 >= t_end_s:
             break

@@ -88,7 +88,6 @@ __all__ = [
     "PSI_DOT",
     "QDOT",
     "RDOT",
-    "REGIME_NUMBER",
     "ROLL",
     "RUDDER_CMD",
     "RUDDER_POS",
@@ -299,6 +298,5 @@ OUT_PROPERTIES = (
     OUT_SERVICEABLE,
 )
 
-REGIME_NUMBER = {"I": 1, "II": 2, "III": 3, "IV": 4}
 #: the exported native system's caging input (1 holds it erect)
 NATIVE_CAGE = f"{OUT_PREFIX}/cage"

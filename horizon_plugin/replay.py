@@ -183,7 +183,7 @@ def _columns_of(outs: Sequence[HorizonOutput]) -> dict[str, np.ndarray]:
         for f in HorizonOutput._fields
         if f not in ("regime", "tumbled", "spin_axis")
     }
-    cols["regime"] = np.array([o.regime for o in outs], dtype=str)
+    cols["regime"] = np.array([o.regime for o in outs], dtype=np.int64)
     cols["tumbled"] = np.array([o.tumbled for o in outs], dtype=bool)
     cols["spin_axis"] = np.array([o.spin_axis for o in outs], dtype=float).reshape(n, 3)
     return cols

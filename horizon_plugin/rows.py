@@ -14,8 +14,7 @@ import math
 
 import numpy as np
 
-from .instrument import REGIMES, HorizonOutput
-from .properties import REGIME_NUMBER
+from .instrument import REGIME_OF_INDEX, HorizonOutput
 from .samples import CONTROL_FIELDS, FdmSample
 
 __all__ = [
@@ -42,7 +41,7 @@ FDM_COLUMNS = (
     "suction_inhg",
 )
 #: The output's columns: HorizonOutput's fields, the regime as its index into
-#: :data:`~horizon_plugin.instrument.REGIMES`, ``tumbled`` 0.0/1.0, the spin axis flattened.
+#: :data:`~horizon_plugin.instrument.REGIME_OF_INDEX` (the kernel's), ``tumbled`` 0.0/1.0, the spin axis flattened.
 OUTPUT_COLUMNS = (
     *HorizonOutput._fields[: HorizonOutput._fields.index("regime")],
     "regime_index",
@@ -56,9 +55,9 @@ ROW_COLUMNS = FDM_COLUMNS + OUTPUT_COLUMNS
 ROW = {name: i for i, name in enumerate(ROW_COLUMNS)}
 ROW_SIZE = len(ROW_COLUMNS)
 assert FDM_COLUMNS[-1] == _F[-1] and len(FDM_COLUMNS) == 22 and len(OUTPUT_COLUMNS) == 13
-#: The published regime number (1 = I ... 4 = IV, ``properties.REGIME_NUMBER``) of each regime index.
-REGIME_NUMBERS = tuple(float(REGIME_NUMBER[r]) for r in REGIMES)
-_REGIME_INDEX = {r: float(i) for i, r in enumerate(REGIMES)}
+#: The regime number (1 = I ... 4 = IV, as published and logged) of each regime index, as floats.
+REGIME_NUMBERS = tuple(float(n) for n in REGIME_OF_INDEX)
+_REGIME_INDEX = {n: float(i) for i, n in enumerate(REGIME_OF_INDEX)}
 _NO_CONTROLS = (0.0, 0.0, 0.0, 0.0, 0.0)
 
 
@@ -131,7 +130,7 @@ def outputs_from_rows(rows: np.ndarray) -> list[HorizonOutput]:
     o = ROW["indicated_roll_rad"]
     out = []
     for r in rows[:, o:].tolist():
-        regime = REGIMES[int(r[8])] if math.isfinite(r[8]) else REGIMES[0]
+        regime = REGIME_OF_INDEX[int(r[8])] if math.isfinite(r[8]) else REGIME_OF_INDEX[0]
         out.append(
             HorizonOutput(
                 r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], regime, r[9] != 0.0, (r[10], r[11], r[12])

@@ -33,7 +33,7 @@ from fmpy.validation import validate_fmu  # noqa: E402
 
 from horizon_plugin import log as hlog  # noqa: E402
 from horizon_plugin.fmu import export_fmu  # noqa: E402
-from horizon_plugin.fmu_slave import INPUTS, OUTPUTS, PARAMETERS, REGIME_CODES, UNITS  # noqa: E402
+from horizon_plugin.fmu_slave import INPUTS, OUTPUTS, PARAMETERS, UNITS  # noqa: E402
 from horizon_plugin.instrument import GyroHorizon  # noqa: E402
 from horizon_plugin.params import HorizonParams  # noqa: E402
 from horizon_plugin.replay import instrument_outputs  # noqa: E402
@@ -132,7 +132,7 @@ def python_rows(samples: list, dt_s: float, params: HorizonParams, every: int = 
     rows = []
     for j, s in enumerate(samples[::every]):
         o = step_instrument(inst, j, every * dt_s, s)
-        rows.append([*(getattr(o, n) for n in REAL_OUTPUTS), REGIME_CODES[o.regime], o.tumbled])
+        rows.append([*(getattr(o, n) for n in REAL_OUTPUTS), o.regime, o.tumbled])
     return np.array(rows, dtype=float)
 
 
@@ -140,7 +140,7 @@ def log_rows(log: hlog.LogData) -> np.ndarray:
     """The logged indication in the rows' layout."""
     hor = log.topic(hlog.TOPIC_HORIZON)
     cols = [hor[n] for n in REAL_OUTPUTS]
-    cols.append(np.array([REGIME_CODES[r] for r in hor["regime"]], dtype=float))
+    cols.append(hor["regime"].astype(float))
     cols.append(hor["tumbled"].astype(float))
     return np.column_stack(cols)
 
@@ -289,9 +289,7 @@ def test_the_instrument_options_through_the_fmu(flight, tmp_path):
     assert by["rotor_model"].start in ("true", True)
     rows = cosimulate(out, tmp_path / "unzip", samples, log.dt_s)
     outs = instrument_outputs(samples, log.dt_s, params)
-    ref = np.array(
-        [[getattr(o, n) for n in REAL_OUTPUTS] + [REGIME_CODES[o.regime], o.tumbled] for o in outs]
-    )
+    ref = np.array([[getattr(o, n) for n in REAL_OUTPUTS] + [o.regime, o.tumbled] for o in outs])
     worst, where = _max_diff(rows, ref)
     assert worst <= 1e-9, where
     assert np.array_equal(rows[:, -2:], ref[:, -2:])

@@ -67,7 +67,7 @@ def test_regime_switch_within_a_step_of_the_paper_model():
     spec = ramp.RampSpec(0.04, "a", 20.0, duration_s=0.5, lead_in_s=0.0)
     col = run_ramp(spec)
     ts = paper.solve(paper.linear_ramp_model(0.04, "a"), 0.5).switch_times_s[0]
-    first_iv = next(s.t_s for s, o in zip(col.fdm, col.out) if o.regime == "IV")
+    first_iv = next(s.t_s for s, o in zip(col.fdm, col.out) if o.regime == 4)
     assert 0 <= first_iv - ts <= spec.dt_s + 1e-12
 
 
@@ -94,7 +94,7 @@ def test_linear_regime_steady_turn_settles_at_the_analytic_fixed_point():
     x_fp = bank * eps**2 / (eps**2 + omega**2)
     y_fp = bank * eps * omega / (eps**2 + omega**2)
     out = col.out[-1]
-    assert out.regime == "I"
+    assert out.regime == 1
     assert out.tilt_x_rad == pytest.approx(x_fp, rel=0.01)
     assert out.tilt_y_rad == pytest.approx(y_fp, rel=0.01)
 
@@ -129,7 +129,7 @@ def test_saturated_regime_rotates_about_the_paper_fixed_point():
     fp = HorizonParams().eps_per_s * HorizonParams().alpha_rad / omega
     assert math.degrees(fp) == pytest.approx(4.56, abs=0.005)
     regimes = [o.regime for o in col.out]
-    k0 = regimes.index("III")
+    k0 = regimes.index(3)
     period = 2 * math.pi / omega
     n_per = int((t[-1] - t[k0]) // period)
     sel = (t >= t[k0]) & (t < t[k0] + n_per * period)

@@ -103,7 +103,7 @@ def test_flight_inputs_equal_reference(case_b_log, params):
     assert max_diff(ref, comp) <= TOL_RAD
     if params.pitch_limit_rad < 0.1:
         assert any(o.tumbled for o in comp)
-    assert {o.regime for o in comp} >= {"I"}
+    assert {o.regime for o in comp} >= {1}
 
 
 # -- (c) a ramp ------------------------------------------------------------------------------
@@ -115,7 +115,7 @@ def test_ramp_equals_reference(case, left):
     spec = ramp.RampSpec(0.05, case, 25.0, duration_s=60.0, left=left)
     ref, comp = run_both(HorizonParams(), ramp.samples(spec), spec.dt_s)
     assert max_diff(ref, comp) <= TOL_RAD
-    assert {o.regime for o in ref} - {"I"}  # the ramp saturates a vane port: the switch is exercised
+    assert {o.regime for o in ref} - {1}  # the ramp saturates a vane port: the switch is exercised
 
 
 # -- (b) the whole input space ---------------------------------------------------------------
@@ -204,7 +204,7 @@ def test_drop_in_api():
     gh = compiled.CompiledGyroHorizon(p, spin_axis=(0.0, 0.0, 2.0))
     assert gh.params is p and gh.spin_axis == (0.0, 0.0, 1.0) and gh.tumbled is False
     out = gh.step(0.01, 0.0, 0.0, 0.0, -9.8, 0.0, math.radians(5.0))  # nose 5 deg up: past the 1 deg stop
-    assert out.tumbled and gh.tumbled and isinstance(out.regime, str) and len(out.spin_axis) == 3
+    assert out.tumbled and gh.tumbled and type(out.regime) is int and len(out.spin_axis) == 3
     assert all(isinstance(v, float) for v in out[:8])
     gh.reset((0.1, 0.0, 1.0))
     assert gh.tumbled is False and gh.spin_axis == pytest.approx(
@@ -216,7 +216,7 @@ def test_drop_in_api():
         compiled.CompiledGyroHorizon(spin_axis=(0.0, 0.0, 0.0))
     assert isinstance(compiled.make_instrument(p), compiled.CompiledGyroHorizon)
     # integer arguments are accepted like floats
-    assert compiled.CompiledGyroHorizon().step(0, 0, 0, 0, -10, 0, 0).regime == "I"
+    assert compiled.CompiledGyroHorizon().step(0, 0, 0, 0, -10, 0, 0).regime == 1
 
 
 def test_pure_python_switch_and_interpreted_kernel():

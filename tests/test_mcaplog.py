@@ -203,7 +203,7 @@ def test_foxgloves_own_decoder_decodes_every_message(ramp_log):
     assert first_fdm["specific_force_body_m_s2"]["z"] == fdm["specific_force_body_m_s2"][0][2]
     for name in ("indicated_roll_rad", "tilt_rad", "tilt_x_rad"):
         assert first_hor[name] == hor[name][0], name
-    assert {"I": 1, "II": 2, "III": 3, "IV": 4}[hor["regime"][0]] == first_hor["regime"]
+    assert hor["regime"][0] == first_hor["regime"]
     tf = v["firstDecoded"]["/tf"]
     assert tf["parent_frame_id"] == "world" and set(tf["rotation"]) == {"x", "y", "z", "w"}
 
@@ -521,7 +521,7 @@ def test_cdr_log_decodes_with_mcap_ros2_to_the_readers_values(ramp_log):
             elif ch.topic == "/horizon":
                 for k in ("t_s", *hlog.HORIZON_FLOAT_FIELDS):
                     assert getattr(m, k) == hor[k][i], k
-                assert ("I", "II", "III", "IV")[m.regime - 1] == hor["regime"][i]
+                assert m.regime == hor["regime"][i]
                 assert m.tumbled == hor["tumbled"][i]
                 s = m.spin_axis
                 assert [s.x, s.y, s.z] == hor["spin_axis"][i].tolist()

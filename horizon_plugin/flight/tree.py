@@ -4,7 +4,7 @@ indication it publishes (a sink of the loop), and the native system's outputs.""
 from __future__ import annotations
 
 import math
-from typing import Any, ClassVar
+from typing import Any
 
 import numpy as np
 
@@ -195,8 +195,6 @@ GROUND_CHECK_MARGIN_M = 300.0
 class NativeOutputs:
     """Reads the exported system's outputs as a :class:`HorizonOutput` (``horizon run --native``)."""
 
-    REGIMES: ClassVar[dict[int, str]] = {1: "I", 2: "II", 3: "III", 4: "IV"}
-
     def __init__(self, fdm: Any) -> None:
         pm = fdm.get_property_manager()
         pre = P.OUT_PREFIX
@@ -242,7 +240,7 @@ class NativeOutputs:
             v[5],
             v[6],
             v[7],
-            self.REGIMES.get(int(round(v[8])), "I"),
+            min(max(int(round(v[8])), 1), 4),
             v[9] > 0.5,
             (sx / norm, sy / norm, sz / norm),
         )
@@ -285,7 +283,7 @@ class PropertyTreeSink:
         s[7](out.tilt_rad * deg)
         s[8](out.tilt_x_rad)
         s[9](out.tilt_y_rad)
-        s[10](P.REGIME_NUMBER[out.regime])
+        s[10](float(out.regime))
         s[11](1.0 if out.tumbled else 0.0)
         s[12](0.0 if out.tumbled else 1.0)
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..instrument import REGIMES as INSTRUMENT_REGIMES
+from ..instrument import REGIME_NAMES, REGIME_OF_INDEX
 from ..rows import ROW
 from ..samples import CONTROL_FIELDS, FDM_SCALAR_FIELDS
 from .frames import tf_rotations
@@ -29,20 +29,18 @@ __all__ = [
     "FRAME_TRANSFORM_SCHEMA_NAME",
     "HORIZON_MSG",
     "HORIZON_SCHEMA_NAME",
-    "REGIMES",
     "StepBlock",
     "decode_fdm",
     "decode_horizon",
     "decode_tf",
     "payload_dtype",
+    "regime_numbers",
 ]
 
 #: The CDR encapsulation header: little-endian plain CDR, no options.
 CDR_HEADER = b"\x00\x01\x00\x00"
-#: ``regime`` as an integer 1-4 in the binary encoding: I, II, III, IV.
-REGIMES = ("I", "II", "III", "IV")
-#: the code of each of the instrument's regime indices (rows' ``regime_index``)
-_REGIME_CODE_OF_INDEX = np.array([REGIMES.index(r) + 1 for r in INSTRUMENT_REGIMES], dtype=np.uint8)
+#: ``regime`` (1-4: I, II, III, IV) of each of the instrument's regime indices (rows' ``regime_index``)
+_REGIME_CODE_OF_INDEX = np.array(REGIME_OF_INDEX, dtype=np.uint8)
 
 _SEP = "=" * 80
 _VECTOR3 = f"{_SEP}\nMSG: geometry_msgs/Vector3\nfloat64 x\nfloat64 y\nfloat64 z\n"
@@ -360,7 +358,7 @@ def decode_fdm(data: bytes, n: int) -> dict[str, np.ndarray]:
 
 
 def decode_horizon(data: bytes, n: int) -> dict[str, np.ndarray]:
-    """``/horizon`` columns from ``n`` concatenated CDR payloads; ``regime`` back to "I"-"IV".
+    """``/horizon`` columns from ``n`` concatenated CDR payloads (``regime`` as its number 1-4).
 
     Parameters
     ----------
@@ -374,7 +372,7 @@ def decode_horizon(data: bytes, n: int) -> dict[str, np.ndarray]:
     codes = cols["regime"].astype(np.int64)
     if n and (codes.min() < 1 or codes.max() > 4):
         raise ValueError(f"regime code {int(codes[(codes < 1) | (codes > 4)][0])}, expected 1-4")
-    cols["regime"] = np.array(REGIMES)[codes - 1] if n else np.array([], dtype=str)
+    cols["regime"] = codes
     return cols
 
 
@@ -395,3 +393,20 @@ def decode_tf(data: bytes, n: int, child: str) -> dict[str, np.ndarray]:
     cols["parent_frame_id"] = np.full(n, FRAME_WORLD)
     cols["child_frame_id"] = np.full(n, child)
     return cols
+
+
+def regime_numbers(names: np.ndarray) -> np.ndarray:
+    """The JSON encoding's ``regime`` names ("I"-"IV") as the numbers 1-4 the CDR encoding holds.
+
+    Raises
+    ------
+    ValueError
+        For any other value, naming the first.
+    """
+    names = np.asarray(names).astype(str)
+    codes = np.zeros(len(names), dtype=np.int64)
+    for number, name in enumerate(REGIME_NAMES, 1):
+        codes[names == name] = number
+    if (codes == 0).any():
+        raise ValueError(f"regime {str(names[codes == 0][0])!r}, expected I, II, III or IV")
+    return codes

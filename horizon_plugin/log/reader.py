@@ -396,6 +396,11 @@ def _decode_messages(
             raise LogError(f"{p}: a {ch.topic} message at log time {m.log_time} ns is not a JSON object")
         by_topic.setdefault(ch.topic, []).append(obj)
     cols = {t: _columns(v) for t, v in by_topic.items()}
+    if "regime" in cols.get(TOPIC_HORIZON, {}):  # JSON names the regime: its number, as CDR holds it
+        try:
+            cols[TOPIC_HORIZON]["regime"] = cdr.regime_numbers(cols[TOPIC_HORIZON]["regime"])
+        except ValueError as exc:
+            raise LogError(f"{p}: {TOPIC_HORIZON}: {exc}") from None
     fdm = cols.get(TOPIC_FDM)
     if fdm and "suction_inhg" not in fdm:  # JSON messages carry it only where it was measured
         fdm["suction_inhg"] = np.full(len(by_topic[TOPIC_FDM]), np.nan)

@@ -26,7 +26,7 @@ from mcap.writer import CompressionType, IndexType, Writer
 
 from .. import __version__
 from ..errors import RunFailedError, UserInputError
-from ..instrument import HorizonOutput
+from ..instrument import HorizonOutput, regime_name
 from ..rows import outputs_from_rows, samples_from_rows, step_row
 from ..samples import FdmSample
 from . import cdr
@@ -374,7 +374,7 @@ class LogWriter:
             "tilt_x_rad": out.tilt_x_rad,
             "tilt_y_rad": out.tilt_y_rad,
             "apparent_vertical_tilt_rad": out.apparent_vertical_tilt_rad,
-            "regime": out.regime,
+            "regime": regime_name(out.regime),
             "tumbled": out.tumbled,
         }
         msg_hor["spin_axis"] = [spin_axis[0], spin_axis[1], spin_axis[2]]
