@@ -6,6 +6,7 @@ The only code of the project that imports ``jsbsim``. By job:
 - :mod:`.trim`: trim, settle and the roll-in autopilot's engagement;
 - :mod:`.tree`: the property tree (the state read through cached nodes, the indication published);
 - :mod:`.cosim`: the FDM run, the producer of the loop;
+- :mod:`.attach`: the instrument attached to a user's own FDM, one step a frame;
 - :mod:`.console`: JSBSim's C++ console output, captured;
 - :mod:`.jsbsim_env`: the ``jsbsim`` import and its stock root.
 """
