@@ -113,6 +113,20 @@ def test_attach_example_against_its_log(tmp_path):
     assert shown == pytest.approx(math.degrees(hor["indicated_roll_rad"][-1]), abs=1e-3)
 
 
+def test_readme_snippet_runs(tmp_path):
+    text = (REPO / "README.md").read_text()
+    section = text[text.index("## The Python API") : text.index("## Layout")]
+    block = re.search(r"\n((?:      .*\n|\n)+)", section[section.index("import jsbsim") - 7 :]).group(1)
+    code = "\n".join(line[6:] for line in block.splitlines())
+    p = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=300, cwd=tmp_path
+    )
+    assert p.returncode == 0, p.stderr[-2000:]
+    assert float(p.stdout.strip().splitlines()[-1]) == pytest.approx(
+        math.radians(2.80), abs=math.radians(0.01)
+    )
+
+
 def test_attached_steps_pair_frames_publish_and_match_the_reference(tmp_path):
     fdm = _c1723()
     dt = fdm.get_delta_t()
