@@ -64,7 +64,18 @@ REGIME_OF_INDEX = (1, 2, 4, 3)
 
 
 def regime_name(regime: int) -> str:
-    """The Roman name of regime number ``regime`` (1-4) for text: ``"I"``, ``"II"``, ``"III"`` or ``"IV"``."""
+    """The Roman name of a regime number, for text.
+
+    Parameters
+    ----------
+    regime
+        1-4 (:attr:`HorizonOutput.regime`); anything else raises ``ValueError``.
+
+    Returns
+    -------
+    str
+        ``"I"``, ``"II"``, ``"III"`` or ``"IV"``.
+    """
     if regime not in (1, 2, 3, 4):
         raise ValueError(f"regime {regime!r}: expected a number 1-4")
     return REGIME_NAMES[int(regime) - 1]
@@ -73,8 +84,7 @@ def regime_name(regime: int) -> str:
 class HorizonOutput(NamedTuple):
     """What the instrument indicates after a step (rad), and its internal quantities.
 
-    ``regime`` is the paper's regime as its number 1-4, as in the logs and the FMU
-    (:func:`regime_name` gives "I"-"IV").
+    ``regime``: the paper's regime as its number 1-4, as logged and in the FMU (:func:`regime_name`: I-IV).
     """
 
     indicated_roll_rad: float
