@@ -505,24 +505,14 @@ def read_log(path: str | Path, topics: Sequence[str] | None = None, allow_trunca
 
 
 def check_run(p: Path, run: dict[str, Any]) -> None:
-    """Check the run description's numbers a reader relies on: a positive finite step, a finite roll-in.
-
-    Parameters
-    ----------
-    p
-        The log's path (for the error message).
-    run
-        The run description (``run.json``).
-
-    Raises
-    ------
-    LogError
-        If ``dt_s`` or ``roll_in_start_s`` is missing, not a number or out of range.
+    """Check the numbers a reader relies on in log ``p``'s run description ``run`` (``run.json``):
+    a positive finite ``dt_s`` and a finite ``roll_in_start_s`` (or ``None``: found from the flight
+    when it finished, in the metadata); a :class:`LogError` names the one that is not.
     """
     dt = run.get("dt_s")
     if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not (math.isfinite(dt) and dt > 0):
         raise LogError(f"{p}: {RUN_ATTACHMENT} dt_s = {dt!r}, expected a positive step in seconds")
-    t0 = run.get("roll_in_start_s", 0.0)  # None: found from the flight when it finished (the metadata's)
+    t0 = run.get("roll_in_start_s", 0.0)
     if t0 is not None and (isinstance(t0, bool) or not isinstance(t0, (int, float)) or not math.isfinite(t0)):
         raise LogError(f"{p}: {RUN_ATTACHMENT} roll_in_start_s = {t0!r}, expected a time in seconds")
 
