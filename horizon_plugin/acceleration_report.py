@@ -204,7 +204,8 @@ def _pull_up_text(a: AccelerationAnalysis) -> str:
         text += (
             f" The gyro followed at eps alpha from {a.tau_saturated_s:.2f} s: at the end of the pull-up "
             f"({end.tau_s:.1f} s) the horizon showed {_deg(end.indicated_pitch_rad, '.2f')} deg for a true "
-            f"{_deg(end.true_pitch_rad, '.2f')} deg, and in the climb, the speed falling from "
+            f"{_deg(end.true_pitch_rad, '.2f')} deg, and in the {'climb' if end.true_pitch_rad > 0 else 'descent'}, "
+            f"the speed {'falling' if a.tas_end_m_s < a.tas_start_m_s else 'rising'} from "
             f"{a.tas_start_m_s * 3.6:.0f} to {a.tas_end_m_s * 3.6:.0f} km/h, the {indication_word(a.peak_pitch_error_rad)} "
             f"grew to {_deg(a.peak_pitch_error_rad)} deg at {a.peak_pitch_error_tau_s:.1f} s."
         )

@@ -9,12 +9,15 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from .acceleration import AccelerationAnalysis
 from .acceleration_report import acceleration_answer
 from .closed_loop import AFTER_ROLLOUT_S, ClosedLoopRow
 from .compare import Comparison, SensitivityRow, SummaryRow
 from .doc import Bullet
 from .instrument import HorizonParams
+from .metrics import Series
 from .report import VISIBLE_DEG
 from .textbook import TextbookRow
 from .vacuum_failure import FailureRow
@@ -111,9 +114,27 @@ def _steady(cmp: Comparison) -> Bullet:
         f": the error that matters builds afterwards - up to {abs(m.peak_roll_error_deg):.1f} deg of bank and "
         f"{abs(m.peak_pitch_error_deg):.1f} deg of pitch ({p.real.name}, bank error largest "
         f"{m.peak_roll_error_t_s:.0f} s into the turn): the horizon {reads} the bank and shows {shows} while the "
-        "aircraft turns level.",
+        f"aircraft {_how_it_turned(p.real, m.peak_roll_error_t_s)}.",
         "The steady turn",
     )
+
+
+#: A turn is called level while its height stays within this of the roll-in's, m.
+LEVEL_TURN_M = 30.0
+
+
+def _how_it_turned(s: Series, until_tau_s: float) -> str:
+    """``turns level``, or the height it climbed or lost from the roll-in to ``until_tau_s`` (s after it)."""
+    h = s.altitude_m
+    if h is None or not math.isfinite(s.roll_in_start_s):
+        return "turns"
+    k0, k1 = np.searchsorted(s.t_s, [s.roll_in_start_s, s.roll_in_start_s + until_tau_s])
+    k1 = min(int(k1), len(h) - 1)
+    dh = float(np.max(np.abs(h[int(k0) : k1 + 1] - h[int(k0)]))) if k1 >= k0 else 0.0
+    if dh <= LEVEL_TURN_M:
+        return "turns level"
+    end = float(h[k1] - h[int(k0)])
+    return f"turns, {'climbing' if end > 0 else 'descending'} {abs(end):.0f} m by then"
 
 
 def _full_turns(cmp: Comparison) -> list[Bullet]:

@@ -35,19 +35,11 @@ def _json_arg(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout (nothing else)")
 
 
-def _flight_args(p: argparse.ArgumentParser) -> None:
+def _flight_args(p: argparse.ArgumentParser, where: str = "in place of the initialization file's") -> None:
     """The initial condition's speed and altitude in place of the initialization file's."""
+    p.add_argument("--speed-kmh", type=float, metavar="V", help=f"fly at this true airspeed, km/h, {where}")
     p.add_argument(
-        "--speed-kmh",
-        type=float,
-        metavar="V",
-        help="fly at this true airspeed, km/h, in place of the initialization file's",
-    )
-    p.add_argument(
-        "--altitude-m",
-        type=float,
-        metavar="H",
-        help="fly at this altitude above sea level, m, in place of the initialization file's",
+        "--altitude-m", type=float, metavar="H", help=f"fly at this altitude above sea level, m, {where}"
     )
 
 
@@ -193,6 +185,7 @@ def build_parser() -> argparse.ArgumentParser:
         "project's scenarios), beyond (accelerations, flights on the instrument, the pump failure) or "
         "all (the default with --scripts or --root)",
     )
+    _flight_args(sp)
     _root_arg(sp)
     _json_arg(sp)
     sp.set_defaults(func=cmd_study)
@@ -218,6 +211,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("-j", "--jobs", type=int, metavar="N", help="local worker processes (default: cores)")
     sp.add_argument("--scheduler", metavar="ADDRESS", help="a dask.distributed scheduler address")
     sp.add_argument("--keep-logs", action="store_true", help="keep every point's log in DIR/logs")
+    _flight_args(sp, "where the config gives none")
     _root_arg(sp)
     _json_arg(sp)
     sp.set_defaults(func=cmd_sweep)

@@ -271,6 +271,7 @@ def cmd_study(args: argparse.Namespace) -> int:
     import gc
 
     from .flight import check_root, scenario_scripts
+    from .manoeuvres import SPEED_CHANGES
     from .report import summary_text
     from .study import run_study
 
@@ -295,7 +296,14 @@ def cmd_study(args: argparse.Namespace) -> int:
         raise UserInputError(f"--set {which}: no scenario of that set to fly")
     check_study_size(scripts, args.max_steps)
     res = run_study(
-        args.out, scripts=scripts, aircraft=args.aircraft, quiet=args.json, root=root, force=args.force
+        args.out,
+        scripts=scripts,
+        aircraft=args.aircraft,
+        quiet=args.json,
+        root=root,
+        force=args.force,
+        speed_kmh=args.speed_kmh,
+        altitude_m=args.altitude_m,
     )
     if args.json:
         print_json(
@@ -305,15 +313,22 @@ def cmd_study(args: argparse.Namespace) -> int:
                 "acceleration": [a.to_dict() for a in res.acceleration],
                 "closed_loop": [r.to_dict() for r in res.closed_loop],
                 "vacuum_failure": [r.to_dict() for r in res.vacuum_failure],
+                "flights": res.flights,
                 "failures": res.failures,
             }
         )
     else:
         sys.stdout.write(summary_text(res.summary))
+        for f in res.flights:
+            if f["kind"] not in ("turn entry", *SPEED_CHANGES):
+                sys.stdout.write(f"{f['name']}: {f['sentence']}\n")
         sys.stdout.write(f"report: {res.out / 'report.md'} (one page: {res.out / 'report.html'})\n")
         for name, why in res.failures:
             sys.stderr.write(f"horizon study: scenario {name} failed: {why}\n")
-    if not (res.summary or res.acceleration or res.closed_loop or res.vacuum_failure):
+    for f in res.flights:
+        for w in f["warnings"]:
+            sys.stderr.write(f"horizon study: warning: scenario {f['name']}: {w}\n")
+    if not (res.summary or res.acceleration or res.closed_loop or res.vacuum_failure or res.flights):
         sys.stderr.write("horizon study: no scenario was flown and analysed; the report says nothing\n")
         return 1
     return 1 if res.failures else 0
@@ -371,8 +386,9 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     from .sweep import load_config, run_sweep
 
     config = find_shipped(args.config) or Path(args.config)
+    defaults = {"speed_kmh": args.speed_kmh, "altitude_m": args.altitude_m}
     load_config(
-        config, check_root(args.root), args.max_points
+        config, check_root(args.root), args.max_points, defaults
     )  # a bad config is refused before any connection
     check_sweep_out(args.out)
     executor = None
@@ -396,6 +412,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             root=args.root,
             max_points=args.max_points,
             force=args.force,
+            defaults=defaults,
         )
     finally:
         if client is not None:

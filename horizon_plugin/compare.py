@@ -479,10 +479,17 @@ def compare_series(
         else:
             singles.append((s, run_metrics(s)))
     for s in real_runs:
-        if s.run.get("scenario_kind", "turn") != "turn":  # the log's run description (flight/scenario.py)
+        kind = s.run.get("scenario_kind", "turn")  # the log's run description (flight/scenario.py)
+        if kind == "acceleration":
             raise UserInputError(
-                f"{s.name}: an {s.run['scenario_kind']} scenario has no roll-in to match with the paper's ramp "
+                f"{s.name}: an acceleration scenario has no roll-in to match with the paper's ramp "
                 "(horizon study analyses it in its acceleration section)"
+            )
+        if kind != "turn" and not math.isfinite(s.roll_in_start_s):  # a flight's own, found or not
+            raise UserInputError(
+                f"{s.name}: no roll-in was found in this flight (the bank never passed 10 deg from below 5 deg "
+                "and held), so there is nothing to match with the paper's ramp; if it has one, give its start "
+                "with horizon run --roll-in-start-s"
             )
         ramps: dict[str, tuple[Series, RunMetrics, MatchedRamp | None]] = {}
         diffs = {}

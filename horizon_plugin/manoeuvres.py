@@ -41,6 +41,7 @@ from typing import Any
 import numpy as np
 
 __all__ = [
+    "SPEED_CHANGES",
     "FlightColumns",
     "FlightFigures",
     "FlightKind",
@@ -53,6 +54,8 @@ __all__ = [
 ]
 
 G_M_S2 = 9.80665
+#: The kinds of flight analysed for their fore-aft error (``acceleration.py``): speed changes, pull-ups.
+SPEED_CHANGES = ("acceleration", "deceleration", "pull-up")
 LEVEL_BANK_RAD = math.radians(5.0)
 TURN_BANK_RAD = math.radians(10.0)
 TURN_MIN_S = 2.0

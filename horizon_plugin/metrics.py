@@ -65,6 +65,8 @@ class Series:
     roll_in_start_s: float
     dt_s: float
     run: dict[str, Any] = field(repr=False)
+    #: the height above sea level, m (``None`` where the run kept none)
+    altitude_m: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def tau_s(self) -> np.ndarray:
@@ -124,6 +126,7 @@ def series(log: LogData, name: str | None = None) -> Series:
         roll_in_start_s=log.roll_in_start_s,
         dt_s=log.dt_s,
         run=log.run,
+        altitude_m=fdm.get("altitude_m"),
     )
 
 
@@ -547,4 +550,5 @@ def series_from_steps(
         roll_in_start_s=roll_in_start_s,
         dt_s=dt_s,
         run=run,
+        altitude_m=col(f.altitude_m for f in fdm),
     )

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 from .acceleration import AccelerationAnalysis
 from .acceleration_report import acceleration_blocks
@@ -19,6 +20,7 @@ from .closed_loop import ClosedLoopRow, closed_loop_blocks
 from .compare import Comparison, LongTurn, SensitivityRow, SummaryRow
 from .doc import Block, Bullet, Bullets, Heading, Image, Link, Links, Page, Paragraph, Table
 from .effects import OptionRow, options_blocks
+from .manoeuvres import SPEED_CHANGES
 from .report import ERRORS_EXPLAINED, long_turn_blocks, pair_blocks, summary_grid
 from .textbook import TextbookRow, textbook_blocks
 from .vacuum_failure import FailureRow, failure_grid
@@ -29,6 +31,8 @@ __all__ = [
     "TITLE",
     "FaceShot",
     "StudyContent",
+    "flights_blocks",
+    "intro_text",
     "sensitivity_grid",
     "study_pages",
 ]
@@ -39,10 +43,108 @@ TITLE = "horizon_plugin study: the Sperry horizon's error in realistic roll-ins 
 INTRO = (
     "The founding paper (Sasaki, Iwana & Miyasaka) assumed the turn rate grows linearly, mu' = c t, and "
     "found the horizon's error one second into the turn to be about 4.1e-3 rad (0.23 deg, 14'), too "
-    "small to see; turn error appears only once the turn is steady. Here JSBSim flies the roll-ins "
-    "(the project's A5M4 at 300 km/h, 2,000 m) and the same instrument model is fed the matched "
-    "linear ramps."
+    "small to see; turn error appears only once the turn is steady. Here JSBSim flies the {what} "
+    "({flown}){ramps}."
 )
+#: How the pages name an aircraft (the project's own by its type; any other by its JSBSim name).
+AIRCRAFT_NAMES = {"a5m4": "the project's A5M4"}
+
+
+def _span(values: list[float], fmt: str) -> str:
+    lo, hi = min(values), max(values)
+    return format(lo, fmt) if format(lo, fmt) == format(hi, fmt) else f"{lo:{fmt}}-{hi:{fmt}}"
+
+
+def intro_text(flights: list[dict[str, Any]]) -> str:
+    """The first page's opening paragraph, naming the aircraft, speeds and altitudes the study flew.
+
+    Parameters
+    ----------
+    flights
+        Each scenario's flight record (``study_tasks.flight_record``: aircraft, ``tas_kmh``,
+        ``altitude_m``).
+
+    Returns
+    -------
+    str
+        The paragraph; every number in it is one of the flights'.
+    """
+    known = [f for f in flights if f.get("tas_kmh") is not None and f.get("altitude_m") is not None]
+    turns = [f for f in flights if f.get("kind") == "turn entry"]
+    what = "roll-ins" if turns and len(turns) == len(flights) else "scenarios"
+    ramps = " and the same instrument model is fed the matched linear ramps" if turns else ""
+    intro = INTRO.replace("{what}", what).replace("{ramps}", ramps)
+    if not known:
+        return intro.replace(" ({flown})", "")
+    parts = []
+    for ac in dict.fromkeys(str(f["aircraft"]) for f in known):
+        of = [f for f in known if f["aircraft"] == ac]
+        speed = _span([float(f["tas_kmh"]) for f in of], ".0f")
+        height = _span([float(f["altitude_m"]) for f in of], ",.0f")
+        parts.append(f"{AIRCRAFT_NAMES.get(ac, f'the {ac}')} at {speed} km/h, {height} m")
+    return intro.replace("{flown}", "; ".join(parts))
+
+
+def flights_blocks(flights: list[dict[str, Any]]) -> list[Block]:
+    """The flights of no manoeuvre the study compares (a cruise, a flight on the ground...): what
+    each was and its whole-flight figures; and every flight that was not settled before its
+    manoeuvre, with the numbers.
+
+    Parameters
+    ----------
+    flights
+        Each scenario's flight record.
+
+    Returns
+    -------
+    list of Block
+        Nothing when every flight was a compared manoeuvre and settled.
+    """
+    out: list[Block] = []
+    other = [f for f in flights if f.get("kind") not in (None, "turn entry", *SPEED_CHANGES)]
+    if other:
+        head = (
+            "scenario",
+            "aircraft",
+            "the flight",
+            "largest roll error",
+            "largest pitch error",
+            "largest tilt",
+        )
+
+        def at(fig: dict[str, Any], key: str) -> str:
+            v, t = fig[f"max{key}_rad"], fig[f"max{key}_at_s"]
+            return "-" if v is None else f"{math.degrees(v):+.3f} deg at {t:.1f} s"
+
+        rows = tuple(
+            (f["name"], f["aircraft"], f["sentence"], at(f["figures"], "_abs_roll_error"),
+             at(f["figures"], "_abs_pitch_error"), at(f["figures"], "_tilt"))
+            for f in other
+        )  # fmt: skip
+        out += [
+            Heading("Flights with no manoeuvre to compare", anchor="flights"),
+            Paragraph(
+                "These flights have no roll-in and no speed change or pull-up (found from each flight's own "
+                "numbers, or as its script declares): they are not compared with the paper's ramp; their whole "
+                "flight's largest errors are these."
+            ),
+            Table(head, rows),
+        ]
+    unsettled = [f for f in flights if f.get("warnings")]
+    if unsettled:
+        out += [
+            Heading("Not settled before the manoeuvre", anchor="settle"),
+            Paragraph(
+                "Their error is not the manoeuvre's alone: the aircraft (or the gyro) was still moving when the "
+                "manoeuvre began."
+            ),
+            Bullets(
+                tuple(
+                    Bullet(f"{f['name']} ({f['aircraft']}): " + "; ".join(f["warnings"])) for f in unsettled
+                )
+            ),
+        ]
+    return out
 
 
 @dataclass(frozen=True)
@@ -79,6 +181,8 @@ class StudyContent:
     faces: list[FaceShot] = field(default_factory=list)
     animation: str | None = None
     animation_note: str = ""
+    #: each scenario's flight record (``study_tasks.flight_record``: aircraft, speed, kind, settle)
+    flights: list[dict[str, Any]] = field(default_factory=list)
 
 
 def sensitivity_grid(sens: list[SensitivityRow]) -> Table:
@@ -197,7 +301,7 @@ def _detail_pages(c: StudyContent) -> list[tuple[Page, str]]:
 
 def _first_page(c: StudyContent, details: list[tuple[Page, str]], scenarios: list[Page]) -> Page:
     blocks: list[Block] = [
-        Paragraph(INTRO),
+        Paragraph(intro_text(c.flights)),
         Heading("The answer in brief"),
         Bullets(tuple(answer_bullets(c.cmp, c.rows, c.sens, c.accel, c.loops, c.vacuum, c.book))),
     ]
@@ -223,6 +327,7 @@ def _first_page(c: StudyContent, details: list[tuple[Page, str]], scenarios: lis
         ]
         if c.animation:
             blocks.append(Image(c.animation, "animation", c.animation_note))
+    blocks += flights_blocks(c.flights)
     if c.failures:
         blocks += [
             Heading("Scenarios that failed"),

@@ -81,6 +81,8 @@ class StudyResult:
     closed_loop: list[ClosedLoopRow] = field(default_factory=list)
     vacuum_failure: list[FailureRow] = field(default_factory=list)
     textbook: list[TextbookRow] = field(default_factory=list)
+    #: each scenario's flight record (``study_tasks.flight_record``): aircraft, speed, kind, settle
+    flights: list[dict[str, Any]] = field(default_factory=list)
 
 
 def _write_csv(path: Path, rows: list[dict[str, Any]]) -> None:
@@ -102,6 +104,8 @@ def run_study(
     jobs: int | None = None,
     root: Path | None = None,
     force: bool = False,
+    speed_kmh: float | None = None,
+    altitude_m: float | None = None,
 ) -> StudyResult:
     """Fly every scenario, match, compare, write the report; failures are collected, not raised.
 
@@ -142,7 +146,7 @@ def run_study(
     state = "failed"
     try:
         owned.remove_owned()
-        res = _run_study(owned.out, scripts, aircraft, quiet, jobs, root)
+        res = _run_study(owned.out, scripts, aircraft, quiet, jobs, root, (speed_kmh, altitude_m))
         state = "complete"
         return res
     except KeyboardInterrupt:
@@ -182,6 +186,7 @@ def _run_study(
     quiet: bool,
     jobs: int | None,
     root: Path | None = None,
+    initial: tuple[float | None, float | None] = (None, None),
 ) -> StudyResult:
     import os
     from concurrent.futures import ProcessPoolExecutor
@@ -201,7 +206,7 @@ def _run_study(
             jobs, mp_context=multiprocessing.get_context("spawn"), initializer=worker_init
         )
     try:
-        results, extras = _fly(pool, scripts, out_dir, aircraft, root, bar)
+        results, extras = _fly(pool, scripts, out_dir, aircraft, root, bar, initial)
         bar.close()
         return _analyse(pool, out_dir, scripts, results, extras)
     finally:
@@ -210,7 +215,13 @@ def _run_study(
 
 
 def _fly(
-    pool: Any, scripts: list[Path], out_dir: Path, aircraft: str | None, root: Path | None, bar: Any
+    pool: Any,
+    scripts: list[Path],
+    out_dir: Path,
+    aircraft: str | None,
+    root: Path | None,
+    bar: Any,
+    initial: tuple[float | None, float | None] = (None, None),
 ) -> tuple[dict[str, dict[str, Any]], dict[str, dict[str, Any]]]:
     """Every scenario task and its follow-ups, in ``pool`` (or here if ``None``): the tasks' results
     and the follow-ups', by scenario."""
@@ -223,7 +234,7 @@ def _fly(
     extras: dict[str, dict[str, Any]] = {}  # the follow-ups' results, by flight and kind
     if pool is None:
         for script in scripts:
-            res = results[script.stem] = scenario_task(script, out_dir, aircraft, root)
+            res = results[script.stem] = scenario_task(script, out_dir, aircraft, root, initial)
             for kind in follow_ups_of(res):
                 try:
                     value = follow_up_task(kind, res["pair"].real, out_dir)
@@ -236,7 +247,7 @@ def _fly(
     futs: dict[Any, tuple[str, str]] = {}
     try:
         for sc in _longest_first(scripts):
-            futs[pool.submit(scenario_task, sc, out_dir, aircraft, root)] = (sc.stem, "")
+            futs[pool.submit(scenario_task, sc, out_dir, aircraft, root, initial)] = (sc.stem, "")
         pending = set(futs)
         while pending:
             check_interrupt()  # SIGINT/SIGTERM to this process: stop now, not at the end
@@ -323,6 +334,7 @@ def _analyse(
     loops = [row for r in ordered for row in r.get("closed_loop", [])]
     vac = [row for r in ordered for row in r.get("vacuum_failure", [])]
     book = [row for r in ordered for row in r.get("textbook", [])]
+    flown = [r["flight"] for r in ordered if "flight" in r]
     figures.update({r["name"]: r["figures"] for r in ordered if "acceleration" in r})
     cmp = Comparison(pairs, [], [str(out_dir / "logs" / f"{r['name']}.mcap") for r in ordered if "pair" in r])
     rows = summary_rows(cmp) if pairs else []
@@ -358,19 +370,31 @@ def _analyse(
                 "textbook": [r.to_dict() for r in book],
                 "failures": failures,
                 "figures": rel_figures,
+                "flights": flown,
             },
             option=orjson.OPT_INDENT_2 | orjson.OPT_SERIALIZE_NUMPY,
         )
     )
     content = StudyContent(
-        cmp if pairs else None, rows, sens, rel_figures, failures, lt, opts, accel, loops, vac, book
+        cmp if pairs else None,
+        rows,
+        sens,
+        rel_figures,
+        failures,
+        lt,
+        opts,
+        accel,
+        loops,
+        vac,
+        book,
+        flights=flown,
     )
     animation = next((ex["animation"] for ex in done.values() if "animation" in ex), None)
     drawn = {n: ex["faces"] for n, ex in done.items() if "faces" in ex}
     _drawn(drawing)  # report.html embeds every figure
     write_report(out_dir, content, animation=animation, drawn=drawn)
     return StudyResult(
-        out_dir, cmp if pairs else None, rows, sens, failures, lt, opts, accel, loops, vac, book
+        out_dir, cmp if pairs else None, rows, sens, failures, lt, opts, accel, loops, vac, book, flown
     )
 
 
@@ -454,7 +478,8 @@ def rebuild_report(folder: str | Path, force: bool = False, screenshot: bool = F
             accel_names = [str(a["name"]) for a in data["acceleration"]]
             failures = [(str(n), str(w)) for n, w in data["failures"]]
             figures = {str(k): [str(f) for f in v] for k, v in data.get("figures", {}).items()}
-        except (orjson.JSONDecodeError, KeyError, TypeError) as exc:
+            flown = [dict(f) for f in data.get("flights", [])]
+        except (orjson.JSONDecodeError, KeyError, TypeError, ValueError) as exc:
             raise UserInputError(
                 f"{d / 'study.json'}: not a study's results ({type(exc).__name__}: {exc})"
             ) from None
@@ -478,6 +503,7 @@ def rebuild_report(folder: str | Path, force: bool = False, screenshot: bool = F
             loops,
             vac,
             book,
+            flights=flown,
         )
         pages = write_report(d, content)
         out: dict[str, Any] = {

@@ -2,7 +2,9 @@
 
 A turn is compared with its matched linear ramps, replayed for the sensitivity and the options
 tables, and (a full turn) against the texts' pattern. An acceleration has its fore-aft error
-analysed. A flight on the instrument is flown again on the true attitude
+analysed. The kind is the flight's own (declared by the script, else found from the flight:
+:mod:`horizon_plugin.manoeuvres`); a flight of another kind (a cruise, a flight on the ground)
+keeps its whole-flight figures. A flight on the instrument is flown again on the true attitude
 (:mod:`horizon_plugin.closed_loop`); one whose pump fails, with the rotor option and again with
 the pump working (:mod:`horizon_plugin.vacuum_failure`). Every branch returns plain, picklable
 results, or the failure.
@@ -23,6 +25,7 @@ from .compare import compare_series
 from .effects import option_effects_of
 from .errors import HorizonError, UserInputError
 from .instrument import HorizonParams
+from .manoeuvres import SPEED_CHANGES
 from .metrics import Series, series_from_steps
 from .sensitivity import sensitivity_of
 from .study_report import (
@@ -40,6 +43,7 @@ __all__ = [
     "FOLLOW_UPS",
     "OPTIONS_BANK_DEG",
     "SCENARIO_SETS",
+    "flight_record",
     "fly_series",
     "follow_up_task",
     "follow_ups_of",
@@ -105,6 +109,7 @@ def fly_series(
     root: Path | None = None,
     params: HorizonParams | None = None,
     native: bool = False,
+    initial: tuple[float | None, float | None] = (None, None),
 ) -> tuple[Any, Series, np.ndarray]:
     """Fly a script keeping every step: the run's result, its series and its heights.
 
@@ -120,6 +125,8 @@ def fly_series(
         Instrument parameters (the paper's if ``None``).
     native
         Fly the exported JSBSim system instead of the Python instrument.
+    initial
+        The initial true airspeed (km/h) and altitude (m) in place of the initialization file's.
 
     Returns
     -------
@@ -129,36 +136,55 @@ def fly_series(
     from . import flight
 
     res = flight.run_script(
-        script, log, aircraft=aircraft, params=params, root=root, keep_all=True, native=native
+        script,
+        log,
+        aircraft=aircraft,
+        params=params,
+        root=root,
+        keep_all=True,
+        native=native,
+        speed_kmh=initial[0],
+        altitude_m=initial[1],
     )
     col = res.collector
     assert col is not None
     flown = series_from_steps(
-        script.stem, "jsbsim", col.fdm, col.out, res.scenario.roll_in_start_s, res.summary.dt_s, res.run
+        script.stem, "jsbsim", col.fdm, col.out, res.summary.roll_in_start_s, res.summary.dt_s, res.run
     )
     return res, flown, np.fromiter((f.altitude_m for f in col.fdm), float, len(col.fdm))
 
 
 def _on_instrument(
-    script: Path, text: str, log: Path, aircraft: str | None, root: Path | None
+    script: Path,
+    text: str,
+    log: Path,
+    aircraft: str | None,
+    root: Path | None,
+    initial: tuple[float | None, float | None] = (None, None),
 ) -> dict[str, Any]:
     """A flight on the indicated attitude and its twin: the closed loop, or a pump failure in it."""
     with tempfile.TemporaryDirectory(prefix="horizon-twin-") as tmp:
         if "systems/vacuum/serviceable" in text:
             rotor = HorizonParams(rotor_model=True)
             fail_s = failure_time_s(text)
-            _r, failed, alt_f = fly_series(script, log, aircraft, root, rotor)
+            r, failed, alt_f = fly_series(script, log, aircraft, root, rotor, initial=initial)
             _r, works, alt_w = fly_series(
-                twin_without_failure(script, Path(tmp)), None, aircraft, root, rotor
+                twin_without_failure(script, Path(tmp)), None, aircraft, root, rotor, initial=initial
             )
-            return {"name": script.stem, "vacuum_failure": failure_rows(failed, alt_f, works, alt_w, fail_s)}
-        _r, on, alt_on = fly_series(script, log, aircraft, root)
-        _r, tw, alt_tw = fly_series(twin_script(script, Path(tmp)), None, aircraft, root)
-        return {"name": script.stem, "closed_loop": closed_loop_rows(on, alt_on, tw, alt_tw)}
+            rows = failure_rows(failed, alt_f, works, alt_w, fail_s)
+            return {"name": script.stem, "vacuum_failure": rows, "flight": flight_record(script.stem, r)}
+        r, on, alt_on = fly_series(script, log, aircraft, root, initial=initial)
+        _r, tw, alt_tw = fly_series(twin_script(script, Path(tmp)), None, aircraft, root, initial=initial)
+        rows_cl = closed_loop_rows(on, alt_on, tw, alt_tw)
+        return {"name": script.stem, "closed_loop": rows_cl, "flight": flight_record(script.stem, r)}
 
 
 def scenario_task(
-    script: Path, out_dir: Path, aircraft: str | None, root: Path | None = None
+    script: Path,
+    out_dir: Path,
+    aircraft: str | None,
+    root: Path | None = None,
+    initial: tuple[float | None, float | None] = (None, None),
 ) -> dict[str, Any]:
     """One scenario, analysed by its kind (the module's docstring); runs in a worker process.
 
@@ -170,6 +196,8 @@ def scenario_task(
         The study's folder (its flight's log goes to ``logs/``, figures beside).
     aircraft, root
         An aircraft to fly instead, and a user's JSBSim root.
+    initial
+        The initial true airspeed (km/h) and altitude (m) in place of the initialization file's.
 
     Returns
     -------
@@ -182,19 +210,23 @@ def scenario_task(
     try:
         text = script.read_text()
         if flies_on_instrument(text):
-            return _on_instrument(script, text, log, aircraft, root)
-        res, flown, alt = fly_series(script, log, aircraft, root)
+            return _on_instrument(script, text, log, aircraft, root, initial)
+        res, flown, alt = fly_series(script, log, aircraft, root, initial=initial)
     except HorizonError as exc:
         return {"name": script.stem, "failure": str(exc)}
     except Exception as exc:  # a bug must not lose the other scenarios; it is reported
         return {"name": script.stem, "failure": f"{type(exc).__name__}: {exc}"}
+    about = flight_record(script.stem, res)
     try:
         # the flight is in memory: analysed there, its log is for the reader (and Foxglove)
         col = res.collector
-        if not res.scenario.has_roll_in:
+        kind = res.flight.kind if res.flight is not None else "turn entry"
+        if kind in SPEED_CHANGES:
             acc = acceleration_analysis(flown, alt)
             fig = plots.acceleration_figure(acc, out_dir / f"{script.stem}_pitch.png")
-            return {"name": script.stem, "acceleration": acc, "figures": [str(fig)]}
+            return {"name": script.stem, "acceleration": acc, "figures": [str(fig)], "flight": about}
+        if kind != "turn entry":  # a flight of no manoeuvre the study compares: its whole-flight figures
+            return {"name": script.stem, "flight": about, "figures": []}
         cmp = compare_series([flown], sources=[str(log)])
         pair = cmp.pairs[0]
         figs = plots.scenario_figures(pair, out_dir)
@@ -223,6 +255,35 @@ def scenario_task(
         "sensitivity": sens,
         "options": opts,
         "textbook": book,
+        "flight": about,
+    }
+
+
+def flight_record(name: str, res: Any) -> dict[str, Any]:
+    """What a scenario's flight was, as the study's pages and ``study.json`` state it: the aircraft,
+    its speed and altitude at the start, the kind (with its sentence), the settle check and the
+    whole-flight figures (plain, picklable values).
+
+    Parameters
+    ----------
+    name
+        The scenario's name.
+    res
+        Its :class:`~horizon_plugin.flight.CosimResult` (the flight analysed).
+    """
+    t = res.trim
+    kind = res.flight
+    return {
+        "name": name,
+        "aircraft": res.aircraft,
+        "tas_kmh": t.tas_m_s * 3.6 if t is not None else (kind.numbers["tas_start_kmh"] if kind else None),
+        "altitude_m": t.altitude_m if t is not None else (kind.numbers["altitude_start_m"] if kind else None),
+        "kind": kind.kind if kind else None,
+        "source": kind.source if kind else None,
+        "sentence": kind.sentence() if kind else None,
+        "settle": res.settle.to_dict() if res.settle else None,
+        "figures": res.figures.to_dict() if res.figures else None,
+        "warnings": res.warnings,
     }
 
 

@@ -10,7 +10,7 @@ A TOML file describes the points::
     script = ["turn_entry_25deg_1s_case_b.xml"]   # relative to the config file, or to scripts/
     bank_deg = [20, 25]       # jsbsim: rewrites the script's roll-in command
     roll_in_time_s = [1.0]    # jsbsim: the roll-in command's ramp time; ramp: time to the bank
-    speed_kmh = [300]
+    speed_kmh = [300]         # and altitude_m (absent: the initialization file's)
     case = ["b"]              # a: constant angle of attack, b: constant speed
     aircraft = ["a5m4"]
     eps_per_s = [0.0833333]
@@ -59,19 +59,6 @@ __all__ = [
 
 
 KINDS = ("jsbsim", "ramp")
-KEYS = {
-    "kind",
-    "script",
-    "bank_deg",
-    "roll_in_time_s",
-    "speed_kmh",
-    "case",
-    "aircraft",
-    "eps_per_s",
-    "alpha_deg",
-    "duration_s",
-    "left",
-}
 DEFAULTS: dict[str, Any] = {
     "kind": "jsbsim",
     "script": "turn_entry_25deg_1s_case_b.xml",
@@ -85,6 +72,8 @@ DEFAULTS: dict[str, Any] = {
     "duration_s": 30.0,
     "left": False,
 }
+#: The keys a point may give: the defaulted ones, and the altitude (absent: the initialization file's).
+KEYS = {*DEFAULTS, "altitude_m"}
 RESULT_FIELDS = (
     "status",
     "error",
@@ -113,7 +102,10 @@ class Point:
 
 
 def load_config(
-    path: str | Path, root: Path | None = None, max_points: int | None = None
+    path: str | Path,
+    root: Path | None = None,
+    max_points: int | None = None,
+    defaults: dict[str, Any] | None = None,
 ) -> tuple[list[Point], Path]:
     """Parse a sweep config into points (validated; errors name the file and the key).
 
@@ -126,6 +118,9 @@ def load_config(
     max_points
         A grid of more than this many points (default :data:`~horizon_plugin.limits.MAX_POINTS`) is
         refused before it is expanded.
+    defaults
+        Values for the points whose config gives none (the command line's ``--speed-kmh``,
+        ``--altitude-m``): they replace the built-in defaults, the config's own values win.
 
     Returns
     -------
@@ -153,6 +148,7 @@ def load_config(
     if not isinstance(data.get("point", []), list):
         raise UserInputError(f"{p}: point must be an array of tables ([[point]] entries)")
     base = dict(DEFAULTS)
+    base.update({k: v for k, v in (defaults or {}).items() if v is not None})
     base.update(_check(p, "defaults", data.get("defaults", {})))
     raw: list[dict[str, Any]] = []
     if "grid" in data:
@@ -206,7 +202,10 @@ def _validate(path: Path, i: int, q: dict[str, Any]) -> None:
         ("eps_per_s", 0.0, 10.0),
         ("alpha_deg", 0.01, 45.0),
         ("duration_s", 0.1, 36000.0),
+        ("altitude_m", -500.0, 30000.0),  # given or not: absent, the initialization file's
     ):
+        if key not in q:
+            continue
         v = q[key]
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not (math.isfinite(v) and lo <= v <= hi):
             raise bad(key, f"a number in [{lo}, {hi}]")
@@ -227,7 +226,7 @@ def _script_path(base: Path, name: str, root: Path | None = None) -> Path:
 
 
 def _scenario_copy(params: dict[str, Any], work: Path, root: Path | None = None) -> Path:
-    """The point's script: its roll-in command, ramp time, mode and speed rewritten."""
+    """The point's script: its roll-in command, ramp time, mode, speed and altitude rewritten."""
     from .flight import initialization_file_for, read_script_tree
 
     src = Path(params["script"])
@@ -251,6 +250,10 @@ def _scenario_copy(params: dict[str, Any], work: Path, root: Path | None = None)
         if vt is not None:
             vt.set("unit", "FT/SEC")
             vt.text = f" {float(params['speed_kmh']) / 3.6 / 0.3048!r} "
+        alt = itree.getroot().find("altitude")
+        if alt is not None and params.get("altitude_m") is not None:
+            alt.set("unit", "M")
+            alt.text = f" {float(params['altitude_m'])!r} "
         point_init = f"{init_src.stem}_sweep_point"
         itree.write(work / f"{point_init}.xml")
         use.set("initialize", point_init)
@@ -366,6 +369,7 @@ def run_sweep(
     root: str | Path | None = None,
     max_points: int | None = None,
     force: bool = False,
+    defaults: dict[str, Any] | None = None,
 ) -> list[dict[str, Any]]:
     """Run every point not already done; return the rows of ``results.csv`` (config order).
 
@@ -399,6 +403,8 @@ def run_sweep(
     force
         Write into a folder holding other files or another sweep's results.
 
+    defaults
+        As :func:`load_config`'s: the points' values where the config gives none.
     Returns
     -------
     list of dict
@@ -419,7 +425,7 @@ def run_sweep(
     root_dir = check_root(root)
     root_str = str(root_dir) if root_dir is not None else None
 
-    points, _base = load_config(config, root_dir, max_points)
+    points, _base = load_config(config, root_dir, max_points, defaults)
     owned = OwnedDir(out, "sweep", SWEEP_OUTPUTS, force=True).acquire()
     try:
         out_dir = owned.out

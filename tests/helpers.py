@@ -20,6 +20,40 @@ SCRIPTS = REPO / "scripts"
 INIT_FILE = REPO / "aircraft" / "a5m4" / "init_300kmh_2000m.xml"
 
 
+#: A user's own script: the stock 737 trimmed in cruise by JSBSim, then an aileron ramp at 5 s and
+#: its release at ``hold_deg`` of bank (20); no property of the project's.
+USER_SCRIPT = """<?xml version="1.0"?>
+<runscript name="my roll-in">
+  <use aircraft="737" initialize="cruise_init"/>
+  <run start="0.0" end="{end}" dt="0.008333333333333333">
+    <event name="engines">
+      <condition>simulation/sim-time-sec le 0.1</condition>
+      <set name="propulsion/engine[0]/set-running" value="1"/>
+      <set name="propulsion/engine[1]/set-running" value="1"/>
+    </event>
+    <event name="trim">
+      <condition>simulation/sim-time-sec gt 0.1</condition>
+      <set name="simulation/do_simple_trim" value="1"/>
+    </event>
+    <event name="roll in">
+      <condition>simulation/sim-time-sec ge {roll_s}</condition>
+      <set name="fcs/aileron-cmd-norm" value="0.3" action="FG_RAMP" tc="0.2"/>
+    </event>
+    <event name="hold">
+      <condition>attitude/phi-deg ge {hold_deg}</condition>
+      <set name="fcs/aileron-cmd-norm" value="0.0" action="FG_RAMP" tc="0.2"/>
+    </event>
+    {output}
+  </run>
+</runscript>
+"""
+
+
+def user_script(end: float, roll_s: float, output: str = "", hold_deg: float = 20.0) -> str:
+    """:data:`USER_SCRIPT` to ``end`` s, its aileron ramp at ``roll_s``, released at ``hold_deg``."""
+    return USER_SCRIPT.format(end=end, roll_s=roll_s, output=output, hold_deg=hold_deg)
+
+
 def tool(name: str) -> ModuleType:
     """A developer tool of ``tools/`` (not part of the package), imported by its file name."""
     import importlib.util

@@ -19,6 +19,7 @@ from pathlib import Path
 import jsbsim
 import numpy as np
 import pytest
+from helpers import user_script
 
 from horizon_plugin import manoeuvres as M
 from horizon_plugin.log import read_log
@@ -111,38 +112,9 @@ def _found_roll_in(tmp_path: Path) -> float:
     return t_in
 
 
-#: A user's own script: the stock 737 trimmed in cruise by JSBSim, then an aileron ramp at 5 s and
-#: its release at 20 deg of bank; no property of the project's.
-USER_SCRIPT = """<?xml version="1.0"?>
-<runscript name="my roll-in">
-  <use aircraft="737" initialize="cruise_init"/>
-  <run start="0.0" end="{end}" dt="0.008333333333333333">
-    <event name="engines">
-      <condition>simulation/sim-time-sec le 0.1</condition>
-      <set name="propulsion/engine[0]/set-running" value="1"/>
-      <set name="propulsion/engine[1]/set-running" value="1"/>
-    </event>
-    <event name="trim">
-      <condition>simulation/sim-time-sec gt 0.1</condition>
-      <set name="simulation/do_simple_trim" value="1"/>
-    </event>
-    <event name="roll in">
-      <condition>simulation/sim-time-sec ge {roll_s}</condition>
-      <set name="fcs/aileron-cmd-norm" value="0.3" action="FG_RAMP" tc="0.2"/>
-    </event>
-    <event name="hold">
-      <condition>attitude/phi-deg ge 20</condition>
-      <set name="fcs/aileron-cmd-norm" value="0.0" action="FG_RAMP" tc="0.2"/>
-    </event>
-    {output}
-  </run>
-</runscript>
-"""
-
-
 def test_a_users_own_script_with_no_project_property_flies_and_its_roll_in_is_found(tmp_path, user_root):
     script = tmp_path / "my_roll_in.xml"
-    script.write_text(USER_SCRIPT.format(end=12, roll_s=4.9958, output=""))
+    script.write_text(user_script(end=12, roll_s=4.9958, output=""))
     log = tmp_path / "mine.mcap"
     p = horizon("run", str(script), "--root", str(user_root), "--json", "--out", str(log))
     assert p.returncode == 0, p.stderr
@@ -205,7 +177,7 @@ def test_a_scripts_output_directives_stay_inside_the_run(tmp_path, user_root):
         "<property>attitude/phi-deg</property></output>"
     )
     script = tmp_path / "writer.xml"
-    script.write_text(USER_SCRIPT.format(end=2, roll_s=1.0, output=out))
+    script.write_text(user_script(end=2, roll_s=1.0, output=out))
     p = horizon("run", str(script), "--root", str(user_root), "--json")
     assert p.returncode == 0, p.stderr
     assert mine.read_text() == "my data" and not Path("/escaped.csv").exists()
@@ -218,7 +190,7 @@ def test_a_badly_settled_flight_is_a_warning_with_its_numbers(tmp_path, user_roo
     # run says so (its JSON, stderr) with the numbers, exit 0. With the trim it is settled.
     hurried = tmp_path / "untrimmed.xml"
     hurried.write_text(
-        USER_SCRIPT.format(end=8, roll_s=4.9958, output="").replace(
+        user_script(end=8, roll_s=4.9958, output="").replace(
             '<set name="simulation/do_simple_trim" value="1"/>', ""
         )
     )
@@ -230,7 +202,7 @@ def test_a_badly_settled_flight_is_a_warning_with_its_numbers(tmp_path, user_roo
     assert any("the height changed" in w and "bound 3 m" in w for w in obj["warnings"])
     assert all(f"warning: {w}" in p.stderr for w in obj["warnings"])
     trimmed = tmp_path / "trimmed.xml"
-    trimmed.write_text(USER_SCRIPT.format(end=8, roll_s=4.9958, output=""))
+    trimmed.write_text(user_script(end=8, roll_s=4.9958, output=""))
     ok = json.loads(horizon("run", str(trimmed), "--root", str(user_root), "--json").stdout)
     assert ok["settle"]["checked"] and abs(ok["settle"]["height_change_m"]) < M.SETTLE_HEIGHT_M
 
@@ -264,3 +236,34 @@ def test_speed_and_altitude_change_the_projects_turn_on_another_aircraft():
         1500.0, abs=5
     )
     assert res.run["speed_kmh"] == 180.0 and res.run["altitude_m"] == 1500.0
+
+
+def test_a_study_of_a_users_own_flights_says_only_what_they_were(tmp_path, user_root):
+    # a roll-in, a cruise (its aileron event never fires) and an untrimmed roll-in, on the stock 737:
+    # every sentence about them is true of them (aircraft, speed, kind; no A5M4, no pull-up)
+    scripts = tmp_path / "scripts"
+    scripts.mkdir()
+    (scripts / "roll_in.xml").write_text(user_script(end=12, roll_s=4.9958))
+    (scripts / "cruise.xml").write_text(user_script(end=10, roll_s=100.0))
+    (scripts / "untrimmed.xml").write_text(
+        user_script(end=9, roll_s=4.9958).replace('<set name="simulation/do_simple_trim" value="1"/>', "")
+    )
+    out = tmp_path / "study"
+    p = horizon("study", "--root", str(user_root), "--scripts", str(scripts), "--out", str(out), "--json")
+    assert p.returncode == 0, p.stderr
+    obj = json.loads(p.stdout)
+    kinds = {f["name"]: f["kind"] for f in obj["flights"]}
+    assert kinds == {"roll_in": "turn entry", "cruise": "cruise", "untrimmed": "turn entry"}, kinds
+    assert {r["scenario"] for r in obj["summary"]} == {"roll_in", "untrimmed"}
+    assert not obj["acceleration"]  # a cruise is never analysed as a pull-up
+    report = (out / "report.md").read_text()
+    assert "A5M4" not in report and "a pull-up" not in report.lower()  # (the table's note says "or pull-up")
+    assert "(the 737 at 823 km/h, 9,144 m)" in report, report[:800]
+    assert "| cruise | 737 | a cruise," in report
+    settle = report[report.index("## Not settled before the manoeuvre") :]
+    assert "untrimmed (737): not settled: the height changed" in settle
+    # the trimmed one's height held (its gyro may still carry the 0.05 deg the frames before JSBSim's
+    # trim left: measured 0.052 deg, which is then said too)
+    assert "roll_in (737): not settled: the height" not in settle
+    data = json.loads((out / "study.json").read_text())
+    assert [f["name"] for f in data["flights"]] == sorted(kinds)

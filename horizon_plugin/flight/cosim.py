@@ -325,8 +325,8 @@ class Cosim:
         if why is not None:
             hint = (
                 " (this aircraft has no horizon_autopilot system, so the script's ap/* commands act on "
-                "nothing: fly a scenario that moves the controls itself, e.g. turn_entry_25deg_1s_pilot.xml, "
-                "or give the aircraft the project's Systems/horizon_autopilot.xml)"
+                "nothing: fly a scenario that moves the controls itself, e.g. "
+                "scripts/turn_entry_25deg_1s_pilot.xml)"
                 if not self.has_autopilot
                 else ""
             )

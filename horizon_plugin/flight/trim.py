@@ -150,7 +150,8 @@ def trim_level(
     if not (resid < STATIC_ACCEPT and abs(de) <= 1 and abs(da) <= 1 and abs(dr) <= 1 and abs(a) < 0.3):
         raise RunFailedError(
             f"trim failed at {tas_m_s * 3.6:.1f} km/h, {altitude_m:.0f} m: residual {resid:.3g} of the weight "
-            f"(alpha {math.degrees(a):.2f} deg, elevator {de:.3f}); the aircraft cannot hold level flight there"
+            f"(alpha {math.degrees(a):.2f} deg, elevator {de:.3f}); the aircraft cannot hold level flight there "
+            "(give a speed and altitude it flies with --speed-kmh and --altitude-m)"
         )
     return TrimResult(
         tas_m_s,
