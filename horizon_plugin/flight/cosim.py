@@ -46,7 +46,7 @@ from typing import Any
 import numpy as np
 
 from .. import properties as P
-from ..errors import RunFailedError, UserInputError
+from ..errors import HorizonError, RunFailedError, UserInputError
 from ..instrument import HorizonOutput, HorizonParams
 from ..runner import Collector, drive, instrument_step, roll_in_missing
 from ..samples import FdmSample
@@ -350,8 +350,8 @@ class Cosim:
         msg = " ".join(str(exc).split())
         if "does not exist" in msg or "No property" in msg:
             return UserInputError(
-                f"{self.scenario.path} with aircraft {self.aircraft}: JSBSim could not load it: {msg} (a property "
-                "that JSBSim alone does not provide, e.g. one FlightGear sets)"
+                f"{self.scenario.path} with aircraft {self.aircraft}: JSBSim could not run it: {msg} (the script "
+                f"or the aircraft names a property this JSBSim {jsbsim.__version__} does not define)"
             )
         return RunFailedError(f"{self.scenario.path}: {what}: {msg}")
 
@@ -454,6 +454,8 @@ class Cosim:
                             native if native is not None else instrument_step(instrument)  # type: ignore[arg-type]
                         )
                         drive(self.samples(nodes, native), step, dt, sinks, progress)
+                except HorizonError:
+                    raise
                 except ValueError as exc:  # the instrument refused a step's inputs: the run failed
                     raise RunFailedError(f"{self.scenario.path}: {exc}") from None
             self._check_roll_in(col)
