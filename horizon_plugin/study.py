@@ -131,6 +131,9 @@ def run_study(
         A user's JSBSim root (its aircraft are found before the project's).
     force
         Write into a folder the study did not make (nothing there is removed).
+    speed_kmh, altitude_m
+        Fly every scenario at this true airspeed (km/h) and altitude (m) in place of its
+        initialization file's.
 
     Returns
     -------

@@ -402,9 +402,9 @@ def run_sweep(
         The grid bound (default :data:`~horizon_plugin.limits.MAX_POINTS`).
     force
         Write into a folder holding other files or another sweep's results.
-
     defaults
         As :func:`load_config`'s: the points' values where the config gives none.
+
     Returns
     -------
     list of dict

@@ -25,6 +25,8 @@ def manoeuvre_start_s(cosim: Any, kind: FlightKind | None) -> float | None:
 
     Parameters
     ----------
+    cosim
+        The run (:class:`~horizon_plugin.flight.cosim.Cosim`).
     kind
         The flight's analysis (``None``: not analysed).
 
@@ -48,6 +50,8 @@ def analyse(
 
     Parameters
     ----------
+    cosim
+        The run (:class:`~horizon_plugin.flight.cosim.Cosim`).
     col
         The flown steps.
     terrain_m

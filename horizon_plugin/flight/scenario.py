@@ -59,6 +59,8 @@ SCENARIO_KINDS: dict[float, tuple[str, str]] = {
     0.0: ("turn", P.AP_ROLL_IN_START.name),
     1.0: ("acceleration", P.AP_MANOEUVRE_START.name),
 }
+#: Properties only the project's scenarios test (the plugin's trim and arming gates).
+PROJECT_GATES = (P.AP_ARMED.name, P.AP_PLUGIN_TRIM.name)
 #: The kind of a script that declares none (any JSBSim script): flown as JSBSim flies it, its
 #: manoeuvre found from the flight (:mod:`~horizon_plugin.manoeuvres`).
 UNDECLARED = "undeclared"
@@ -227,12 +229,20 @@ def parse_script(path: str | Path) -> Scenario:
             + ")"
         )
     kind, start_prop = SCENARIO_KINDS[code]
-    declared = P.AP_SCENARIO_KIND.name in props or start_prop in props
+    # the project's scenarios gate their events on the plugin's own properties: one that does must
+    # state its manoeuvre (it is not a script JSBSim alone flies as written)
+    gated = any(
+        name in (el.text or "") or name == el.get("name", "")
+        for el in root.iter()
+        if el.tag in ("condition", "set")
+        for name in PROJECT_GATES
+    )
+    declared = P.AP_SCENARIO_KIND.name in props or start_prop in props or gated
     if declared and start_prop not in props:
         what = "roll-in start" if kind == "turn" else f"{kind} start"
         raise UserInputError(
-            f"{p}: {P.AP_SCENARIO_KIND.name} is set but there is no {what} time (expected <property "
-            f'value="...">{start_prop}</property> in <run>, or neither: the manoeuvre is then found from the flight)'
+            f'{p}: no {what} time (expected <property value="...">{start_prop}</property> in <run>: a script '
+            f"that sets {P.AP_SCENARIO_KIND.name} or tests {' or '.join(PROJECT_GATES)} states its manoeuvre)"
         )
     desc = " ".join((root.findtext("description") or "").split())
     return Scenario(

@@ -505,9 +505,14 @@ def read_log(path: str | Path, topics: Sequence[str] | None = None, allow_trunca
 
 
 def check_run(p: Path, run: dict[str, Any]) -> None:
-    """Check the numbers a reader relies on in log ``p``'s run description ``run`` (``run.json``):
-    a positive finite ``dt_s`` and a finite ``roll_in_start_s`` (or ``None``: found from the flight
-    when it finished, in the metadata); a :class:`LogError` names the one that is not.
+    """Check a run description's ``dt_s`` (positive, finite) and ``roll_in_start_s`` (finite, or None).
+
+    Parameters
+    ----------
+    p
+        The log (named in the :class:`LogError` raised for a number that is not).
+    run
+        Its run description (``run.json``).
     """
     dt = run.get("dt_s")
     if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not (math.isfinite(dt) and dt > 0):
