@@ -179,6 +179,7 @@ def cmd_run(args: argparse.Namespace) -> int:
 
     choice = instrument_choice(args)
     from .flight import check_run_size
+    from .limits import MAX_STEPS
 
     check_run_size(args.script, args.duration_s, args.max_steps, args.root)
     out = log_out(args.out, args.force) if args.out else None
@@ -196,6 +197,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         roll_in_start_s=args.roll_in_start_s,
         speed_kmh=args.speed_kmh,
         altitude_m=args.altitude_m,
+        max_steps=MAX_STEPS if args.max_steps is None else args.max_steps,
     )
     obj = res.to_dict()
     if args.json:

@@ -2,8 +2,8 @@
 
 JSBSim's data (``jsbsim.get_default_root_dir()``) is copied into a folder as a user's JSBSim root
 would be; each script of its ``scripts/`` is flown by JSBSim's own runner (``python -m
-jsbsim.script``) and by ``horizon run SCRIPT --root ROOT --json``, each in a subprocess with a
-time limit. The table (markdown on stdout, JSON with ``--json FILE``) gives each one's exit status
+jsbsim.script``, at the script's own ``dt``) and by ``horizon run SCRIPT --root ROOT --json``, each
+in a subprocess with a time limit. The table (markdown on stdout, JSON with ``--json FILE``) gives each one's exit status
 and wall time, and for ``horizon run`` the flight's kind, the roll-in found, E at 1 s and the
 warnings.
 
@@ -60,9 +60,15 @@ def main() -> int:
                 continue
             plain_out = out / f"{script.stem}_plain"
             plain_out.mkdir()
+            # the wheel's runner flies every script at its own default rate (1/120 s) unless told the
+            # script's: given it, both fly the same steps
+            run_el = ET.parse(script).getroot().find("run")
+            rate = (
+                ["--simulation-rate", run_el.get("dt", "")] if run_el is not None and run_el.get("dt") else []
+            )
             rc_j, wall_j, _o, _e = _run(
                 [sys.executable, "-m", "jsbsim.script", "--root", str(root), "--script", str(script),
-                 "--outputpath", str(plain_out), "--nohighlight"],
+                 "--outputpath", str(plain_out), "--nohighlight", *rate],
                 args.timeout_s,
             )  # fmt: skip
             log = out / f"{script.stem}.mcap"

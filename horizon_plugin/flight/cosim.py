@@ -35,8 +35,6 @@ indication of that same frame in both implementations (``t_s`` is that frame's t
 from __future__ import annotations
 
 import math
-import re
-import shutil
 import tempfile
 import time
 from collections.abc import Callable, Iterator
@@ -50,6 +48,7 @@ from ..errors import HorizonError, RunFailedError, UserInputError
 from ..instrument import HorizonOutput, HorizonParams
 from ..runner import Collector, drive, instrument_step, roll_in_missing
 from ..samples import FdmSample
+from .aircraft_files import NATIVE_SYSTEM, attachments, prepare_aircraft
 from .as_jsbsim import check_flight_options, confine_outputs, load_as_jsbsim
 from .console import captured_output, last_jsbsim_message
 from .findings import analyse, manoeuvre_start_s, run_description, stated_roll_in_s
@@ -71,10 +70,6 @@ from .tree import NativeOutputs, PropertyTreeSink, StateNodes, create_output_pro
 from .trim import SETTLE_S, TrimResult, engage_autopilot, jsbsim_trim, settle, trim_level
 
 __all__ = ["NATIVE_SYSTEM", "Cosim", "CosimResult", "check_flight_options", "confine_outputs"]
-
-#: The file name (stem) of the exported gyro-horizon system the project's aircraft carries.
-NATIVE_SYSTEM = "gyro_horizon"
-_NATIVE_LINE = re.compile(r'[ \t]*<system\s+file="gyro_horizon"\s*/>[ \t]*\n?')
 
 
 class Cosim:
@@ -102,6 +97,8 @@ class Cosim:
         The roll-in's start, s, in place of the script's (or of the one found from the flight).
     speed_kmh, altitude_m
         Fly at this true airspeed (km/h) and altitude (m) in place of the initialization file's.
+    max_steps
+        Fail the run (its log marked incomplete) if it is still flying after this many steps.
     """
 
     def __init__(
@@ -116,8 +113,11 @@ class Cosim:
         roll_in_start_s: float | None = None,
         speed_kmh: float | None = None,
         altitude_m: float | None = None,
+        max_steps: int | None = None,
     ) -> None:
         self.root = check_root(root)
+        #: the step bound enforced while flying (a script that may end at its terminate event)
+        self.max_steps = max_steps
         self.scenario = parse_script(resolve_script(script, self.root))
         check_flight_options(roll_in_start_s, speed_kmh, altitude_m)
         #: the roll-in start the user gave (``--roll-in-start-s``), else ``None``
@@ -158,61 +158,12 @@ class Cosim:
         self.close()
 
     def attachments(self) -> list[tuple[str, str, bytes]]:
-        """The script, its initialization file and the aircraft's files, for the log.
-
-        Returns
-        -------
-        list of (str, str, bytes)
-            Name, media type and content of each file.
-        """
-        out = [(f"script/{self.scenario.path.name}", "application/xml", self.scenario.path.read_bytes())]
-        init = self.init_file
-        out.append((f"script/{init.name}", "application/xml", init.read_bytes()))
-        src = self.aircraft_source
-        ac = src / f"{self.aircraft}.xml"
-        out.append((f"aircraft/{ac.name}", "application/xml", ac.read_bytes()))
-        if src.parent != JSBSIM_ROOT / "aircraft":  # a stock aircraft is named by its JSBSim version
-            for sub in ("Systems", "Engines"):
-                d = src / sub
-                if d.is_dir():
-                    for f in sorted(d.glob("*.xml")):
-                        out.append((f"aircraft/{sub}/{f.name}", "application/xml", f.read_bytes()))
-        return out
+        """The script, its initialization file and the aircraft's files, for the log (:func:`~horizon_plugin.flight.aircraft_files.attachments`)."""
+        return attachments(self)
 
     def prepare_aircraft(self) -> None:
-        """The aircraft as this run flies it, in the work folder when it must differ from the source.
-
-        ``--native``: a copy carrying the exported gyro-horizon system with this run's parameters
-        (added with one ``<system file="gyro_horizon"/>`` line if the aircraft lacks it). Python
-        instrument: an aircraft that carries the native system (the project's A5M4 does, for plain
-        JSBSim) is flown as a copy without it, so that only the Python instrument publishes.
-        """
-
-        from ..native import write_system
-
-        src = self.aircraft_source
-        xml_text = (src / f"{self.aircraft}.xml").read_text()
-        has_native = _NATIVE_LINE.search(xml_text) is not None
-        if not self.native and not has_native:
-            return
-        base = self.work / "aircraft"
-        dst = base / self.aircraft
-        if not dst.exists():
-            shutil.copytree(src, dst)
-            xml = dst / f"{self.aircraft}.xml"
-            if self.native:
-                (dst / "Systems").mkdir(exist_ok=True)
-                write_system(dst / "Systems" / f"{NATIVE_SYSTEM}.xml", self.params)
-                if not has_native:
-                    if "</fdm_config>" not in xml_text:
-                        raise UserInputError(f"{src}: no </fdm_config> to add the gyro-horizon system to")
-                    xml_text = xml_text.replace(
-                        "</fdm_config>", f'  <system file="{NATIVE_SYSTEM}"/>\n</fdm_config>', 1
-                    )
-            else:
-                xml_text = _NATIVE_LINE.sub("", xml_text)
-            xml.write_text(xml_text)
-        self.aircraft_base = base
+        """The aircraft as this run flies it (:func:`~horizon_plugin.flight.aircraft_files.prepare_aircraft`)."""
+        prepare_aircraft(self)
 
     def speed_altitude_heading(self) -> tuple[float, float, float]:
         """The TAS (m/s), altitude (m) and heading (rad) the run starts at: the initialization
@@ -332,6 +283,14 @@ class Cosim:
             )
             raise RunFailedError(f"{self.scenario.path.name} on aircraft {self.aircraft}: {why}{hint}")
 
+    def _check_bound(self, col: Collector) -> None:
+        """Fail a run still flying at the step bound (it flew ``max_steps + 1`` steps of its script)."""
+        if self.max_steps is not None and len(col.t_s) > self.max_steps:
+            raise RunFailedError(
+                f"{self.scenario.path}: still flying after {self.max_steps} steps (t = {col.t_s[-1]:.3f} s), "
+                "the limit; pass --max-steps N to allow more"
+            )
+
     def jsbsim_error(self, exc: BaseException, what: str) -> Exception:
         """One line for a JSBSim exception: a missing property is the aircraft's (or script's) fault.
 
@@ -350,7 +309,8 @@ class Cosim:
         msg = " ".join(str(exc).split())
         if "does not exist" in msg or "No property" in msg:
             return UserInputError(
-                f"{self.scenario.path} with aircraft {self.aircraft}: JSBSim could not run it: {msg} (the script "
+                f"{self.scenario.path} with aircraft {self.aircraft}: JSBSim could not "
+                f"{'run' if what.startswith('JSBSim failed at') else 'load'} it: {msg} (the script "
                 f"or the aircraft names a property this JSBSim {jsbsim.__version__} does not define)"
             )
         return RunFailedError(f"{self.scenario.path}: {what}: {msg}")
@@ -459,6 +419,7 @@ class Cosim:
                 except ValueError as exc:  # the instrument refused a step's inputs: the run failed
                     raise RunFailedError(f"{self.scenario.path}: {exc}") from None
             self._check_roll_in(col)
+            self._check_bound(col)
             kind, settle, figures = (None, None, None) if summary_only else analyse(self, col, terrain_m)
         except BaseException as exc:
             status = "incomplete"
@@ -515,7 +476,8 @@ class Cosim:
             if self.duration_s is None
             else min(self.scenario.end_s, start + self.duration_s)
         )
-        return int(round((end_s - start) / dt))
+        n = int(round((end_s - start) / dt))
+        return n if self.max_steps is None else min(n, self.max_steps + 1)
 
     def ground_floor_m(self, nodes: StateNodes) -> float:
         """The terrain elevation the run's ground check uses, m: the terrain below the start, or

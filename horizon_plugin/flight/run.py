@@ -87,6 +87,7 @@ def run_script(
     roll_in_start_s: float | None = None,
     speed_kmh: float | None = None,
     altitude_m: float | None = None,
+    max_steps: int | None = None,
 ) -> CosimResult:
     """Load, trim and fly one script with the instrument coupled; log it if ``log_path`` is given.
 
@@ -106,6 +107,8 @@ def run_script(
     roll_in_start_s, speed_kmh, altitude_m
         As :class:`Cosim`'s: the roll-in's start in place of the script's (or the flight's), and
         the initial condition's true airspeed (km/h) and altitude (m).
+    max_steps
+        As :class:`Cosim`'s: fail a run still flying after this many steps.
 
     Returns
     -------
@@ -121,7 +124,17 @@ def run_script(
         latitude_from_flight,
     )
     with Cosim(
-        script, aircraft, params, verbose, duration_s, native, root, roll_in_start_s, speed_kmh, altitude_m
+        script,
+        aircraft,
+        params,
+        verbose,
+        duration_s,
+        native,
+        root,
+        roll_in_start_s,
+        speed_kmh,
+        altitude_m,
+        max_steps,
     ) as c:
         c.instrument_origin = origin
         return c.run(log_path, keep_all=keep_all)

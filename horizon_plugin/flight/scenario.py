@@ -45,6 +45,7 @@ __all__ = [
     "resolve_script",
     "scenario_scripts",
     "script_ap_properties",
+    "terminates",
 ]
 
 PROJECT_AIRCRAFT_DIR = layout.AIRCRAFT_DIR
@@ -552,9 +553,24 @@ def check_run_size(
 
     path = resolve_script(script, check_root(root))
     sc = parse_script(path)
+    if not sc.declared and duration_s is None and terminates(path):
+        return  # it may end at its terminate event, long before its end: bounded while it flies
     start = sc.flown_from_s
     end_s = sc.end_s if duration_s is None else min(sc.end_s, start + duration_s)
     check_steps(str(path), end_s - start, sc.dt_s, max_steps)
+
+
+def terminates(path: Path) -> bool:
+    """Whether a script has an event that ends the run (``simulation/terminate``) before its ``end``.
+
+    Returns
+    -------
+    bool
+        True if one of its events sets the property.
+    """
+    return any(
+        el.get("name", "") == "simulation/terminate" for el in read_script_tree(path).getroot().iter("set")
+    )
 
 
 def check_study_size(scripts: list[Path] | None, max_steps: int | None) -> None:
