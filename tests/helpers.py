@@ -43,8 +43,8 @@ USER_SCRIPT = """<?xml version="1.0"?>
       <condition>attitude/phi-deg ge {hold_deg}</condition>
       <set name="fcs/aileron-cmd-norm" value="0.0" action="FG_RAMP" tc="0.2"/>
     </event>
-    {output}
   </run>
+  {output}
 </runscript>
 """
 

@@ -178,10 +178,13 @@ def test_a_scripts_output_directives_stay_inside_the_run(tmp_path, user_root):
     )
     script = tmp_path / "writer.xml"
     script.write_text(user_script(end=2, roll_s=1.0, output=out))
-    p = horizon("run", str(script), "--root", str(user_root), "--json")
+    log = tmp_path / "w.mcap"
+    p = horizon("run", str(script), "--root", str(user_root), "--json", "--out", str(log))
     assert p.returncode == 0, p.stderr
     assert mine.read_text() == "my data" and not Path("/escaped.csv").exists()
     assert json.loads(p.stdout)["status"] == "complete"
+    # JSBSim did write both (their names kept, their folders dropped): inside the run's work folder
+    assert sorted(read_log(log).run["jsbsim_outputs"]) == ["escaped.csv", "mine.csv"]
 
 
 def test_a_badly_settled_flight_is_a_warning_with_its_numbers(tmp_path, user_root):
@@ -267,3 +270,35 @@ def test_a_study_of_a_users_own_flights_says_only_what_they_were(tmp_path, user_
     assert "roll_in (737): not settled: the height" not in settle
     data = json.loads((out / "study.json").read_text())
     assert [f["name"] for f in data["flights"]] == sorted(kinds)
+
+
+def test_output_directives_of_a_project_scenario_and_of_an_aircraft_stay_inside(tmp_path):
+    # the same for the project's declared scenarios (their script copied with an <output> added) and
+    # for an <output> in an aircraft file under --root: the named file outside is never written
+    root = tmp_path / "root"
+    shutil.copytree(STOCK / "aircraft" / "c172x", root / "aircraft" / "c172x")
+    shutil.copytree(STOCK / "engine", root / "engine")
+    shutil.copytree(STOCK / "systems", root / "systems")
+    victim = tmp_path / "victim.csv"
+    victim.write_text("keep me")
+    directive = f'<output name="{victim}" type="CSV" rate="10"><property>attitude/phi-deg</property></output>'
+    ac = root / "aircraft" / "c172x" / "c172x.xml"
+    ac.write_text(ac.read_text().replace("</fdm_config>", f"{directive}\n</fdm_config>"))
+    script = tmp_path / "turn.xml"
+    text = (Path(__file__).resolve().parent.parent / "scripts" / "turn_entry_25deg_1s_pilot.xml").read_text()
+    script.write_text(text.replace("</runscript>", directive.replace("victim", "victim2") + "\n</runscript>"))
+    (tmp_path / "victim2.csv").write_text("keep me too")
+    init = Path(__file__).resolve().parent.parent / "aircraft" / "a5m4"
+    for f in init.glob("init_*.xml"):  # the scenario's initialization file beside its copy
+        shutil.copy(f, tmp_path / f.name)
+    log = tmp_path / "run" / "turn.mcap"
+    log.parent.mkdir()
+    p = horizon(
+        "run", str(script), "--root", str(root), "--aircraft", "c172x", "--speed-kmh", "180", "--duration-s", "2",
+        "--out", str(log),
+    )  # fmt: skip
+    assert p.returncode == 0, p.stderr
+    assert victim.read_text() == "keep me" and (tmp_path / "victim2.csv").read_text() == "keep me too"
+    # the run description names the files as JSBSim wrote them: inside the run's work folder
+    assert {"victim.csv", "victim2.csv"} <= set(read_log(log).run["jsbsim_outputs"])
+    assert sorted(p.name for p in tmp_path.rglob("victim*.csv")) == ["victim.csv", "victim2.csv"]

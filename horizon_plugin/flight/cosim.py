@@ -213,6 +213,7 @@ class Cosim:
                     f"{self.scenario.path} with aircraft {self.aircraft}: JSBSim could not load it"
                     + (f": {msg}" if msg else "")
                 )
+            self.outputs = confine_outputs(fdm)
             # The trim steps this FDM (each evaluation calls run(), which also runs the script): the
             # project's scenario events are gated on ap/armed, which stays 0 until the trim is done.
             pm = fdm.get_property_manager()
@@ -261,6 +262,7 @@ class Cosim:
             pm.get_node(P.AP_PLUGIN_TRIM.name, True).set_double_value(1.0)
             pm.get_node(P.NATIVE_CAGE, True)
             fdm.load_script(str(script))
+            self.outputs = confine_outputs(fdm)
             fdm.run_ic()
             fdm[P.MIXTURE_CMD.name] = 1.0
             fdm[P.SET_RUNNING.name] = -1
