@@ -78,3 +78,14 @@ def test_public_functions_have_docstrings():
             if (inspect.isfunction(obj) or inspect.isclass(obj)) and not inspect.getdoc(obj):
                 missing.append(f"{mod.__name__}.{name}")
     assert not missing, missing
+
+
+def test_ci_runs_the_readmes_test_commands_verbatim():
+    # CI must run what a user is told to run: the README's pytest commands, on a fresh venv each
+    readme = (REPO / "README.md").read_text().splitlines()
+    commands = [ln.strip() for ln in readme if ln.startswith("    python3 -m venv") and "pytest" in ln]
+    assert len(commands) == 2, commands  # the newest versions and the oldest allowed
+    ci = (REPO / ".ci" / "run").read_text()
+    for c in commands:
+        assert c in ci, c
+    assert "rm -rf .venv .venv-min" in ci  # from scratch, with what pip resolves that day

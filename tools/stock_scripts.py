@@ -14,6 +14,10 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
+import os
+import platform
+import resource
 import shutil
 import subprocess
 import sys
@@ -25,13 +29,26 @@ from pathlib import Path
 import jsbsim
 
 
-def _run(cmd: list[str], timeout_s: float) -> tuple[int | str, float, str, str]:
+def _run(cmd: list[str], timeout_s: float) -> tuple[int | str, float, float, str, str]:
+    """Exit status, wall and CPU seconds (user + system, the child's: less moved by a loaded machine)."""
     t0 = time.perf_counter()
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     try:
         p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout_s)
     except subprocess.TimeoutExpired:
-        return "timeout", time.perf_counter() - t0, "", ""
-    return p.returncode, time.perf_counter() - t0, p.stdout, p.stderr
+        return "timeout", time.perf_counter() - t0, math.nan, "", ""
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
+    return p.returncode, time.perf_counter() - t0, cpu, p.stdout, p.stderr
+
+
+def _cpu_model() -> str:
+    try:
+        text = Path("/proc/cpuinfo").read_text()
+    except OSError:
+        return platform.processor() or "unknown"
+    names = [line.split(":", 1)[1].strip() for line in text.splitlines() if line.startswith("model name")]
+    return names[0] if names else platform.processor() or "unknown"
 
 
 def main() -> int:
@@ -66,13 +83,13 @@ def main() -> int:
             rate = (
                 ["--simulation-rate", run_el.get("dt", "")] if run_el is not None and run_el.get("dt") else []
             )
-            rc_j, wall_j, _o, _e = _run(
+            rc_j, wall_j, cpu_j, _o, _e = _run(
                 [sys.executable, "-m", "jsbsim.script", "--root", str(root), "--script", str(script),
                  "--outputpath", str(plain_out), "--nohighlight", *rate],
                 args.timeout_s,
             )  # fmt: skip
             log = out / f"{script.stem}.mcap"
-            rc_h, wall_h, so, se = _run(
+            rc_h, wall_h, cpu_h, so, se = _run(
                 [*horizon, "run", str(script), "--root", str(root), "--json", "--out", str(log)],
                 args.timeout_s,
             )
@@ -80,8 +97,10 @@ def main() -> int:
                 "script": script.name,
                 "jsbsim_rc": rc_j,
                 "jsbsim_wall_s": round(wall_j, 2),
+                "jsbsim_cpu_s": round(cpu_j, 2),
                 "horizon_rc": rc_h,
                 "horizon_wall_s": round(wall_h, 2),
+                "horizon_cpu_s": round(cpu_h, 2),
             }
             if rc_h == 0:
                 obj = json.loads(so)
@@ -100,6 +119,8 @@ def main() -> int:
             print(json.dumps(row), file=sys.stderr, flush=True)
     if args.json:
         Path(args.json).write_text(json.dumps(rows, indent=1))
+    print(f"CPU: {_cpu_model()}; load average at the end {os.getloadavg()[0]:.1f}; times are CPU s (wall s)")
+    print()
     print("| script | JSBSim's runner | s | horizon run | s | kind | roll-in (s) | E(1 s) mrad | warnings |")
     print("|---|---|---|---|---|---|---|---|---|")
     for r in rows:
@@ -109,8 +130,8 @@ def main() -> int:
 
         e1 = r.get("E_1s_rad")
         print(
-            f"| {r['script']} | {r['jsbsim_rc']} | {r['jsbsim_wall_s']} | {r['horizon_rc']} | "
-            f"{r['horizon_wall_s']} | {r.get('kind') or r.get('error', '')} | {num(r.get('roll_in_start_s'), '.3f')} | "
+            f"| {r['script']} | {r['jsbsim_rc']} | {r['jsbsim_cpu_s']} ({r['jsbsim_wall_s']}) | {r['horizon_rc']} | "
+            f"{r['horizon_cpu_s']} ({r['horizon_wall_s']}) | {r.get('kind') or r.get('error', '')} | {num(r.get('roll_in_start_s'), '.3f')} | "
             f"{num(e1 * 1e3 if isinstance(e1, float) else None, '.3f')} | {r.get('warnings', '-')} |"
         )
     return 0
