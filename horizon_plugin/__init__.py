@@ -7,8 +7,8 @@ or matplotlib):
   parameters and one step's indication (:mod:`horizon_plugin.instrument`);
 - :func:`attach`: the instrument on a user's own ``jsbsim.FGFDMExec``, one ``step()`` a frame
   (:mod:`horizon_plugin.flight.attach`);
-- :func:`run_script`: one of the project's scenario scripts flown with the instrument
-  (:mod:`horizon_plugin.flight.run`);
+- :func:`run_script`: any JSBSim script flown with the instrument, its manoeuvre stated or found
+  from the flight (:mod:`horizon_plugin.flight.run`);
 - :func:`read_log`: a log's run description and topics as numpy columns (:mod:`horizon_plugin.log`);
 - :func:`regime_name`: the Roman name of a regime number (1-4) for text.
 
