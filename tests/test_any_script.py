@@ -302,3 +302,43 @@ def test_output_directives_of_a_project_scenario_and_of_an_aircraft_stay_inside(
     # the run description names the files as JSBSim wrote them: inside the run's work folder
     assert {"victim.csv", "victim2.csv"} <= set(read_log(log).run["jsbsim_outputs"])
     assert sorted(p.name for p in tmp_path.rglob("victim*.csv")) == ["victim.csv", "victim2.csv"]
+
+
+def test_study_and_sweep_fly_the_projects_turn_at_another_speed_and_altitude(tmp_path):
+    # --speed-kmh and --altitude-m on study and sweep: the flights' trims are there (the study's
+    # records and opening say so; a sweep point's log holds the height)
+    repo = Path(__file__).resolve().parent.parent
+    scripts = tmp_path / "scripts"
+    scripts.mkdir()
+    text = (repo / "scripts" / "turn_entry_25deg_1s_pilot.xml").read_text()
+    (scripts / "short_pilot.xml").write_text(text.replace('end="70.0"', 'end="9.0"'))
+    out = tmp_path / "study"
+    p = horizon(
+        "study",
+        "--scripts",
+        str(scripts),
+        "--out",
+        str(out),
+        "--speed-kmh",
+        "250",
+        "--altitude-m",
+        "1500",
+        "--json",
+    )
+    assert p.returncode == 0, p.stderr
+    (f,) = json.loads(p.stdout)["flights"]
+    assert f["tas_kmh"] == pytest.approx(250.0, abs=0.5) and f["altitude_m"] == pytest.approx(1500.0, abs=2)
+    assert "(the project's A5M4 at 250 km/h, 1,500 m)" in (out / "report.md").read_text()
+    cfg = tmp_path / "sweep.toml"
+    cfg.write_text(
+        f'[grid]\nkind = "jsbsim"\nscript = "{scripts / "short_pilot.xml"}"\nduration_s = 2.0\n'
+        "altitude_m = [1200.0, 2500.0]\n"
+    )
+    sw = tmp_path / "sweep"
+    p = horizon("sweep", str(cfg), "--out", str(sw), "-j", "1", "--keep-logs", "--speed-kmh", "260", "--json")
+    assert p.returncode == 0, p.stderr
+    rows = json.loads(p.stdout)["rows"]
+    heights = sorted(float(read_log(r["log"]).topic("/fdm")["altitude_m"][0]) for r in rows)
+    assert heights == pytest.approx([1200.0, 2500.0], abs=2)
+    speeds = [float(read_log(r["log"]).topic("/fdm")["tas_m_s"][0]) * 3.6 for r in rows]
+    assert speeds == pytest.approx([260.0, 260.0], abs=0.5)
