@@ -15,7 +15,37 @@ from .console import captured_output, last_jsbsim_message
 from .jsbsim_env import jsbsim
 from .scenario import prepared_script
 
-__all__ = ["check_flight_options", "confine_outputs", "load_as_jsbsim"]
+__all__ = ["check_flight_options", "confine_outputs", "load_as_jsbsim", "load_script"]
+
+
+def load_script(cosim: Any, fdm: Any, script: Path, console: Any) -> None:
+    """Load ``script`` into ``fdm`` for ``cosim``, its ``<output>`` files confined to the run's folder.
+
+    Parameters
+    ----------
+    cosim
+        The run (its scenario and aircraft name the error).
+    fdm
+        A new FDM (:meth:`~horizon_plugin.flight.cosim.Cosim.new_fdm`).
+    script
+        The script file JSBSim loads.
+    console
+        The captured console (JSBSim's last message names what failed).
+    """
+    try:
+        ok = fdm.load_script(str(script))
+    except Exception as exc:  # JSBSim raises plain RuntimeError/BaseException types
+        msg = last_jsbsim_message(console()) or str(exc)
+        raise UserInputError(
+            f"{cosim.scenario.path} with aircraft {cosim.aircraft}: JSBSim could not load it: {msg}"
+        ) from None
+    if not ok:
+        msg = last_jsbsim_message(console())
+        raise UserInputError(
+            f"{cosim.scenario.path} with aircraft {cosim.aircraft}: JSBSim could not load it"
+            + (f": {msg}" if msg else "")
+        )
+    cosim.outputs = confine_outputs(fdm)
 
 
 def load_as_jsbsim(cosim: Any) -> None:
@@ -39,20 +69,7 @@ def load_as_jsbsim(cosim: Any) -> None:
     )
     with captured_output(not cosim.verbose) as console:
         fdm = cosim.new_fdm(console)
-        try:
-            ok = fdm.load_script(str(script))
-        except Exception as exc:  # JSBSim raises plain RuntimeError/BaseException types
-            msg = last_jsbsim_message(console()) or str(exc)
-            raise UserInputError(
-                f"{cosim.scenario.path} with aircraft {cosim.aircraft}: JSBSim could not load it: {msg}"
-            ) from None
-        if not ok:
-            msg = last_jsbsim_message(console())
-            raise UserInputError(
-                f"{cosim.scenario.path} with aircraft {cosim.aircraft}: JSBSim could not load it"
-                + (f": {msg}" if msg else "")
-            )
-        cosim.outputs = confine_outputs(fdm)
+        load_script(cosim, fdm, script, console)
         if cosim.speed_kmh is not None:
             P.set_si(fdm, P.IC_VT, cosim.speed_kmh / 3.6)
         if cosim.altitude_m is not None:

@@ -49,7 +49,7 @@ from ..instrument import HorizonOutput, HorizonParams
 from ..runner import Collector, drive, instrument_step, roll_in_missing
 from ..samples import FdmSample
 from .aircraft_files import NATIVE_SYSTEM, attachments, prepare_aircraft
-from .as_jsbsim import check_flight_options, confine_outputs, load_as_jsbsim
+from .as_jsbsim import check_flight_options, confine_outputs, load_as_jsbsim, load_script
 from .console import captured_output, last_jsbsim_message
 from .findings import analyse, manoeuvre_start_s, run_description, stated_roll_in_s
 from .jsbsim_env import JSBSIM_ROOT, jsbsim
@@ -200,20 +200,7 @@ class Cosim:
                 pm0 = fdm.get_property_manager()
                 for name in script_ap_properties(self.scenario.path):
                     pm0.get_node(name, True)
-            try:
-                ok = fdm.load_script(str(script))
-            except Exception as exc:  # JSBSim raises plain RuntimeError/BaseException types
-                msg = last_jsbsim_message(console()) or str(exc)
-                raise UserInputError(
-                    f"{self.scenario.path} with aircraft {self.aircraft}: JSBSim could not load it: {msg}"
-                ) from None
-            if not ok:
-                msg = last_jsbsim_message(console())
-                raise UserInputError(
-                    f"{self.scenario.path} with aircraft {self.aircraft}: JSBSim could not load it"
-                    + (f": {msg}" if msg else "")
-                )
-            self.outputs = confine_outputs(fdm)
+            load_script(self, fdm, script, console)
             # The trim steps this FDM (each evaluation calls run(), which also runs the script): the
             # project's scenario events are gated on ap/armed, which stays 0 until the trim is done.
             pm = fdm.get_property_manager()
