@@ -18,13 +18,22 @@ of ``t`` (the plain FMI reading, e.g. ``fmpy.simulate_fmu`` with an input table)
 communication step late. ``fmi2ExitInitializationMode`` evaluates the indication on the initial
 inputs (the gyro erect), like the first step of a run.
 
-Errors: a non-finite input, or a step that does not start where the last one ended, refuses the
-step (``fmi2Discard``, with an ``fmi2Error`` log message naming the input); the state stays at
-the last good step and later steps are refused until a step starts there again with good inputs.
-Parameters the instrument rejects, or non-finite initial inputs, are logged as an ``fmi2Error``
-message by ``fmi2ExitInitializationMode`` and every step is then refused with it. No method lets
-a Python exception out: pythonfmu 0.7.0 turns one into ``fmi2Fatal`` and then releases the
-instance's Python objects a second time when it is freed, which corrupts the master's process.
+Errors: every call is checked against FMI 2.0's co-simulation state machine (instantiated,
+initialization mode, step mode, terminated) and the variables' causality and variability (outputs
+are never set; the parameters are all fixed: set before ``fmi2ExitInitializationMode`` only). A
+Python exception is never let out: pythonfmu 0.7.0 turns one into ``fmi2Fatal`` and then releases
+the instance's Python objects a second time when it is freed, which corrupts the master's process.
+Nor can its library return ``fmi2Error``: a step refused is ``fmi2Discard``, any other call
+``fmi2OK``. So a refusal is an ``fmi2Error`` log message with its reason, and:
+
+* a step that is refused for its own arguments or inputs (a time or input that is not finite, a
+  step that does not start where the last one ended, one not > 0 or longer than
+  :data:`MAX_EPS_STEP` over the erection constant, one past the stop time) returns ``fmi2Discard``
+  and leaves the state at the last good step: the master can retry it;
+* any other illegal call (a call out of its state, a variable set against its causality, an
+  unknown value reference, a start time that is not finite, parameters the instrument rejects at
+  ``fmi2ExitInitializationMode``) is not carried out and puts the instance in FMI's error state:
+  every later step is refused (``fmi2Discard``) naming the first error, until ``fmi2Reset``.
 
 Importing this module needs pythonfmu: installed (``pip install 'horizon_plugin[fmu]'``) to
 build, or the copy each pythonfmu FMU carries in its ``resources/``, which the FMU puts first on
@@ -36,12 +45,11 @@ from __future__ import annotations
 import atexit
 import contextlib
 import ctypes
-import json
 import math
 import sys
 from dataclasses import asdict, fields
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any
 from xml.etree.ElementTree import Element, SubElement
 
 from pythonfmu import (
@@ -53,15 +61,29 @@ from pythonfmu import (
     Fmi2Variability,
     Integer,
     Real,
+    String,
 )
 from pythonfmu.enums import Fmi2Status
 
 from horizon_plugin import __version__
+from horizon_plugin.fmu import (
+    G0_M_S2,
+    INPUTS,
+    MODEL_NAME,
+    OUTPUTS,
+    PARAMETERS,
+    PARAMS_FILE,
+    UNITS,
+    FmuVariable,
+    params_from_file,
+    params_to_json,
+)
 from horizon_plugin.instrument import GyroHorizon, HorizonOutput
 from horizon_plugin.params import HorizonParams
 
 __all__ = [
     "INPUTS",
+    "MAX_EPS_STEP",
     "MODEL_NAME",
     "OUTPUTS",
     "PARAMETERS",
@@ -73,167 +95,24 @@ __all__ = [
     "params_to_json",
 ]
 
-#: The FMU's model name and model identifier (its binaries are ``binaries/linux64/<it>.so``).
-MODEL_NAME = "gyro_horizon"
-#: The file in the FMU's ``resources/`` that holds the export's instrument parameters.
-PARAMS_FILE = "horizon_params.json"
-#: Standard gravity, m/s^2: the level-flight specific force of the inputs' start values.
-G0_M_S2 = 9.80665
-
-#: The units the variables use: name -> (SI base-unit exponents, factor to them, display unit and
-#: its factor). inHg, the suction's unit as the project gives it, is declared with its factor to Pa.
-UNITS: dict[str, tuple[dict[str, int], float, tuple[str, float] | None]] = {
-    "rad": ({"rad": 1}, 1.0, ("deg", 180.0 / math.pi)),
-    "rad/s": ({"rad": 1, "s": -1}, 1.0, ("deg/s", 180.0 / math.pi)),
-    "m/s2": ({"m": 1, "s": -2}, 1.0, None),
-    "m/s": ({"m": 1, "s": -1}, 1.0, None),
-    "m": ({"m": 1}, 1.0, None),
-    "s": ({"s": 1}, 1.0, None),
-    "1/s": ({"s": -1}, 1.0, None),
-    "inHg": ({"kg": 1, "m": -1, "s": -2}, 3386.389, None),
-    "1": ({}, 1.0, None),
-}
-
-
-class FmuVariable(NamedTuple):
-    """One variable of the FMU's interface.
-
-    Parameters
-    ----------
-    name
-        The FMI name (the attribute of the slave that holds its value).
-    unit
-        One of :data:`UNITS`, or ``""`` for an Integer or Boolean.
-    description
-        What it is, for modelDescription.xml.
-    """
-
-    name: str
-    unit: str
-    description: str
-
-
-#: Inputs, all Real and continuous (body axes forward, right, down; the paper's right-forward-up frame).
-INPUTS: tuple[FmuVariable, ...] = (
-    FmuVariable("turn_rate_rad_s", "rad/s", "true heading rate, positive to the right"),
-    FmuVariable("p_rad_s", "rad/s", "body roll rate p (read with the location option)"),
-    FmuVariable("q_rad_s", "rad/s", "body pitch rate q (read with the location option)"),
-    FmuVariable("r_rad_s", "rad/s", "body yaw rate r (read with the location option)"),
-    FmuVariable(
-        "specific_force_x_m_s2", "m/s2", "specific force at the CG, body x (forward), accelerometer sign"
-    ),
-    FmuVariable(
-        "specific_force_y_m_s2", "m/s2", "specific force at the CG, body y (right), accelerometer sign"
-    ),
-    FmuVariable(
-        "specific_force_z_m_s2",
-        "m/s2",
-        "specific force at the CG, body z (down), accelerometer sign: level flight about -9.8",
-    ),
-    FmuVariable("roll_rad", "rad", "true Euler roll, right wing down positive"),
-    FmuVariable("pitch_rad", "rad", "true Euler pitch, nose up positive"),
-    FmuVariable("heading_rad", "rad", "true heading (read with the inertial-rotation option)"),
-    FmuVariable("ground_speed_m_s", "m/s", "speed over the ground (read with the inertial-rotation option)"),
-    FmuVariable("altitude_m", "m", "height above the ellipsoid (read with the inertial-rotation option)"),
-    FmuVariable("suction_inhg", "inHg", "the air supply's suction (read with the rotor option)"),
-)
-
-#: Outputs: the :class:`~horizon_plugin.instrument.HorizonOutput` fields, regime as 1-4.
-OUTPUTS: tuple[FmuVariable, ...] = (
-    FmuVariable("indicated_roll_rad", "rad", "the roll the horizon shows"),
-    FmuVariable("indicated_pitch_rad", "rad", "the pitch the horizon shows"),
-    FmuVariable("roll_error_rad", "rad", "indicated minus true roll"),
-    FmuVariable("pitch_error_rad", "rad", "indicated minus true pitch"),
-    FmuVariable("tilt_x_rad", "rad", "the gyro's lateral tilt from the true vertical (the paper's x)"),
-    FmuVariable("tilt_y_rad", "rad", "the gyro's forward tilt from the true vertical (the paper's y)"),
-    FmuVariable("tilt_rad", "rad", "the gyro's total tilt from the true vertical (the paper's E)"),
-    FmuVariable("apparent_vertical_tilt_rad", "rad", "the apparent vertical's tilt from the true vertical"),
-    FmuVariable("regime", "", "the paper's regime: 1 = I, 2 = II, 3 = III, 4 = IV (vane ports saturated)"),
-    FmuVariable("tumbled", "", "a gimbal stop was hit (latched until re-erected), or the rotor is too slow"),
-)
-
-#: Parameters (fixed: set before initialization): the :class:`~horizon_plugin.params.HorizonParams`
-#: fields, ``position_m`` as three, ``suction_inhg`` being the suction input's start value instead.
-PARAMETERS: tuple[FmuVariable, ...] = (
-    FmuVariable("eps_per_s", "1/s", "erection constant epsilon (the paper's 1/12)"),
-    FmuVariable("alpha_rad", "rad", "tilt at which a vane port is fully open (the paper's 3 deg)"),
-    FmuVariable("pitch_limit_rad", "rad", "gimbal stop of the inner (pitch) gimbal"),
-    FmuVariable("roll_limit_rad", "rad", "gimbal stop of the outer (roll) gimbal"),
-    FmuVariable("min_specific_force_m_s2", "m/s2", "below this specific force the vanes feel no vertical"),
-    FmuVariable("position_x_m", "m", "option location: the instrument's position forward of the CG"),
-    FmuVariable("position_y_m", "m", "option location: the instrument's position right of the CG"),
-    FmuVariable("position_z_m", "m", "option location: the instrument's position below the CG"),
-    FmuVariable(
-        "inertial_rotation",
-        "",
-        "option inertial rotation: Earth rate and transport rate besides the heading rate",
-    ),
-    FmuVariable("latitude_rad", "rad", "geodetic latitude of the flight (inertial-rotation option)"),
-    FmuVariable(
-        "rotor_model", "", "option rotor and air supply: the suction sets the rotor's speed and erection"
-    ),
-    FmuVariable(
-        "normal_suction_inhg", "inHg", "the suction at which the rotor runs at full speed (rotor option)"
-    ),
-    FmuVariable("spin_up_time_s", "s", "the rotor speed's time constant when it rises (rotor option)"),
-    FmuVariable("run_down_time_s", "s", "the rotor speed's time constant when it falls (rotor option)"),
-    FmuVariable(
-        "min_rotor_speed_frac",
-        "1",
-        "rotor speed, fraction of full, below which no vertical is held (rotor option)",
-    ),
-    FmuVariable(
-        "initial_rotor_speed_frac",
-        "1",
-        "the rotor's speed at the start, fraction of full (rotor option; 0: cold)",
-    ),
-    FmuVariable(
-        "compensating_tilt_rad", "rad", "option compensating tilt: the rotor pre-tilted forward in its case"
-    ),
-    FmuVariable(
-        "fore_aft_erection",
-        "",
-        "the fore-aft vane ports erect (false: lateral erection only, the textbooks' pattern)",
-    ),
-)
+#: The longest communication step, as a multiple of the erection's time constant ``1 / eps``: RK4's
+#: one-step error on the erection's decay ``exp(-eps h)`` is then 9e-8 relative (stable to
+#: ``eps h < 2.785``); 1.2 s for the paper's eps of 1/12 s^-1, 144 times the project's 1/120 s step.
+MAX_EPS_STEP = 0.1
+#: The largest erection constant that sets the bound, 1/s at least the paper's (eps = 0 erects nothing,
+#: but the turn's rotation and the inputs' interpolation are no better over a longer step).
+_PAPER_EPS_PER_S = 1.0 / 12.0
 _BOOLEAN_PARAMETERS = frozenset({"inertial_rotation", "rotor_model", "fore_aft_erection"})
 _POSITION = ("position_x_m", "position_y_m", "position_z_m")
-
-
-def params_to_json(params: HorizonParams) -> str:
-    """The parameters as the FMU's resource file holds them (every field, with the package's version).
-
-    Parameters
-    ----------
-    params
-        The instrument's parameters.
-
-    Returns
-    -------
-    str
-        JSON text.
-    """
-    d: dict[str, Any] = asdict(params)
-    d["position_m"] = list(params.position_m)
-    return json.dumps({"horizon_plugin": __version__, "instrument": d}, indent=2) + "\n"
-
-
-def params_from_file(path: Path) -> tuple[HorizonParams, str | None]:
-    """The parameters of an FMU's resource file, and the package version that wrote it.
-
-    Parameters
-    ----------
-    path
-        The ``horizon_params.json`` file.
-
-    Returns
-    -------
-    params, version
-        The parameters, and the version (``None`` if not recorded).
-    """
-    obj = json.loads(path.read_text())
-    return HorizonParams.from_dict(obj["instrument"]), obj.get("horizon_plugin")
-
+#: Relative tolerance on communication points (a step must start where the last one ended).
+_TIME_TOLERANCE = 1e-9
+#: The FMI 2.0 co-simulation states (FMI's error state is ``_failed`` set).
+_INSTANTIATED, _INITIALIZATION, _STEP, _TERMINATED = (
+    "instantiated",
+    "initialization mode",
+    "step mode",
+    "terminated",
+)
 
 #: The FMU libraries whose pythonfmu state is released when the Python process exits.
 _RELEASED_AT_EXIT: set[str] = set()
@@ -263,6 +142,51 @@ def _release(lib: str) -> None:
     """Call the library's ``finalizePythonInterpreter`` (it then holds no state to free twice)."""
     with contextlib.suppress(OSError, AttributeError):  # not loadable, or not pythonfmu's: nothing to do
         ctypes.CDLL(lib).finalizePythonInterpreter()
+
+
+def _max_step_s(params: HorizonParams) -> float:
+    """The longest communication step, s: :data:`MAX_EPS_STEP` over the largest erection constant.
+
+    With the rotor option, the erection at normal suction is largest just above the rotor's
+    minimum speed (``eps / min_rotor_speed_frac``).
+    """
+    eps_per_s = params.eps_per_s / (params.min_rotor_speed_frac if params.rotor_model else 1.0)
+    return MAX_EPS_STEP / max(eps_per_s, _PAPER_EPS_PER_S)
+
+
+def _no_such(vr: int, var: Any, kind: type) -> str:
+    """Why value reference ``vr`` (variable ``var``, or ``None``) is no ``kind``."""
+    if var is None:
+        return f"no variable has value reference {vr!r}"
+    return f"{var.name} (value reference {vr}) is not a {kind.__name__}"
+
+
+def _setter(call: str, kind: type, base: Any) -> Any:
+    """pythonfmu's set method ``base`` for ``call``, carried out only if FMI 2.0 allows it now."""
+
+    def set_values(self: GyroHorizonSlave, vrs: list[int], values: list[Any]) -> None:
+        self._set(call, kind, vrs, values, base.__get__(self))
+
+    set_values.__doc__ = f"""``{call}``: inputs before termination, parameters before step mode, no output.
+
+    Parameters
+    ----------
+    vrs
+        The value references.
+    values
+        Their values.
+    """
+    return set_values
+
+
+def _getter(call: str, kind: type, missing: Any, base: Any) -> Any:
+    """pythonfmu's get method ``base`` for ``call``, ``missing`` for a refused value reference."""
+
+    def get_values(self: GyroHorizonSlave, vrs: list[int]) -> list[Any]:
+        return self._get(call, kind, vrs, missing, base.__get__(self))
+
+    get_values.__doc__ = f"``{call}`` ({missing!r} for each value of a refused call)."
+    return get_values
 
 
 class _UnitReal(Real):
@@ -386,8 +310,12 @@ class GyroHorizonSlave(Fmi2Slave):
                     _UnitReal(var.name, var.unit, variability=Fmi2Variability.continuous, **kw)
                 )
         self._t_s = 0.0
-        self._failed: str | None = None
+        self._stop_s: float | None = None
+        self._state = _INSTANTIATED
+        self._set_up = False
+        self._failed: str | None = None  # FMI's error state, and its first error
         self._instrument = GyroHorizon(params)
+        self._max_step_s = _max_step_s(params)
         self._publish(self._step(0.0))
 
     # -- FMI ------------------------------------------------------------
@@ -417,34 +345,57 @@ class GyroHorizonSlave(Fmi2Slave):
     def setup_experiment(
         self, start_time: float, stop_time: float | None = None, tolerance: float | None = None
     ) -> None:
-        """Take the start time (the time the first step must start from).
+        """Take the start time (the time the first step must start from) and the stop time.
 
         Parameters
         ----------
         start_time
-            The simulation's start, s.
+            The simulation's start, s: finite.
         stop_time
-            Its end, s (unused).
+            Its end, s (``None``: none): no step may end after it.
         tolerance
             The master's tolerance (unused).
         """
-        self._t_s = float(start_time)
+        if not self._allowed("fmi2SetupExperiment", _INSTANTIATED):
+            return
+        if not math.isfinite(start_time):
+            self._fail(f"fmi2SetupExperiment refused: start time {start_time!r} s, expected a finite time")
+        elif stop_time is not None and not (math.isfinite(stop_time) and stop_time >= start_time):
+            self._fail(
+                f"fmi2SetupExperiment refused: stop time {stop_time!r} s, expected a finite time "
+                f">= the start time {start_time!r} s"
+            )
+        else:
+            self._t_s, self._stop_s, self._set_up = float(start_time), stop_time, True
+
+    def enter_initialization_mode(self) -> None:
+        """Enter initialization mode (after ``fmi2SetupExperiment``)."""
+        if not self._allowed("fmi2EnterInitializationMode", _INSTANTIATED):
+            return
+        if not self._set_up:
+            self._fail("fmi2EnterInitializationMode refused: fmi2SetupExperiment was not called first")
+            return
+        self._state = _INITIALIZATION
 
     def exit_initialization_mode(self) -> None:
         """Build the instrument from the parameters as set and evaluate it on the initial inputs.
 
         A parameter the instrument rejects, or a non-finite initial input, is logged as an error
-        and every step is then refused with it (no exception: see the module's notes).
+        and puts the instance in the error state (no exception: see the module's notes).
         """
+        if not self._allowed("fmi2ExitInitializationMode", _INITIALIZATION):
+            return
+        self._state = _STEP
         try:
             bad = self._bad_input()
             if bad is not None:
                 raise ValueError(bad)
-            self._instrument = GyroHorizon(self._params_as_set())
+            params = self._params_as_set()
+            self._instrument = GyroHorizon(params)
+            self._max_step_s = _max_step_s(params)
             self._publish(self._step(0.0))
         except Exception as exc:  # any: an exception out of here would crash the master (pythonfmu)
-            self._failed = f"the initialization failed: {exc}"
-            self.log(self._failed, Fmi2Status.error)
+            self._fail(f"the initialization failed: {exc}")
             return
         if self._built_by is not None and self._built_by != __version__:
             self.log(
@@ -461,21 +412,17 @@ class GyroHorizonSlave(Fmi2Slave):
         current_time
             The step's start, s: where the last step ended.
         step_size
-            The communication step, s.
+            The communication step, s: > 0 and at most ``MAX_EPS_STEP / eps``.
 
         Returns
         -------
         bool
-            True; False (``fmi2Discard``, with an error message logged) when the step was refused:
-            a non-finite input, a step not starting where the last one ended, or one the instrument
-            rejects. The state is then left as it was.
+            True; False (``fmi2Discard``, with an error message logged) when the step was refused
+            (see the module's notes). The state is then left as it was.
         """
-        why = self._failed or self._bad_input()
-        if why is None and abs(current_time - self._t_s) > 1e-9 * max(1.0, abs(self._t_s)):
-            why = (
-                f"a step from t = {current_time!r} s, but the instrument is at t = {self._t_s!r} s "
-                "(each step starts where the last one ended; this FMU keeps no saved states)"
-            )
+        if not self._allowed("fmi2DoStep", _STEP):
+            return False
+        why = self._bad_step(current_time, step_size) or self._bad_input()
         if why is None:
             try:
                 out = self._step(float(step_size))
@@ -487,6 +434,108 @@ class GyroHorizonSlave(Fmi2Slave):
                 return True
         self.log(f"step at t = {current_time!r} s refused: {why}", Fmi2Status.error)
         return False
+
+    def terminate(self) -> None:
+        """End the simulation (from step mode): no call but a get is then carried out."""
+        if self._allowed("fmi2Terminate", _STEP):
+            self._state = _TERMINATED
+
+    set_real = _setter("fmi2SetReal", Real, Fmi2Slave.set_real)
+    set_integer = _setter("fmi2SetInteger", Integer, Fmi2Slave.set_integer)
+    set_boolean = _setter("fmi2SetBoolean", Boolean, Fmi2Slave.set_boolean)
+    set_string = _setter("fmi2SetString", String, Fmi2Slave.set_string)
+    get_real = _getter("fmi2GetReal", Real, math.nan, Fmi2Slave.get_real)
+    get_integer = _getter("fmi2GetInteger", Integer, 0, Fmi2Slave.get_integer)
+    get_boolean = _getter("fmi2GetBoolean", Boolean, False, Fmi2Slave.get_boolean)
+    get_string = _getter("fmi2GetString", String, "", Fmi2Slave.get_string)
+
+    def _get_fmu_state(self) -> dict[str, Any]:
+        """``fmi2GetFMUstate``, which pythonfmu's library offers though the FMU declares none: refused."""
+        self._fail("fmi2GetFMUstate refused: the FMU cannot save its state (canGetAndSetFMUstate false)")
+        return {}
+
+    def _set_fmu_state(self, state: dict[str, Any]) -> None:
+        """``fmi2SetFMUstate``: refused (pythonfmu would restore the variables but not the gyro)."""
+        self._fail("fmi2SetFMUstate refused: the FMU cannot restore a state (canGetAndSetFMUstate false)")
+
+    # -- the rules ------------------------------------------------------
+    def _fail(self, message: str) -> None:
+        """Log an error and enter FMI's error state (the first error is the one steps name)."""
+        self.log(message, Fmi2Status.error)
+        if self._failed is None:
+            self._failed = message
+
+    def _allowed(self, call: str, state: str) -> bool:
+        """Whether ``call`` may run now (in ``state``, no error); if not, say why and fail."""
+        if self._failed is not None:
+            self.log(
+                f"{call} refused: the FMU is in the error state since: {self._failed} "
+                "(fmi2Reset or fmi2FreeInstance it)",
+                Fmi2Status.error,
+            )
+            return False
+        if self._state != state:
+            self._fail(f"{call} refused: called in the {self._state} state, allowed in {state} only")
+            return False
+        return True
+
+    def _bad_step(self, current_time: float, step_size: float) -> str | None:
+        """Why a step from ``current_time`` of ``step_size`` cannot be taken (``None``: it can)."""
+        tol_s = _TIME_TOLERANCE * max(1.0, abs(self._t_s))
+        if not (math.isfinite(current_time) and math.isfinite(step_size)):
+            return f"communication point {current_time!r} s, step {step_size!r} s: expected finite times"
+        if not 0.0 < step_size <= self._max_step_s:
+            return (
+                f"a step of {step_size!r} s: expected > 0 s and at most {self._max_step_s!r} s "
+                f"({MAX_EPS_STEP} over the erection constant: the instrument's RK4 step is accurate to it)"
+            )
+        if abs(current_time - self._t_s) > tol_s:
+            return (
+                f"a step from t = {current_time!r} s, but the instrument is at t = {self._t_s!r} s "
+                "(each step starts where the last one ended; this FMU keeps no saved states)"
+            )
+        if self._stop_s is not None and current_time + step_size > self._stop_s + tol_s:
+            return f"a step to t = {current_time + step_size!r} s, past the stop time {self._stop_s!r} s"
+        return None
+
+    def _set(self, call: str, kind: type, vrs: list[int], values: list[Any], apply: Any) -> None:
+        """Set the values if every one may be set now, else set none and fail."""
+        why = self._bad_set(kind, vrs)
+        if why is None:
+            try:
+                apply(vrs, values)
+                return
+            except Exception as exc:  # any: an exception out of here would crash the master (pythonfmu)
+                why = str(exc)
+        self._fail(f"{call} refused: {why}")
+
+    def _bad_set(self, kind: type, vrs: list[int]) -> str | None:
+        """Why the variables ``vrs`` of type ``kind`` cannot be set now (``None``: they can)."""
+        if self._failed is not None:
+            return f"the FMU is in the error state since: {self._failed} (fmi2Reset or fmi2FreeInstance it)"
+        if self._state == _TERMINATED:
+            return "called in the terminated state"
+        for vr in vrs:
+            var = self.vars.get(vr)
+            if var is None or not isinstance(var, kind):
+                return _no_such(vr, var, kind)
+            value = f"{var.name} (value reference {vr}) keeps {var.getter()!r}"
+            if var.causality == Fmi2Causality.output:
+                return f"{value}: an output, set by the FMU only"
+            if var.causality == Fmi2Causality.parameter and self._state == _STEP:
+                return f"{value}: a fixed parameter, set before fmi2ExitInitializationMode only"
+        return None
+
+    def _get(self, call: str, kind: type, vrs: list[int], missing: Any, read: Any) -> list[Any]:
+        """The values (``missing`` for each of a refused call, which fails)."""
+        bad = [_no_such(vr, self.vars.get(vr), kind) for vr in vrs if not isinstance(self.vars.get(vr), kind)]
+        if not bad:
+            try:
+                return read(vrs)
+            except Exception as exc:  # any: an exception out of here would crash the master (pythonfmu)
+                bad = [str(exc)]
+        self._fail(f"{call} refused: {bad[0]}")
+        return [missing] * len(vrs)
 
     # -- the instrument -------------------------------------------------
     def _params_as_set(self) -> HorizonParams:
