@@ -503,3 +503,311 @@ def test_a_failed_build_leaves_nothing(tmp_path, monkeypatch):
     with pytest.raises(HorizonError, match=r"pip install 'horizon_plugin\[fmu\]'"):
         export_fmu(tmp_path / "gyro_horizon.fmu")
     assert list(tmp_path.iterdir()) == []
+
+
+# -- hostile calls: FMI 2.0's state machine, causality and timing --------------------------------
+#: pythonfmu 0.7.0's library returns fmi2Discard for a refused step and fmi2OK for any other call
+#: that returns (it has no fmi2Error): a refusal is an fmi2Error log message, and an illegal call
+#: other than a step puts the FMU in FMI's error state, where every later step is refused.
+DISCARD = 2
+LEVEL = FdmSample(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, (0.0, 0.0, -9.8), 83.0, 2000.0, 0.0, 0.0, 1.0)
+SIDE = LEVEL._replace(specific_force_body_m_s2=(0.0, 2.0, -9.8))
+#: The longest step of the paper's instrument: 0.1 over eps = 1/12 s^-1.
+MAX_STEP_S = 0.1 / (1.0 / 12.0)
+
+
+def _errors(capsys) -> str:
+    """The FMU's fmi2Error messages logged since the last call (fmpy prints them)."""
+    return "\n".join(line for line in capsys.readouterr().out.splitlines() if "[ERROR]" in line)
+
+
+def _refused_step(m: Master, t_s: float, h_s: float) -> None:
+    with pytest.raises(FMICallException) as exc:
+        m.fmu.doStep(currentCommunicationPoint=t_s, communicationStepSize=h_s)
+    assert exc.value.status == DISCARD
+
+
+def _raw(fmu_path: Path, unzip: Path) -> tuple[FMU2Slave, dict[str, int]]:
+    """The FMU instantiated (logging on), nothing else called."""
+    md = read_model_description(str(fmu_path))
+    if not unzip.exists():
+        extract(str(fmu_path), unzipdir=str(unzip))
+    fmu = FMU2Slave(
+        guid=md.guid, unzipDirectory=str(unzip), modelIdentifier="gyro_horizon", instanceName="horizon"
+    )
+    fmu.instantiate(loggingOn=True)
+    return fmu, {v.name: v.valueReference for v in md.modelVariables}
+
+
+@pytest.mark.parametrize("h_s", [1e6, 60.0, 1.3, 0.0, -0.01, math.inf])
+def test_a_step_out_of_bounds_is_refused_and_can_be_retried_shorter(fmu_path, tmp_path, capsys, h_s):
+    # h = 1e6 s gave a 1.53 rad tilt, h = 60 s flipped the roll error's sign (eps h = 5: RK4's
+    # decay factor 13.7 instead of exp(-5)); the bound is 0.1 / eps (1.2 s here)
+    m = Master(fmu_path, tmp_path / "unzip")
+    m.start(SIDE)
+    before = m.outputs()
+    capsys.readouterr()
+    _refused_step(m, 0.0, h_s)
+    out = _errors(capsys)
+    assert "step at t = 0.0 s refused: " in out
+    if math.isfinite(h_s):
+        assert f"a step of {h_s!r} s: expected > 0 s and at most {MAX_STEP_S!r} s" in out
+    else:
+        assert "expected finite times" in out
+    assert m.outputs() == before
+    assert m.step(0.0, MAX_STEP_S, SIDE) != before  # the longest step is taken
+    m.close()
+
+
+def test_steps_at_the_bound_stay_close_to_the_fine_steps(fmu_path, tmp_path):
+    # 50 steps of 1.2 s against 7,200 of 1/120 s on a held 2 m/s^2 side force (through the
+    # saturated erection and into the linear decay): the same tilt to 1e-7 rad
+    coarse, fine = Master(fmu_path, tmp_path / "unzip"), Master(fmu_path, tmp_path / "unzip")
+    coarse.start(SIDE), fine.start(SIDE)
+    for k in range(50):
+        a = coarse.step(k * MAX_STEP_S, MAX_STEP_S, SIDE)
+    for k in range(7200):
+        b = fine.step(k / 120.0, 1.0 / 120.0, SIDE)
+    coarse.close(), fine.close()
+    tilt = REAL_OUTPUTS.index("tilt_rad")
+    assert 0.05 < b[tilt] < 0.25
+    assert abs(a[tilt] - b[tilt]) < 1e-7, (a[tilt], b[tilt])
+
+
+@pytest.mark.parametrize(
+    ("parameters", "max_s"),
+    [({"eps_per_s": 0.2}, 0.5), ({"eps_per_s": 0.01}, MAX_STEP_S), ({"rotor_model": True}, MAX_STEP_S / 2)],
+)
+def test_the_step_bound_follows_the_erection_constant(fmu_path, tmp_path, capsys, parameters, max_s):
+    m = Master(fmu_path, tmp_path / "unzip", parameters)
+    m.start(LEVEL)
+    capsys.readouterr()
+    _refused_step(m, 0.0, max_s * 1.001)
+    assert f"at most {max_s!r} s" in _errors(capsys)
+    m.step(0.0, max_s, LEVEL)
+    m.close()
+
+
+@pytest.mark.parametrize(
+    ("t_s", "h_s", "words"),
+    [
+        (math.nan, 0.01, "communication point nan s"),
+        (0.0, math.nan, "step nan s"),
+        (0.5, 0.01, "the instrument is at t = 0.0 s"),
+        (-0.01, 0.01, "the instrument is at t = 0.0 s"),
+    ],
+)
+def test_a_communication_point_that_is_nan_or_not_the_last_end_is_refused(
+    fmu_path, tmp_path, capsys, t_s, h_s, words
+):
+    # canGetAndSetFMUstate is false: each step must start where the last one ended (to 1e-9 relative)
+    m = Master(fmu_path, tmp_path / "unzip")
+    m.start(SIDE)
+    capsys.readouterr()
+    _refused_step(m, t_s, h_s)
+    assert words in _errors(capsys)
+    for k in range(3):  # and every later time is judged against the instrument's own
+        m.step(k * 0.01, 0.01, SIDE)
+    _refused_step(m, math.nan, 0.01)
+    m.close()
+
+
+def test_a_nan_start_time_puts_the_fmu_in_the_error_state(fmu_path, tmp_path, capsys):
+    fmu, _ = _raw(fmu_path, tmp_path / "unzip")
+    fmu.setupExperiment(startTime=math.nan)  # fmi2OK: pythonfmu has no other status for it
+    assert "fmi2SetupExperiment refused: start time nan s, expected a finite time" in _errors(capsys)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    with pytest.raises(FMICallException) as exc:
+        fmu.doStep(currentCommunicationPoint=math.nan, communicationStepSize=0.01)
+    assert exc.value.status == DISCARD
+    out = _errors(capsys)
+    assert out.count("the FMU is in the error state since: fmi2SetupExperiment refused: start time nan") == 3
+    fmu.freeInstance()
+
+
+def test_a_step_past_the_stop_time_is_refused(fmu_path, tmp_path, capsys):
+    fmu, _ = _raw(fmu_path, tmp_path / "unzip")
+    fmu.setupExperiment(startTime=1.0, stopTime=1.02)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    fmu.doStep(currentCommunicationPoint=1.0, communicationStepSize=0.01)
+    fmu.doStep(currentCommunicationPoint=1.01, communicationStepSize=0.01)
+    with pytest.raises(FMICallException) as exc:
+        fmu.doStep(currentCommunicationPoint=1.02, communicationStepSize=0.01)
+    assert exc.value.status == DISCARD
+    assert "a step to t = 1.03 s, past the stop time 1.02 s" in _errors(capsys)
+    fmu.terminate()
+    fmu.freeInstance()
+
+
+@pytest.mark.parametrize("when", ["instantiated", "initialization", "terminated"])
+def test_a_step_out_of_step_mode_is_refused(fmu_path, tmp_path, capsys, when):
+    fmu, vr = _raw(fmu_path, tmp_path / "unzip")
+    state = {"instantiated": "instantiated", "initialization": "initialization mode"}.get(when, when)
+    if when != "instantiated":
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+    if when == "terminated":
+        fmu.exitInitializationMode()
+        fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.01)
+        fmu.terminate()
+    tilt = fmu.getReal([vr["tilt_rad"]])
+    capsys.readouterr()
+    with pytest.raises(FMICallException) as exc:
+        fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.01)
+    assert exc.value.status == DISCARD
+    assert f"fmi2DoStep refused: called in the {state} state, allowed in step mode only" in _errors(capsys)
+    assert fmu.getReal([vr["tilt_rad"]]) == tilt  # nothing stepped
+    fmu.freeInstance()
+
+
+@pytest.mark.parametrize(
+    ("calls", "words"),
+    [
+        (
+            ["enterInitializationMode"],
+            "fmi2EnterInitializationMode refused: fmi2SetupExperiment was not called",
+        ),
+        (["exitInitializationMode"], "fmi2ExitInitializationMode refused: called in the instantiated state"),
+        (
+            ["setupExperiment", "enterInitializationMode", "setupExperiment"],
+            "fmi2SetupExperiment refused: called in the initialization mode state",
+        ),
+        (
+            ["setupExperiment", "enterInitializationMode", "enterInitializationMode"],
+            "fmi2EnterInitializationMode refused: called in the initialization mode state",
+        ),
+        (
+            [
+                "setupExperiment",
+                "enterInitializationMode",
+                "exitInitializationMode",
+                "exitInitializationMode",
+            ],
+            "fmi2ExitInitializationMode refused: called in the step mode state",
+        ),
+        (
+            ["setupExperiment", "enterInitializationMode", "terminate"],
+            "fmi2Terminate refused: called in the initialization mode state",
+        ),
+        (
+            [
+                "setupExperiment",
+                "enterInitializationMode",
+                "exitInitializationMode",
+                "terminate",
+                "terminate",
+            ],
+            "fmi2Terminate refused: called in the terminated state",
+        ),
+    ],
+)
+def test_calls_out_of_their_state_are_refused(fmu_path, tmp_path, capsys, calls, words):
+    fmu, _ = _raw(fmu_path, tmp_path / "unzip")
+    for call in calls:
+        getattr(fmu, call)()
+    assert words in _errors(capsys)
+    fmu.freeInstance()
+
+
+@pytest.mark.parametrize(
+    ("kind", "name", "value", "words"),
+    [
+        (
+            "Real",
+            "roll_error_rad",
+            -5.0,
+            "roll_error_rad (value reference {vr}) keeps {kept!r}: an output, set by the FMU only",
+        ),
+        (
+            "Real",
+            "eps_per_s",
+            -5.0,
+            "eps_per_s (value reference {vr}) keeps {kept!r}: a fixed parameter, set before fmi2ExitInitializationMode only",
+        ),
+        (
+            "Boolean",
+            "rotor_model",
+            True,
+            "rotor_model (value reference {vr}) keeps {kept!r}: a fixed parameter",
+        ),
+        ("Boolean", "tumbled", True, "tumbled (value reference {vr}) keeps {kept!r}: an output"),
+        ("Integer", "regime", 3, "regime (value reference {vr}) keeps {kept!r}: an output"),
+        ("Real", "rotor_model", 1.0, "rotor_model (value reference {vr}) is not a Real"),
+        ("Real", 999, 1.0, "no variable has value reference 999"),
+    ],
+)
+def test_a_variable_set_against_its_causality_is_refused(
+    fmu_path, tmp_path, capsys, kind, name, value, words
+):
+    # e.g. eps_per_s set to -5 after the initialization: fmi2GetReal reported -5 while the
+    # instrument used 1/12; now the value is kept, the error logged and the next step refused
+    m = Master(fmu_path, tmp_path / "unzip")
+    m.start(SIDE)
+    m.step(0.0, 0.01, SIDE)
+    vr = m.vr.get(name, name)
+    get = getattr(m.fmu, f"get{kind}")
+    kept = get([vr])[0] if name in m.vr and m.md.modelVariables[vr].type == kind else None
+    kept = bool(kept) if kind == "Boolean" else kept  # fmpy gives a Boolean as 0 or 1
+    capsys.readouterr()
+    getattr(m.fmu, f"set{kind}")([vr], [value])  # fmi2OK: pythonfmu has no other status for it
+    first = _errors(capsys)
+    assert f"fmi2Set{kind} refused: " + words.format(vr=vr, kept=kept) in first
+    if name in m.vr and m.md.modelVariables[vr].type == kind:
+        assert get([vr])[0] == kept
+    _refused_step(m, 0.01, 0.01)
+    assert "the FMU is in the error state since: " + first.split("] ", 1)[1] in _errors(capsys)
+    m.close()
+
+
+def test_outputs_are_refused_in_initialization_mode_and_a_set_is_all_or_nothing(fmu_path, tmp_path, capsys):
+    m = Master(fmu_path, tmp_path / "unzip")
+    m.fmu.setReal([m.vr["roll_rad"], m.vr["tilt_rad"]], [0.3, 1.0])
+    assert "fmi2SetReal refused: tilt_rad (value reference" in _errors(capsys)
+    assert m.fmu.getReal([m.vr["roll_rad"], m.vr["tilt_rad"]]) == [0.0, 0.0]  # neither was set
+    m.fmu.exitInitializationMode()
+    assert "fmi2ExitInitializationMode refused: the FMU is in the error state" in _errors(capsys)
+    m.fmu.freeInstance()
+
+
+def test_a_bad_get_and_saved_states_are_refused(fmu_path, tmp_path, capsys):
+    m = Master(fmu_path, tmp_path / "unzip")
+    m.start(LEVEL)
+    assert math.isnan(m.fmu.getReal([999])[0])
+    assert "fmi2GetReal refused: no variable has value reference 999" in _errors(capsys)
+    m.fmu.reset()  # a new instance: out of the error state
+    m.fmu.setupExperiment(startTime=0.0)
+    m.fmu.enterInitializationMode()
+    m.fmu.exitInitializationMode()
+    m.fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.01)
+    state = m.fmu.getFMUstate()  # offered by pythonfmu's library though the FMU declares none
+    assert "fmi2GetFMUstate refused: the FMU cannot save its state (canGetAndSetFMUstate false)" in _errors(
+        capsys
+    )
+    m.fmu.freeFMUstate(state)
+    _refused_step(m, 0.01, 0.01)
+    m.close()
+
+
+@pytest.mark.xfail(strict=True, reason="pythonfmu 0.7.0's fmi2FreeInstance deletes the instance it is given")
+def test_a_second_free_instance_is_harmless(fmu_path, tmp_path):
+    # the second call frees the C++ instance again before any Python runs (glibc aborts: "double
+    # free or corruption"); nothing in the slave can see it, so the master must not make it
+    script = tmp_path / "free_twice.py"
+    script.write_text(
+        "import sys\n"
+        "from fmpy import extract, read_model_description\n"
+        "from fmpy.fmi2 import FMU2Slave\n"
+        "md = read_model_description(sys.argv[1])\n"
+        "fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(sys.argv[1]), modelIdentifier='gyro_horizon')\n"
+        "fmu.instantiate()\n"
+        "fmu.freeInstance()\n"
+        "print('freed once', flush=True)\n"
+        "fmu.fmi2FreeInstance(fmu.component)\n"
+    )
+    p = subprocess.run(
+        [sys.executable, str(script), str(fmu_path)], capture_output=True, text=True, timeout=120
+    )
+    assert "freed once" in p.stdout, p.stderr
+    assert p.returncode == 0, p.stderr
