@@ -283,7 +283,8 @@ def flight_record(name: str, res: Any) -> dict[str, Any]:
         "sentence": kind.sentence() if kind else None,
         "settle": res.settle.to_dict() if res.settle else None,
         "figures": res.figures.to_dict() if res.figures else None,
-        "warnings": res.warnings,
+        "warnings": list(res.settle.warnings) if res.settle else [],
+        "notes": list(res.notes),
     }
 
 

@@ -342,3 +342,17 @@ def test_study_and_sweep_fly_the_projects_turn_at_another_speed_and_altitude(tmp
     assert heights == pytest.approx([1200.0, 2500.0], abs=2)
     speeds = [float(read_log(r["log"]).topic("/fdm")["tas_m_s"][0]) * 3.6 for r in rows]
     assert speeds == pytest.approx([260.0, 260.0], abs=0.5)
+
+
+def test_native_on_a_script_that_trims_in_flight_says_what_that_does(user_root):
+    # JSBSim runs the exported system inside the iterations of a trim a script's event asks for
+    # (the stock c1722.xml trims at 0.5 s): the native run says so; the Python instrument's does not
+    script = str(user_root / "scripts" / "c1722.xml")
+    native = json.loads(
+        horizon("run", script, "--root", str(user_root), "--native", "--json", "--duration-s", "2").stdout
+    )
+    python = json.loads(
+        horizon("run", script, "--root", str(user_root), "--json", "--duration-s", "2").stdout
+    )
+    assert any("inside the trim's iterations" in w for w in native["warnings"])
+    assert not any("trim" in w for w in python["warnings"])

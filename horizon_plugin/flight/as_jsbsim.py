@@ -48,6 +48,20 @@ def load_script(cosim: Any, fdm: Any, script: Path, console: Any) -> None:
     cosim.outputs = confine_outputs(fdm)
 
 
+def trims_in_flight(script: Path) -> bool:
+    """Whether a script trims in one of its events (``simulation/do_simple_trim``).
+
+    Returns
+    -------
+    bool
+        True if an event sets the property.
+    """
+    import xml.etree.ElementTree as ET
+
+    root = ET.parse(script).getroot()
+    return any(el.get("name", "") == "simulation/do_simple_trim" for el in root.iter("set"))
+
+
 def load_as_jsbsim(cosim: Any) -> None:
     """Load ``cosim``'s script as JSBSim's own runner does: the script, its initial condition, the trim
     its initialization file asks for, and nothing of the project's (no trim of its own, no
@@ -70,6 +84,12 @@ def load_as_jsbsim(cosim: Any) -> None:
     with captured_output(not cosim.verbose) as console:
         fdm = cosim.new_fdm(console)
         load_script(cosim, fdm, script, console)
+        if cosim.native and trims_in_flight(cosim.scenario.path):
+            cosim.notes.append(
+                "--native: the script trims in one of its events, and JSBSim runs the exported system "
+                "inside the trim's iterations too: its indication after the trim carries them (the "
+                "Python instrument steps on flown frames only)"
+            )
         if cosim.speed_kmh is not None:
             P.set_si(fdm, P.IC_VT, cosim.speed_kmh / 3.6)
         if cosim.altitude_m is not None:

@@ -141,6 +141,8 @@ class Cosim:
         self.fdm: Any = None
         #: the ``<output>`` files JSBSim writes into the work folder (a script flown as JSBSim flies it)
         self.outputs: list[str] = []
+        #: what the run must tell its user (``CosimResult.notes``)
+        self.notes: list[str] = []
         self.trim: TrimResult | None = None
         self.autopilot = False
         #: how the instrument's parameters were resolved from the aircraft (``flight.run``), if they were
@@ -443,6 +445,7 @@ class Cosim:
             kind,
             settle,
             figures,
+            tuple(self.notes),
         )
 
     def stated_roll_in_s(self) -> float | None:

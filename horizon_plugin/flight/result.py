@@ -35,10 +35,13 @@ class CosimResult:
     #: the whole flight's largest errors and tilt, and when
     figures: FlightFigures | None = None
 
+    #: what the run itself must tell its user (before the settle check's), one line each
+    notes: tuple[str, ...] = ()
+
     @property
     def warnings(self) -> list[str]:
-        """What the run found that a user must know (a settle that did not hold), one line each."""
-        return list(self.settle.warnings) if self.settle is not None else []
+        """What a user must know of the run (its notes, a settle that did not hold), one line each."""
+        return [*self.notes, *(self.settle.warnings if self.settle is not None else [])]
 
     def to_dict(self) -> dict[str, Any]:
         """The result as a JSON-ready dict: the log, the summary, the scenario, the status, the trim,
