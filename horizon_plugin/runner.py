@@ -209,6 +209,7 @@ class Collector:
         self._out: list[HorizonOutput] = []
         self._blocks: list[np.ndarray] = []
         self._rows: np.ndarray | None = None
+        self._flight: np.ndarray | None = None
 
     def write_step(self, step: int, fdm: FdmSample, out: HorizonOutput) -> None:
         """Keep the step's time, roll and tilt (and, with ``keep_all``, the sample and output).
@@ -224,7 +225,7 @@ class Collector:
         """
         if self._blocks:
             raise ValueError("a collector takes steps or blocks of rows, not both")
-        self._rows = None
+        self._rows = self._flight = None
         f = fdm.specific_force_body_m_s2
         self._steps.append(
             (
@@ -253,15 +254,19 @@ class Collector:
         """
         if self._steps:
             raise ValueError("a collector takes steps or blocks of rows, not both")
-        self._rows = None
+        self._rows = self._flight = None
         self._blocks.append(np.array(rows if self.keep_all else rows[:, FLIGHT_COLUMNS]))
 
     def flight(self) -> np.ndarray:
         """The kept steps' :data:`FLIGHT_COLUMN_NAMES` columns, ``(n, len(FLIGHT_COLUMNS))``."""
-        if not self._blocks:
-            return np.array(self._steps, dtype=float).reshape(-1, len(FLIGHT_COLUMNS))
-        b = np.concatenate(self._blocks)
-        return b[:, FLIGHT_COLUMNS] if self.keep_all else b
+        if self._flight is None:  # built once until the next step (a long flight's columns are large)
+            if not self._blocks:
+                self._flight = np.array(self._steps, dtype=float).reshape(-1, len(FLIGHT_COLUMNS))
+            else:
+                b = np.concatenate(self._blocks)
+                self._blocks = [b]  # one copy of the steps kept, not two
+                self._flight = b[:, FLIGHT_COLUMNS] if self.keep_all else b
+        return self._flight
 
     def flight_columns(self, terrain_m: float = math.nan) -> FlightColumns:
         """The kept steps as the columns a flight is analysed on (:mod:`~horizon_plugin.manoeuvres`).
