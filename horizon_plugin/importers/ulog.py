@@ -16,9 +16,9 @@ quaternion ``(w, x, y, z)`` rotating FRD into NED, the accelerometer measuring t
 * ``vehicle_local_position``, where present: the speed ``|(vx, vy, vz)|`` and the altitude
   ``ref_alt - z`` (rows with a NaN there are dropped and counted: they are not instrument inputs).
 
-The ULog framing is walked first (every message's 3-byte header and length, from the 16-byte file
-header on): a file that ends inside a message is truncated and refused, since ``pyulog`` stops
-silently at the cut.
+The ULog framing is walked first, streamed (:mod:`.ulog_framing`): a truncated or corrupt file, a
+format that nests itself, or more samples than the step bound allows, is refused before ``pyulog``
+reads it (it stops silently at a cut).
 """
 
 from __future__ import annotations
@@ -33,12 +33,11 @@ import numpy as np
 
 from ..errors import UserInputError
 from .attitude import unit_quaternions
-from .common import Dropout, RecordedFlight, Stream
+from .common import Dropout, RecordedFlight, Stream, max_samples, ns_from_us
+from .ulog_framing import ULOG_MAGIC, check_framing
 
 __all__ = ["PX4_IMU_CHOICES", "ULOG_MAGIC", "check_framing", "read_ulog"]
 
-#: The first seven bytes of every ULog file.
-ULOG_MAGIC = b"ULog\x01\x12\x35"
 #: ``--px4-imu``: where the body rates and the specific force come from.
 PX4_IMU_CHOICES = ("auto", "sensor_combined", "vehicle")
 #: PX4's ``RELATIVE_TIMESTAMP_INVALID`` (sensor_combined.accelerometer_timestamp_relative).
@@ -50,7 +49,6 @@ _TOPICS = (
     "vehicle_attitude",
     "vehicle_local_position",
 )
-_HEADER = struct.Struct("<HB")
 _FRAMES = {
     "body": "FRD (PX4), as the project's",
     "earth": "NED (PX4), as the project's",
@@ -60,45 +58,6 @@ _FRAMES = {
 }
 
 
-def check_framing(path: Path, data: bytes) -> int:
-    """Walk a ULog's messages by their headers; refuse a file that ends inside one.
-
-    Parameters
-    ----------
-    path
-        The file (for the message).
-    data
-        Its bytes.
-
-    Returns
-    -------
-    int
-        The number of messages.
-
-    Raises
-    ------
-    UserInputError
-        The header is not ULog's, or the file ends inside a message (truncated).
-    """
-    if len(data) < 16 or data[:7] != ULOG_MAGIC:
-        raise UserInputError(f"{path}: not a ULog file (expected the 16-byte ULog header)")
-    pos, n, size = 16, 0, len(data)
-    while pos < size:
-        if pos + 3 > size:
-            break
-        msg_size, _ = _HEADER.unpack_from(data, pos)
-        if pos + 3 + msg_size > size:
-            break
-        pos += 3 + msg_size
-        n += 1
-    if pos != size:
-        raise UserInputError(
-            f"{path}: truncated ULog: the file ends inside message {n + 1} (at byte {pos} of {size}), "
-            "expected whole messages to the end"
-        )
-    return n
-
-
 def _dataset(ulog: Any, name: str) -> dict[str, np.ndarray] | None:
     for d in ulog.data_list:
         if d.name == name and d.multi_id == 0:
@@ -106,9 +65,9 @@ def _dataset(ulog: Any, name: str) -> dict[str, np.ndarray] | None:
     return None
 
 
-def _times_ns(d: dict[str, np.ndarray]) -> tuple[np.ndarray, str]:
+def _times_ns(path: Path, topic: str, d: dict[str, np.ndarray]) -> tuple[np.ndarray, str]:
     key = "timestamp_sample" if "timestamp_sample" in d else "timestamp"
-    return d[key].astype(np.int64) * 1000, key
+    return ns_from_us(path, f"{topic}.{key}", d[key]), key
 
 
 def _vector(d: dict[str, np.ndarray], name: str, n: int = 3) -> np.ndarray:
@@ -125,7 +84,7 @@ def _rate_hz(t_ns: np.ndarray) -> float:
     return 1e9 / float(np.median(np.diff(t_ns))) if len(t_ns) > 1 else 0.0
 
 
-def read_ulog(path: Path, px4_imu: str = "auto") -> RecordedFlight:
+def read_ulog(path: Path, px4_imu: str = "auto", max_steps: int | None = None) -> RecordedFlight:
     """A PX4 ULog's IMU, attitude and (where logged) speed and altitude, in the project's axes.
 
     Parameters
@@ -134,6 +93,9 @@ def read_ulog(path: Path, px4_imu: str = "auto") -> RecordedFlight:
         The ``.ulg`` file.
     px4_imu
         ``auto``, ``sensor_combined`` or ``vehicle`` (see the module's docstring).
+    max_steps
+        The step bound (``--max-steps``; ``None``: the default): each topic read may hold
+        :data:`~.common.SAMPLES_PER_STEP` samples per step, counted before ``pyulog`` reads them.
 
     Returns
     -------
@@ -150,13 +112,15 @@ def read_ulog(path: Path, px4_imu: str = "auto") -> RecordedFlight:
 
     if px4_imu not in PX4_IMU_CHOICES:
         raise UserInputError(f"--px4-imu {px4_imu!r}: expected one of {', '.join(PX4_IMU_CHOICES)}")
-    check_framing(path, path.read_bytes())
+    check_framing(path, _TOPICS, max_samples(max_steps))
     chatter = io.StringIO()  # pyulog prints its warnings: keep stdout for --json
     try:
         with contextlib.redirect_stdout(chatter):
             ulog = ULog(str(path), list(_TOPICS), disable_str_exceptions=True)
-    except (ULogException, ValueError, KeyError, IndexError, struct.error) as exc:
-        raise UserInputError(f"{path}: not a readable ULog ({exc}), expected a PX4 log") from None
+    except (ULogException, ValueError, KeyError, IndexError, struct.error, RecursionError) as exc:
+        raise UserInputError(
+            f"{path}: not a readable ULog ({type(exc).__name__}: {exc}), expected a PX4 log"
+        ) from None
     if ulog.file_corruption:
         said = chatter.getvalue().strip().splitlines()
         raise UserInputError(
@@ -176,7 +140,7 @@ def read_ulog(path: Path, px4_imu: str = "auto") -> RecordedFlight:
     sc_rate = 0.0
     if sc is not None:
         _fields(path, "sensor_combined", sc, ("timestamp", "gyro_rad[0]", "accelerometer_m_s2[0]"))
-        t = sc["timestamp"].astype(np.int64) * 1000
+        t = ns_from_us(path, "sensor_combined.timestamp", sc["timestamp"])
         sc_rate = _rate_hz(t)
         gyro = Stream("sensor_combined.gyro_rad", t, _vector(sc, "gyro_rad"))
         rel = sc.get("accelerometer_timestamp_relative")
@@ -193,7 +157,7 @@ def read_ulog(path: Path, px4_imu: str = "auto") -> RecordedFlight:
                 raise UserInputError(f"{path}: --px4-imu vehicle: no {name} topic in this log")
             continue
         _fields(path, name, d, ("timestamp", "xyz[0]"))
-        t, _ = _times_ns(d)
+        t, _ = _times_ns(path, name, d)
         wanted = px4_imu == "vehicle" or (px4_imu == "auto" and (sc is None or _rate_hz(t) >= 0.9 * sc_rate))
         if wanted:
             s = Stream(f"{name}.xyz", t, _vector(d, "xyz"))
@@ -212,7 +176,7 @@ def read_ulog(path: Path, px4_imu: str = "auto") -> RecordedFlight:
     if att is None:
         raise UserInputError(f"{path}: no attitude: expected a vehicle_attitude topic (q[0..3])")
     _fields(path, "vehicle_attitude", att, ("timestamp", "q[0]", "q[1]", "q[2]", "q[3]"))
-    t_att, _ = _times_ns(att)
+    t_att, _ = _times_ns(path, "vehicle_attitude", att)
     q_raw = _vector(att, "q", 4)
     q, norm = unit_quaternions(q_raw)
     finite = np.isfinite(q_raw).all(axis=1)
@@ -227,7 +191,7 @@ def read_ulog(path: Path, px4_imu: str = "auto") -> RecordedFlight:
     speed = altitude = None
     lp = _dataset(ulog, "vehicle_local_position")
     if lp is not None and all(k in lp for k in ("vx", "vy", "vz", "z")):
-        t_lp, _ = _times_ns(lp)
+        t_lp, _ = _times_ns(path, "vehicle_local_position", lp)
         v = np.column_stack([lp[k].astype(np.float64) for k in ("vx", "vy", "vz")])
         ok = np.isfinite(v).all(axis=1) & (np.diff(t_lp, prepend=t_lp[0] - 1) > 0)
         if ok.sum() >= 2:
