@@ -16,12 +16,18 @@ PoseWithCovarianceStamped or Odometry topic of the file (channel order). An Odom
 gives the speed ``|twist.linear|`` and the altitude ``pose.position.z``; a pose topic the altitude.
 Times are the messages' ``header.stamp``; where any used message has a zero stamp, every topic's
 MCAP ``log_time`` (the recorder's) instead.
+
+The file is read once, as a stream (:mod:`.mcap_stream`: bounded, every CRC checked); each message
+of an Imu, pose or odometry topic is decoded as it comes and only its numbers are kept, at most
+:data:`~.common.SAMPLES_PER_STEP` per step of the step bound per topic. A schema ``mcap_ros2``
+cannot parse, or whose messages lack a field read here or hold a non-number there, is refused.
 """
 
 from __future__ import annotations
 
-import struct
-from dataclasses import dataclass
+from array import array
+from collections.abc import Callable
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -29,12 +35,11 @@ import numpy as np
 
 from ..errors import UserInputError
 from .attitude import enu_flu_to_ned_frd, flu_to_frd, unit_quaternions
-from .common import RecordedFlight, Stream
+from .common import MAX_TIME_NS, RecordedFlight, Stream, max_samples
+from .mcap_stream import MCAP_MAGIC, data_records
 
 __all__ = ["ATTITUDE_TYPES", "IMU_TYPE", "MCAP_MAGIC", "read_mcap"]
 
-#: The first eight bytes of every MCAP file.
-MCAP_MAGIC = b"\x89MCAP0\r\n"
 IMU_TYPE = "sensor_msgs/msg/Imu"
 #: Message types an attitude is taken from, in the order they are looked for.
 ATTITUDE_TYPES = (
@@ -43,6 +48,33 @@ ATTITUDE_TYPES = (
     "geometry_msgs/msg/PoseWithCovarianceStamped",
     "nav_msgs/msg/Odometry",
 )
+#: The numbers read from each type, by field (the orientation as w, x, y, z).
+_FIELDS = {
+    IMU_TYPE: (
+        "orientation.w",
+        "orientation.x",
+        "orientation.y",
+        "orientation.z",
+        "orientation_covariance[0]",
+        "angular_velocity.x",
+        "angular_velocity.y",
+        "angular_velocity.z",
+        "linear_acceleration.x",
+        "linear_acceleration.y",
+        "linear_acceleration.z",
+    ),
+    "geometry_msgs/msg/PoseStamped": (*(f"pose.orientation.{c}" for c in "wxyz"), "pose.position.z"),
+    "geometry_msgs/msg/PoseWithCovarianceStamped": (
+        *(f"pose.pose.orientation.{c}" for c in "wxyz"),
+        "pose.pose.position.z",
+    ),
+    "nav_msgs/msg/Odometry": (
+        *(f"pose.pose.orientation.{c}" for c in "wxyz"),
+        "pose.pose.position.z",
+        *(f"twist.twist.linear.{c}" for c in "xyz"),
+    ),
+}
+_STAMP = ("header.stamp.sec", "header.stamp.nanosec")
 _FRAMES = {
     "body": "FLU (REP-103 base_link), converted to FRD: (x, y, z) -> (x, -y, -z)",
     "earth": "ENU (REP-103), converted to NED",
@@ -61,6 +93,24 @@ class _Channel:
     topic: str
     type: str
     encoding: str
+    schema_id: int = 0
+
+
+@dataclass
+class _Rows:
+    """One topic's messages as numbers: stamps and log times (ns), and the fields of its type."""
+
+    type: str
+    stamp_ns: array = field(default_factory=lambda: array("q"))
+    log_ns: array = field(default_factory=lambda: array("q"))
+    values: array = field(default_factory=lambda: array("d"))
+
+    def __len__(self) -> int:
+        return len(self.stamp_ns)
+
+    def table(self) -> np.ndarray:
+        """The fields, one row per message (columns in the order of ``_FIELDS``)."""
+        return np.frombuffer(self.values, dtype=np.float64).reshape(len(self), len(_FIELDS[self.type]))
 
 
 def _norm_type(name: str) -> str:
@@ -69,27 +119,125 @@ def _norm_type(name: str) -> str:
     return f"{parts[0]}/msg/{parts[1]}" if len(parts) == 2 else name
 
 
-def _channels(path: Path, reader: Any) -> list[_Channel]:
-    summary = reader.get_summary()
-    if summary is not None and summary.channels:
-        schemas = summary.schemas
-        chans = summary.channels.values()
-        return [
-            _Channel(
-                c.id,
-                c.topic,
-                _norm_type(schemas[c.schema_id].name) if c.schema_id in schemas else "",
-                c.message_encoding,
+def _getter(name: str) -> Callable[[Any], Any]:
+    """A function reading a dotted field (``a.b[0]``) of a decoded message."""
+    parts = []
+    for p in name.split("."):
+        attr, _, idx = p.partition("[")
+        parts.append((attr, int(idx[:-1]) if idx else None))
+
+    def get(m: Any) -> Any:
+        for attr, i in parts:
+            m = getattr(m, attr)
+            if i is not None:
+                m = m[i]
+        return m
+
+    return get
+
+
+def _check_fields(path: Path, topic: str, type_: str, m: Any) -> None:
+    """Refuse a decoded message that lacks a field read here or holds something else than a number there."""
+    for name in (*_STAMP, *_FIELDS[type_]):
+        try:
+            v = _getter(name)(m)
+        except (AttributeError, IndexError, TypeError, KeyError):
+            raise UserInputError(
+                f"{path}: {topic} ({type_}) has no field {name}, expected the standard {type_} definition"
+            ) from None
+        integer = name in _STAMP
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or (integer and not isinstance(v, int)):
+            raise UserInputError(
+                f"{path}: {topic} ({type_}) field {name} is {type(v).__name__} {v!r:.40}, expected "
+                f"{'an integer' if integer else 'a number'} (the standard {type_} definition)"
             )
-            for c in sorted(chans, key=lambda c: c.id)
-        ]
-    seen: dict[int, _Channel] = {}
-    for schema, channel, _ in reader.iter_messages(log_time_order=False):
-        if channel.id not in seen:
-            seen[channel.id] = _Channel(
-                channel.id, channel.topic, _norm_type(schema.name) if schema else "", channel.message_encoding
+
+
+class _Topics:
+    """The numbers of the Imu, pose and odometry topics, decoded message by message."""
+
+    def __init__(self, path: Path, wanted: set[str] | None, limit: int) -> None:
+        from mcap_ros2.decoder import DecoderFactory
+
+        self.path, self.wanted, self.limit = path, wanted, limit
+        self.schemas: dict[int, Any] = {}
+        self.channels: dict[int, _Channel] = {}
+        self.rows: dict[str, _Rows] = {}
+        self._factory = DecoderFactory()
+        self._decoders: dict[int, tuple[Callable[[bytes], Any], list[Callable[[Any], Any]]]] = {}
+
+    def add(self, rec: Any) -> None:
+        """Take one record of the data section (a schema, a channel or a message)."""
+        from mcap.records import Channel, Schema
+
+        if isinstance(rec, Schema):
+            self.schemas[rec.id] = rec
+            return
+        if isinstance(rec, Channel):
+            schema = self.schemas.get(rec.schema_id)
+            self.channels[rec.id] = _Channel(
+                rec.id,
+                rec.topic,
+                _norm_type(schema.name) if schema else "",
+                rec.message_encoding,
+                rec.schema_id,
             )
-    return sorted(seen.values(), key=lambda c: c.id)
+            return
+        ch = self.channels.get(rec.channel_id)
+        if ch is None:
+            raise UserInputError(
+                f"{self.path}: corrupt MCAP: a message on channel {rec.channel_id}, never defined before it, "
+                "expected a channel record first"
+            )
+        if ch.type not in _FIELDS or ch.encoding != "cdr" or (self.wanted and ch.topic not in self.wanted):
+            return
+        rows = self.rows.setdefault(ch.topic, _Rows(ch.type))
+        if rows.type != ch.type:
+            raise UserInputError(
+                f"{self.path}: topic {ch.topic} is both {rows.type} and {ch.type}, expected one type"
+            )
+        if len(rows) >= self.limit:
+            raise UserInputError(
+                f"{self.path}: {ch.topic} has more than {self.limit} messages, more than the import's bound "
+                "(4 samples per step of --max-steps); pass --max-steps N to allow it"
+            )
+        decode, getters = self._decoder(ch)
+        try:
+            m = decode(rec.data)
+        except Exception as exc:  # the decoder of an arbitrary schema on arbitrary bytes
+            raise UserInputError(
+                f"{self.path}: {ch.topic} message {len(rows)} cannot be decoded as {ch.type} "
+                f"({type(exc).__name__}: {str(exc)[:80]}), expected CDR of its schema"
+            ) from None
+        if not len(rows):
+            _check_fields(self.path, ch.topic, ch.type, m)
+        stamp = int(m.header.stamp.sec) * 1_000_000_000 + int(m.header.stamp.nanosec)
+        for what, t in (("header.stamp", stamp), ("log_time", int(rec.log_time))):
+            if not 0 <= t < MAX_TIME_NS:
+                raise UserInputError(
+                    f"{self.path}: {ch.topic} message {len(rows)} has {what} {t} ns, expected a time from 0 "
+                    "to below 2^62 ns"
+                )
+        rows.stamp_ns.append(stamp)
+        rows.log_ns.append(int(rec.log_time))
+        rows.values.extend(float(g(m)) for g in getters)
+
+    def _decoder(self, ch: _Channel) -> tuple[Callable[[bytes], Any], list[Callable[[Any], Any]]]:
+        if ch.id not in self._decoders:
+            schema = self.schemas[ch.schema_id]
+            try:
+                decode = self._factory.decoder_for("cdr", schema)
+            except Exception as exc:  # mcap_ros2's parser on an arbitrary schema text
+                raise UserInputError(
+                    f"{self.path}: {ch.topic}: its {ch.type} schema cannot be parsed ({type(exc).__name__}: "
+                    f"{str(exc)[:80]}), expected a ros2msg definition"
+                ) from None
+            if decode is None:
+                raise UserInputError(
+                    f"{self.path}: {ch.topic}: its schema is encoded as {schema.encoding!r}, expected 'ros2msg'"
+                )
+            self._decoders[ch.id] = (decode, [_getter(f) for f in _FIELDS[ch.type]])
+        return self._decoders[ch.id]
 
 
 def _pick(
@@ -115,19 +263,9 @@ def _pick(
     return c
 
 
-def _stamp_ns(m: Any) -> int:
-    return int(m.header.stamp.sec) * 1_000_000_000 + int(m.header.stamp.nanosec)
-
-
-def _xyz(v: Any) -> tuple[float, float, float]:
-    return (float(v.x), float(v.y), float(v.z))
-
-
-def _wxyz(q: Any) -> tuple[float, float, float, float]:
-    return (float(q.w), float(q.x), float(q.y), float(q.z))
-
-
-def read_mcap(path: Path, imu_topic: str | None = None, attitude_topic: str | None = None) -> RecordedFlight:
+def read_mcap(
+    path: Path, imu_topic: str | None = None, attitude_topic: str | None = None, max_steps: int | None = None
+) -> RecordedFlight:
     """A ROS 2 MCAP's Imu (and attitude topic), in the project's axes.
 
     Parameters
@@ -138,6 +276,8 @@ def read_mcap(path: Path, imu_topic: str | None = None, attitude_topic: str | No
         The ``sensor_msgs/msg/Imu`` topic (default: the first in the file).
     attitude_topic
         Where the attitude comes from (default: see the module's docstring).
+    max_steps
+        The step bound (``--max-steps``; ``None``: the default), applied to each topic while reading.
 
     Returns
     -------
@@ -147,12 +287,8 @@ def read_mcap(path: Path, imu_topic: str | None = None, attitude_topic: str | No
     Raises
     ------
     UserInputError
-        Not a readable MCAP, no Imu topic, no attitude: one line.
+        Not a readable MCAP, no Imu topic, no attitude, a schema or message not an Imu's: one line.
     """
-    from mcap.exceptions import McapError
-    from mcap.reader import make_reader
-    from mcap_ros2.decoder import DecoderFactory
-
     with open(path, "rb") as fh:
         fh.seek(max(path.stat().st_size - len(MCAP_MAGIC), 0))
         if fh.read() != MCAP_MAGIC:
@@ -160,56 +296,53 @@ def read_mcap(path: Path, imu_topic: str | None = None, attitude_topic: str | No
                 f"{path}: truncated MCAP: the file does not end with MCAP's closing magic (an unfinished "
                 "or cut recording), expected a finished MCAP file"
             )
+    wanted = {imu_topic, attitude_topic} if imu_topic and attitude_topic else None
+    found = _Topics(path, wanted, max_samples(max_steps))
     try:
-        with open(path, "rb") as fh:
-            reader = make_reader(fh, decoder_factories=[DecoderFactory()])
-            chans = _channels(path, reader)
-            imu = _pick(path, chans, imu_topic, (IMU_TYPE,), "no IMU")
-            att = (
-                _pick(path, chans, attitude_topic, ATTITUDE_TYPES, "no attitude") if attitude_topic else None
-            )
-            fb = None
-            if att is None:
-                fb = next((c for c in chans if c.type in ATTITUDE_TYPES[1:] and c.encoding == "cdr"), None)
-            topics = [imu.topic] + [c.topic for c in (att, fb) if c is not None and c.topic != imu.topic]
-            rows: dict[str, list[tuple[int, int, Any]]] = {t: [] for t in topics}
-            for _, channel, message, decoded in reader.iter_decoded_messages(
-                topics=topics, log_time_order=False
-            ):
-                rows[channel.topic].append((_stamp_ns(decoded), int(message.log_time), decoded))
-    except (McapError, struct.error, EOFError, ValueError, KeyError, IndexError) as exc:
-        if isinstance(exc, UserInputError):
-            raise
+        for rec in data_records(path):
+            found.add(rec)
+    except UserInputError:
+        raise
+    except Exception as exc:  # mcap's reader on arbitrary bytes: any failure is a file it cannot read
         raise UserInputError(
-            f"{path}: not a readable MCAP file ({type(exc).__name__}: {exc}), expected a finished ROS 2 recording"
+            f"{path}: not a readable MCAP file ({type(exc).__name__}: {str(exc)[:120]}), expected a finished "
+            "ROS 2 recording"
         ) from None
-    used = [r for t in topics for r in rows[t]]
-    zero_stamps = sum(1 for s, _, _ in used if s == 0)
-    col = 1 if zero_stamps else 0
+    chans = sorted(found.channels.values(), key=lambda c: c.id)
+    imu = _pick(path, chans, imu_topic, (IMU_TYPE,), "no IMU")
+    att = _pick(path, chans, attitude_topic, ATTITUDE_TYPES, "no attitude") if attitude_topic else None
+    fb = None
+    if att is None:
+        fb = next((c for c in chans if c.type in ATTITUDE_TYPES[1:] and c.encoding == "cdr"), None)
+    topics = [imu.topic] + [c.topic for c in (att, fb) if c is not None and c.topic != imu.topic]
+    rows = {t: found.rows.get(t, _Rows(_type_of(chans, t))) for t in topics}
+    zero_stamps = sum(int((np.frombuffer(rows[t].stamp_ns, dtype=np.int64) == 0).sum()) for t in topics)
+
+    def times(r: _Rows) -> np.ndarray:
+        return np.frombuffer(r.log_ns if zero_stamps else r.stamp_ns, dtype=np.int64).copy()
+
     clock = (
         f"MCAP log_time (the recorder's clock, ns): {zero_stamps} message(s) had a zero header.stamp"
         if zero_stamps
         else "header.stamp of each message (sec, nanosec), as ns"
     )
     imu_rows = rows[imu.topic]
-    if not imu_rows:
+    if not len(imu_rows):
         raise UserInputError(f"{path}: {imu.topic} has no messages, expected an IMU recording")
-    t_imu = np.array([r[col] for r in imu_rows], dtype=np.int64)
-    w = flu_to_frd(np.array([_xyz(r[2].angular_velocity) for r in imu_rows]))
-    f = flu_to_frd(np.array([_xyz(r[2].linear_acceleration) for r in imu_rows]))
+    t_imu = times(imu_rows)
+    tab = imu_rows.table()
+    w = flu_to_frd(tab[:, 5:8])
+    f = flu_to_frd(tab[:, 8:11])
     notes: list[str] = []
     speed = altitude = None
     source = att
+    has = (tab[:, 4] != -1.0) & (tab[:, 0:4] != 0.0).any(axis=1)
     if source is None:
-        has = [
-            (r[2].orientation_covariance[0] != -1.0) and any(v != 0.0 for v in _wxyz(r[2].orientation))
-            for r in imu_rows
-        ]
-        if any(has):
+        if has.any():
             source = imu
-            if not all(has):
+            if not has.all():
                 notes.append(
-                    f"{imu.topic}: {has.count(False)} message(s) without an orientation skipped for the attitude"
+                    f"{imu.topic}: {int((~has).sum())} message(s) without an orientation skipped for the attitude"
                 )
         elif fb is not None:
             source = fb
@@ -218,36 +351,29 @@ def read_mcap(path: Path, imu_topic: str | None = None, attitude_topic: str | No
                 f"{path}: no attitude: {imu.topic} gives no orientation (covariance[0] = -1 or a zero "
                 f"quaternion) and there is no {' or '.join(ATTITUDE_TYPES[1:])} topic; name one with --attitude-topic"
             )
+    src = rows[source.topic]
+    src_tab = src.table()
+    t_src = times(src)
     if source.type == IMU_TYPE:
-        src_rows = [
-            r
-            for r in rows[source.topic]
-            if r[2].orientation_covariance[0] != -1.0 and any(v != 0.0 for v in _wxyz(r[2].orientation))
-        ]
-        if not src_rows:
+        keep = (src_tab[:, 4] != -1.0) & (src_tab[:, 0:4] != 0.0).any(axis=1)
+        if not keep.any():
             raise UserInputError(
                 f"{path}: no attitude: {source.topic} gives no orientation (covariance[0] = -1 or a zero "
                 "quaternion in every message), expected an Imu with one or a pose topic"
             )
-        q_ros = np.array([_wxyz(r[2].orientation) for r in src_rows]).reshape(-1, 4)
+        q_ros = src_tab[keep, 0:4]
+        t_att = t_src[keep]
         att_topic = f"{source.topic} orientation"
     else:
-        src_rows = rows[source.topic]
-        if source.type == "geometry_msgs/msg/PoseStamped":
-            poses = [r[2].pose for r in src_rows]
-        else:
-            poses = [r[2].pose.pose for r in src_rows]
-        q_ros = np.array([_wxyz(p.orientation) for p in poses]).reshape(-1, 4)
+        q_ros = src_tab[:, 0:4]
+        t_att = t_src
         att_topic = f"{source.topic} pose orientation"
-        t_src = np.array([r[col] for r in src_rows], dtype=np.int64)
-        if len(src_rows) >= 2:
-            altitude = Stream(
-                f"{source.topic} pose.position.z", t_src, np.array([float(p.position.z) for p in poses])
-            )
+        if len(src) >= 2:
+            altitude = Stream(f"{source.topic} pose.position.z", t_src, src_tab[:, 4].copy())
             if source.type == "nav_msgs/msg/Odometry":
-                v = np.array([_xyz(r[2].twist.twist.linear) for r in src_rows])
-                speed = Stream(f"{source.topic} |twist.linear|", t_src, np.linalg.norm(v, axis=1))
-    t_att = np.array([r[col] for r in src_rows], dtype=np.int64)
+                speed = Stream(
+                    f"{source.topic} |twist.linear|", t_src, np.linalg.norm(src_tab[:, 5:8], axis=1)
+                )
     q_unit, norm = unit_quaternions(q_ros)
     finite = np.isfinite(q_ros).all(axis=1)
     zero = np.flatnonzero(finite & (norm < 1e-6))
@@ -271,3 +397,7 @@ def read_mcap(path: Path, imu_topic: str | None = None, attitude_topic: str | No
         altitude=altitude,
         notes=tuple(notes),
     )
+
+
+def _type_of(chans: list[_Channel], topic: str) -> str:
+    return next(c.type for c in chans if c.topic == topic)
