@@ -6,7 +6,8 @@ and the specific force (FRD, accelerometer sign), the attitude (FRD -> NED quate
 where the file has them, the speed and the altitude, each as a :class:`Stream` of its own
 timestamps (integer ns on the file's clock) and values, already in the project's axes. Here:
 
-* every stream is checked (finite numbers, times that only grow, at least two samples);
+* every stream is checked (finite numbers within their physical bounds, times that only grow and
+  fit :data:`MAX_TIME_NS`, at least two samples);
 * a **gap** is a step between two samples longer than :data:`GAP_PERIODS` times the stream's
   median period; the time the three instrument streams all cover is **split at every gap** of
   any of them into segments, and one segment (the longest unless asked) is imported: nothing is
@@ -26,16 +27,20 @@ from typing import Any
 import numpy as np
 
 from ..errors import UserInputError
-from ..limits import check_steps
+from ..limits import MAX_STEPS, check_steps
 from ..samples import FdmSample
 from .attitude import euler_zyx, heading_rate_from_body_rates, heading_rate_from_heading, slerp
 
 __all__ = [
     "GAP_PERIODS",
     "HEADING_RATE_MODES",
+    "MAX_BODY_RATE_RAD_S",
     "MAX_DEFAULT_RATE_HZ",
     "MAX_RATE_HZ",
+    "MAX_SPECIFIC_FORCE_M_S2",
+    "MAX_TIME_NS",
     "MIN_RATE_HZ",
+    "SAMPLES_PER_STEP",
     "STANDARD_GRAVITY_M_S2",
     "Dropout",
     "Gap",
@@ -45,6 +50,8 @@ __all__ = [
     "Stream",
     "check_stream",
     "find_gaps",
+    "max_samples",
+    "ns_from_us",
     "resample",
     "segments",
 ]
@@ -61,6 +68,63 @@ STANDARD_GRAVITY_M_S2 = 9.80665
 #: How the heading rate is taken: the Euler kinematics of the body rates, or the attitude's heading.
 HEADING_RATE_MODES = ("body-rates", "attitude")
 _NS = 1_000_000_000
+#: The largest body rate and specific force accepted, per axis: the widest full-scale ranges of the
+#: MEMS IMUs flown on aircraft (TDK ICM-42686-P: +-4000 deg/s, +-32 g), twice PX4's usual
+#: configuration (+-2000 deg/s, +-16 g). A value beyond is no measurement.
+MAX_BODY_RATE_RAD_S = math.radians(4000.0)
+MAX_SPECIFIC_FORCE_M_S2 = 32.0 * 9.80665
+#: The largest speed and altitude magnitude accepted, m/s and m (above any aircraft's: the SR-71's
+#: 980 m/s; the Karman line).
+MAX_SPEED_M_S = 1000.0
+MAX_ALTITUDE_M = 100_000.0
+#: Timestamps are accepted from 0 to below this, ns (2^62 ns, 146 years: the UNIX time of 2116, far
+#: beyond any time since boot; int64 ns and their differences do not overflow).
+MAX_TIME_NS = 2**62
+#: A topic read may hold this many samples per step of the step bound (an IMU at 1 kHz against the
+#: default 250 Hz step): the step bound applied while reading, before the segment is known.
+SAMPLES_PER_STEP = 4
+#: Each role's bound on the magnitude of a value's components, and its unit.
+_BOUNDS = {
+    "body_rates": (MAX_BODY_RATE_RAD_S, "rad/s"),
+    "specific_force": (MAX_SPECIFIC_FORCE_M_S2, "m/s^2"),
+    "speed": (MAX_SPEED_M_S, "m/s"),
+    "altitude": (MAX_ALTITUDE_M, "m"),
+}
+
+
+def max_samples(max_steps: int | None) -> int:
+    """The most samples a topic read may hold under the step bound ``max_steps`` (``None``: the default)."""
+    return SAMPLES_PER_STEP * (MAX_STEPS if max_steps is None else int(max_steps))
+
+
+def ns_from_us(path: Path, topic: str, t_us: np.ndarray) -> np.ndarray:
+    """Microsecond timestamps as int64 ns, refusing any outside ``[0, MAX_TIME_NS)`` before converting.
+
+    Parameters
+    ----------
+    path
+        The file (for the message).
+    topic
+        The field, for the message.
+    t_us
+        The timestamps, us (any integer type).
+
+    Returns
+    -------
+    numpy.ndarray
+        int64 ns.
+    """
+    t = np.asarray(t_us)
+    if t.size:
+        lo, hi = int(t.min()), int(t.max())
+        if lo < 0 or hi >= MAX_TIME_NS // 1000:
+            bad = hi if hi >= MAX_TIME_NS // 1000 else lo
+            i = int(np.flatnonzero(t == bad)[0])
+            raise UserInputError(
+                f"{path}: {topic} sample {i} is {bad} us, expected a time from 0 to below "
+                f"{MAX_TIME_NS // 1000} us (2^62 ns)"
+            )
+    return t.astype(np.int64) * 1000
 
 
 @dataclass(frozen=True)
@@ -209,8 +273,9 @@ class Resampled:
     streams: list[dict[str, Any]] = field(default_factory=list)
 
 
-def check_stream(path: Path, s: Stream) -> None:
-    """Refuse a stream with fewer than two samples, a value that is not finite, or a time that goes back.
+def check_stream(path: Path, s: Stream, role: str = "") -> None:
+    """Refuse a stream with fewer than two samples, a value not finite or beyond its role's bound, or a
+    time outside ``[0, MAX_TIME_NS)`` or going back.
 
     Parameters
     ----------
@@ -218,6 +283,8 @@ def check_stream(path: Path, s: Stream) -> None:
         The file (for the message).
     s
         The stream.
+    role
+        ``body_rates``, ``specific_force``, ``speed`` or ``altitude`` (bounded), else unbounded.
 
     Raises
     ------
@@ -233,6 +300,23 @@ def check_stream(path: Path, s: Stream) -> None:
         raise UserInputError(
             f"{path}: {s.topic} sample {i} (t = {s.t_ns[i] / _NS:.6f} s) holds {s.values[i].tolist()}, "
             f"expected finite numbers ({bad.size} such sample(s))"
+        )
+    if role in _BOUNDS:
+        limit, unit = _BOUNDS[role]
+        over = np.flatnonzero((np.abs(s.values.reshape(n, -1)) > limit).any(axis=1))
+        if over.size:
+            i = int(over[0])
+            raise UserInputError(
+                f"{path}: {s.topic} sample {i} (t = {s.t_ns[i] / _NS:.6f} s) holds {s.values[i].tolist()}, "
+                f"expected at most {limit:.6g} {unit} in magnitude ({over.size} such sample(s); the "
+                "bounds: docs/import.md)"
+            )
+    t = np.asarray(s.t_ns)
+    out = np.flatnonzero((t < 0) | (t >= MAX_TIME_NS))
+    if out.size:
+        i = int(out[0])
+        raise UserInputError(
+            f"{path}: {s.topic} sample {i} is at t = {int(t[i])} ns, expected a time from 0 to below 2^62 ns"
         )
     back = np.flatnonzero(np.diff(s.t_ns) <= 0)
     if back.size:
@@ -351,8 +435,8 @@ def resample(
         and the segments, gaps and streams found.
     """
     p = flight.path
-    for s in (*flight.instrument_streams.values(), *flight.auxiliary_streams.values()):
-        check_stream(p, s)
+    for role, s in (*flight.instrument_streams.items(), *flight.auxiliary_streams.items()):
+        check_stream(p, s, role)
     segs, gaps = segments(flight)
     imu_rate = 1.0 / flight.body_rates.median_period_s
     rate = min(imu_rate, MAX_DEFAULT_RATE_HZ) if rate_hz is None else float(rate_hz)
@@ -393,11 +477,13 @@ def resample(
         psi_dot = heading_rate_from_body_rates(roll, pitch, w[:, 1], w[:, 2])
     else:
         psi_dot = heading_rate_from_heading(heading, dt_s)
-    if not np.all(np.isfinite(psi_dot)):
-        k = int(np.flatnonzero(~np.isfinite(psi_dot))[0])
+    wild = ~(np.abs(psi_dot) <= MAX_BODY_RATE_RAD_S)
+    if wild.any():
+        k = int(np.flatnonzero(wild)[0])
         raise UserInputError(
-            f"{p}: the heading rate is not finite at t = {at[k]:.6f} s (pitch "
-            f"{math.degrees(pitch[k]):.3f} deg), expected a flight away from vertical pitch"
+            f"{p}: the heading rate is {psi_dot[k]:.6g} rad/s at t = {at[k]:.6f} s (pitch "
+            f"{math.degrees(pitch[k]):.3f} deg), expected at most {MAX_BODY_RATE_RAD_S:.6g} rad/s (the body "
+            "rates' bound) and a flight away from vertical pitch, where heading is undefined"
         )
     speed = _at(flight.speed, t0, at)[:, 0] if flight.speed is not None else np.zeros(n)
     alt = _at(flight.altitude, t0, at)[:, 0] if flight.altitude is not None else np.zeros(n)
