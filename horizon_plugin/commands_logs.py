@@ -95,6 +95,7 @@ def cmd_import(args: argparse.Namespace) -> int:
         attitude_topic=args.attitude_topic,
         px4_imu=args.px4_imu,
         max_steps=args.max_steps,
+        max_file_bytes=getattr(args, "max_file_bytes", None),
     )
     emit(args.json, res.to_dict(), lambda: summary_text(res))
     return 0

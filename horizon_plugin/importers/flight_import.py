@@ -7,14 +7,21 @@ converted, the heading rate's origin, the clock, the original time of step 0, th
 segments found and the recorder's dropouts. The file itself is attached when it is smaller than
 :data:`ATTACH_MAX_BYTES` (so the log alone holds the flight's raw data); above that only its hash.
 
+Bounds (``docs/import.md``): a file larger than :data:`MAX_FILE_BYTES` is refused before it is
+read (``max_file_bytes`` raises it); each reader streams the file and applies the step bound while
+reading. A log left half-written by an import that was killed (a hidden ``.partial`` file of the
+same ``--out``) is removed, and said so, by the next import to that ``--out``.
+
 The instrument starts erect (on the true vertical) at the segment's first step, as if it had been
 caged until then; ``--position X,Y,Z`` is measured from the IMU (the accelerometer's point).
 """
 
 from __future__ import annotations
 
+import glob
 import hashlib
 import math
+import os
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -33,6 +40,7 @@ from .ulog import ULOG_MAGIC, read_ulog
 __all__ = [
     "ATTACH_MAX_BYTES",
     "FORMATS",
+    "MAX_FILE_BYTES",
     "ImportResult",
     "Peaks",
     "detect_format",
@@ -44,6 +52,9 @@ __all__ = [
 
 #: The original file is attached to the log below this size, bytes (20 MiB); above, its hash only.
 ATTACH_MAX_BYTES = 20 * 2**20
+#: A file larger than this is refused before it is read, bytes (1 GiB: hours of a PX4 log at its
+#: default profile, millions of ROS 2 Imu messages).
+MAX_FILE_BYTES = 2**30
 #: The formats read, by the name ``run.json`` gives them.
 FORMATS = {"ulog": "PX4 ULog", "mcap": "ROS 2 MCAP (sensor_msgs/msg/Imu, CDR)"}
 _HEADING_RATE = {
@@ -89,9 +100,14 @@ def detect_format(path: Path) -> str:
 
 
 def read_flight(
-    path: Path, imu_topic: str | None = None, attitude_topic: str | None = None, px4_imu: str = "auto"
+    path: Path,
+    imu_topic: str | None = None,
+    attitude_topic: str | None = None,
+    px4_imu: str = "auto",
+    max_steps: int | None = None,
+    max_file_bytes: int | None = None,
 ) -> RecordedFlight:
-    """Read a flight file of either format into the project's axes.
+    """Read a flight file of either format into the project's axes, bounded.
 
     Parameters
     ----------
@@ -101,6 +117,10 @@ def read_flight(
         MCAP only: the topics to use (default: the first suitable).
     px4_imu
         ULog only: ``auto``, ``sensor_combined`` or ``vehicle``.
+    max_steps
+        The step bound, applied while reading (``None``: the default).
+    max_file_bytes
+        Refuse a larger file before reading it (``None``: :data:`MAX_FILE_BYTES`).
 
     Returns
     -------
@@ -108,14 +128,75 @@ def read_flight(
         The streams.
     """
     fmt = detect_format(path)
+    limit = MAX_FILE_BYTES if max_file_bytes is None else int(max_file_bytes)
+    size = path.stat().st_size
+    if size > limit:
+        raise UserInputError(
+            f"{path}: {size} bytes, more than the limit of {limit} bytes for an imported file; "
+            "pass --max-file-bytes N to allow it"
+        )
     if fmt == "ulog":
         for flag, v in (("--imu-topic", imu_topic), ("--attitude-topic", attitude_topic)):
             if v is not None:
                 raise UserInputError(f"{flag}: for MCAP files; a ULog's topics are fixed (see --px4-imu)")
-        return read_ulog(path, px4_imu)
+        return read_ulog(path, px4_imu, max_steps)
     if px4_imu != "auto":
         raise UserInputError("--px4-imu: for PX4 ULog files; an MCAP's IMU is chosen with --imu-topic")
-    return read_mcap(path, imu_topic, attitude_topic)
+    return read_mcap(path, imu_topic, attitude_topic, max_steps)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def clear_leftovers(dst: Path) -> list[str]:
+    """Remove what an import to ``dst`` killed before it finished left: its hidden ``.partial`` files.
+
+    They are named ``.<stem>.<pid>.partial<suffix>`` (the whole-file writer's temporary) and that
+    name plus ``.partial`` (the log writer's). One whose process still runs is another import
+    writing ``dst`` now: refused.
+
+    Parameters
+    ----------
+    dst
+        The log about to be written.
+
+    Returns
+    -------
+    list of str
+        One note per file removed (its name and size).
+
+    Raises
+    ------
+    UserInputError
+        Another running process is writing ``dst``.
+    """
+    prefix = f".{dst.stem}."
+    pattern = glob.escape(str(dst.with_name(prefix))) + f"*.partial{glob.escape(dst.suffix)}"
+    notes = []
+    for name in sorted(glob.glob(pattern) + glob.glob(pattern + ".partial")):
+        f = Path(name)
+        pid_text = f.name[len(prefix) :].split(".partial", 1)[0]
+        if not pid_text.isdigit():
+            continue
+        pid = int(pid_text)
+        if pid != os.getpid() and _alive(pid):
+            raise UserInputError(
+                f"--out {dst}: process {pid} is writing it now ({f.name}); wait for it to finish or "
+                "choose another --out"
+            )
+        size = f.stat().st_size
+        f.unlink()
+        notes.append(
+            f"removed {f.name} ({size} bytes), left by an import to {dst.name} killed before it finished"
+        )
+    return notes
 
 
 class Peaks:
@@ -281,6 +362,7 @@ def import_flight(
     attitude_topic: str | None = None,
     px4_imu: str = "auto",
     max_steps: int | None = None,
+    max_file_bytes: int | None = None,
 ) -> ImportResult:
     """Import a PX4 ULog or ROS 2 MCAP flight, fly the instrument on it and write the log.
 
@@ -306,7 +388,9 @@ def import_flight(
     px4_imu
         ULog: ``auto``, ``sensor_combined`` or ``vehicle``.
     max_steps
-        Refuse a segment of more steps (``None``: the default bound).
+        Refuse a segment of more steps (``None``: the default bound); applied while reading too.
+    max_file_bytes
+        Refuse a larger file before reading it (``None``: :data:`MAX_FILE_BYTES`).
 
     Returns
     -------
@@ -318,7 +402,7 @@ def import_flight(
     if dst.resolve() == src.resolve():
         raise UserInputError(f"--out {out}: must differ from the file imported")
     params = params if params is not None else HorizonParams()
-    flight = read_flight(src, imu_topic, attitude_topic, px4_imu)
+    flight = read_flight(src, imu_topic, attitude_topic, px4_imu, max_steps, max_file_bytes)
     res = resample(flight, rate_hz, segment, heading_rate, max_steps)
     sha = _sha256(src)
     size = src.stat().st_size
@@ -329,6 +413,7 @@ def import_flight(
     atts = [(name, media, src.read_bytes())] if attached else []
     from ..compiled import make_instrument
 
+    cleared = clear_leftovers(dst)
     peaks = Peaks()
     with written_whole(dst) as tmp, LogWriter(tmp, run, atts) as w:
         drive(res.samples, instrument_step(make_instrument(params)), res.dt_s, [w, peaks])
@@ -355,7 +440,7 @@ def import_flight(
         gaps=[g.to_dict() for g in res.gaps],
         dropouts=[d.to_dict() for d in flight.dropouts],
         topics=run["topics"],
-        notes=list(flight.notes),
+        notes=[*flight.notes, *cleared],
         attached=attached,
         wall_s=time.perf_counter() - t_wall,
     )
