@@ -115,15 +115,12 @@ def ns_from_us(path: Path, topic: str, t_us: np.ndarray) -> np.ndarray:
         int64 ns.
     """
     t = np.asarray(t_us)
-    if t.size:
-        lo, hi = int(t.min()), int(t.max())
-        if lo < 0 or hi >= MAX_TIME_NS // 1000:
-            bad = hi if hi >= MAX_TIME_NS // 1000 else lo
-            i = int(np.flatnonzero(t == bad)[0])
-            raise UserInputError(
-                f"{path}: {topic} sample {i} is {bad} us, expected a time from 0 to below "
-                f"{MAX_TIME_NS // 1000} us (2^62 ns)"
-            )
+    if t.size and (int(t.min()) < 0 or int(t.max()) >= MAX_TIME_NS // 1000):
+        i = int(np.flatnonzero((t < 0) | (t >= MAX_TIME_NS // 1000))[0])
+        raise UserInputError(
+            f"{path}: {topic} sample {i} is {int(t[i])} us, expected a time from 0 to below "
+            f"{MAX_TIME_NS // 1000} us (2^62 ns)"
+        )
     return t.astype(np.int64) * 1000
 
 

@@ -25,6 +25,8 @@ cannot parse, or whose messages lack a field read here or hold a non-number ther
 
 from __future__ import annotations
 
+import contextlib
+import io
 from array import array
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -207,7 +209,7 @@ class _Topics:
         except Exception as exc:  # the decoder of an arbitrary schema on arbitrary bytes
             raise UserInputError(
                 f"{self.path}: {ch.topic} message {len(rows)} cannot be decoded as {ch.type} "
-                f"({type(exc).__name__}: {str(exc)[:80]}), expected CDR of its schema"
+                f"({type(exc).__name__}: {_brief(exc)}), expected CDR of its schema"
             ) from None
         if not len(rows):
             _check_fields(self.path, ch.topic, ch.type, m)
@@ -226,11 +228,12 @@ class _Topics:
         if ch.id not in self._decoders:
             schema = self.schemas[ch.schema_id]
             try:
-                decode = self._factory.decoder_for("cdr", schema)
+                with contextlib.redirect_stderr(io.StringIO()):  # the parser prints what it refuses
+                    decode = self._factory.decoder_for("cdr", schema)
             except Exception as exc:  # mcap_ros2's parser on an arbitrary schema text
                 raise UserInputError(
                     f"{self.path}: {ch.topic}: its {ch.type} schema cannot be parsed ({type(exc).__name__}: "
-                    f"{str(exc)[:80]}), expected a ros2msg definition"
+                    f"{_brief(exc)}), expected a ros2msg definition"
                 ) from None
             if decode is None:
                 raise UserInputError(
@@ -305,7 +308,7 @@ def read_mcap(
         raise
     except Exception as exc:  # mcap's reader on arbitrary bytes: any failure is a file it cannot read
         raise UserInputError(
-            f"{path}: not a readable MCAP file ({type(exc).__name__}: {str(exc)[:120]}), expected a finished "
+            f"{path}: not a readable MCAP file ({type(exc).__name__}: {_brief(exc)}), expected a finished "
             "ROS 2 recording"
         ) from None
     chans = sorted(found.channels.values(), key=lambda c: c.id)
@@ -401,3 +404,9 @@ def read_mcap(
 
 def _type_of(chans: list[_Channel], topic: str) -> str:
     return next(c.type for c in chans if c.topic == topic)
+
+
+def _brief(exc: BaseException) -> str:
+    """An exception's text on one line, at most 160 characters."""
+    text = " ".join(str(exc).split())
+    return text if len(text) <= 160 else text[:157] + "..."
