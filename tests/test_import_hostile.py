@@ -268,7 +268,7 @@ def test_a_killed_imports_partial_log_is_removed_and_said_so(tmp_path):
 
 
 def test_a_sigkilled_import_leaves_a_partial_the_next_import_removes(tmp_path):
-    n = 250 * 400  # 400 s at 250 Hz: long enough to be killed while it writes
+    n = 250 * 120  # 120 s at 250 Hz: long enough to be killed while it writes
     src = tmp_path / "long.mcap"
     _imu_mcap(src, n=n)
     out = tmp_path / "flight.mcap"

@@ -49,6 +49,11 @@ _TOPICS = (
     "vehicle_attitude",
     "vehicle_local_position",
 )
+_NO_IMU = (
+    "{path}: no IMU: expected a sensor_combined topic (gyro_rad, accelerometer_m_s2) or both "
+    "vehicle_angular_velocity and vehicle_acceleration"
+)
+_NO_ATTITUDE = "{path}: no attitude: expected a vehicle_attitude topic (q[0..3])"
 _FRAMES = {
     "body": "FRD (PX4), as the project's",
     "earth": "NED (PX4), as the project's",
@@ -112,7 +117,12 @@ def read_ulog(path: Path, px4_imu: str = "auto", max_steps: int | None = None) -
 
     if px4_imu not in PX4_IMU_CHOICES:
         raise UserInputError(f"--px4-imu {px4_imu!r}: expected one of {', '.join(PX4_IMU_CHOICES)}")
-    check_framing(path, _TOPICS, max_samples(max_steps))
+    logged = check_framing(path, _TOPICS, max_samples(max_steps))
+    imu = {"sensor_combined", "vehicle_angular_velocity", "vehicle_acceleration"}
+    if "sensor_combined" not in logged and not imu - {"sensor_combined"} <= logged:
+        raise UserInputError(_NO_IMU.format(path=path))
+    if "vehicle_attitude" not in logged:
+        raise UserInputError(_NO_ATTITUDE.format(path=path))
     chatter = io.StringIO()  # pyulog prints its warnings: keep stdout for --json
     try:
         with contextlib.redirect_stdout(chatter):
@@ -132,10 +142,7 @@ def read_ulog(path: Path, px4_imu: str = "auto", max_steps: int | None = None) -
     av = _dataset(ulog, "vehicle_angular_velocity")
     va = _dataset(ulog, "vehicle_acceleration")
     if sc is None and (av is None or va is None):
-        raise UserInputError(
-            f"{path}: no IMU: expected a sensor_combined topic (gyro_rad, accelerometer_m_s2) or both "
-            "vehicle_angular_velocity and vehicle_acceleration"
-        )
+        raise UserInputError(_NO_IMU.format(path=path))
     gyro = accel = None
     sc_rate = 0.0
     if sc is not None:
@@ -174,7 +181,7 @@ def read_ulog(path: Path, px4_imu: str = "auto", max_steps: int | None = None) -
         raise UserInputError(f"{path}: --px4-imu sensor_combined: no sensor_combined topic in this log")
     att = _dataset(ulog, "vehicle_attitude")
     if att is None:
-        raise UserInputError(f"{path}: no attitude: expected a vehicle_attitude topic (q[0..3])")
+        raise UserInputError(_NO_ATTITUDE.format(path=path))
     _fields(path, "vehicle_attitude", att, ("timestamp", "q[0]", "q[1]", "q[2]", "q[3]"))
     t_att, _ = _times_ns(path, "vehicle_attitude", att)
     q_raw = _vector(att, "q", 4)

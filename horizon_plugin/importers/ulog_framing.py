@@ -119,7 +119,7 @@ def _check_formats(path: Path, formats: dict[str, list[tuple[str, int]]], topics
         count(name, [])
 
 
-def check_framing(path: Path, topics: tuple[str, ...], max_samples: int) -> int:
+def check_framing(path: Path, topics: tuple[str, ...], max_samples: int) -> set[str]:
     """Walk a ULog's messages by their headers, streamed; refuse what the module's docstring lists.
 
     Parameters
@@ -133,8 +133,8 @@ def check_framing(path: Path, topics: tuple[str, ...], max_samples: int) -> int:
 
     Returns
     -------
-    int
-        The number of messages.
+    set of str
+        The topics with data messages in the file.
 
     Raises
     ------
@@ -216,7 +216,7 @@ def check_framing(path: Path, topics: tuple[str, ...], max_samples: int) -> int:
         )
     _check_counts(path, subscribed, counts, topics, max_samples)
     _check_formats(path, formats, set(subscribed.values()))
-    return n
+    return {subscribed[i] for i in counts}
 
 
 def _check_counts(
