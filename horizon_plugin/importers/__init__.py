@@ -3,8 +3,9 @@ as ordinary logs of this project (``horizon import``; ``docs/import.md``).
 
 Modules, one job each: :mod:`.attitude` (axes, quaternions, Euler angles: pure numpy),
 :mod:`.common` (the streams a reader hands on, their checks, gaps, segments and the resampling onto
-a fixed step), :mod:`.ulog` (PX4 ULog with ``pyulog``), :mod:`.rosbag` (ROS 2 MCAP with ``mcap`` and
-``mcap-ros2-support``), :mod:`.flight_import` (the import: read, resample, fly, write the log).
+a fixed step), :mod:`.ulog` (PX4 ULog with ``pyulog``, its framing walked first by :mod:`.ulog_framing`),
+:mod:`.rosbag` (ROS 2 MCAP with ``mcap`` and ``mcap-ros2-support``, read as a checked stream by
+:mod:`.mcap_stream`), :mod:`.flight_import` (the import: read, resample, fly, write the log).
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from .common import (
 from .flight_import import (
     ATTACH_MAX_BYTES,
     FORMATS,
+    MAX_FILE_BYTES,
     ImportResult,
     detect_format,
     import_flight,
@@ -36,6 +38,7 @@ __all__ = [
     "GAP_PERIODS",
     "HEADING_RATE_MODES",
     "MAX_DEFAULT_RATE_HZ",
+    "MAX_FILE_BYTES",
     "PX4_IMU_CHOICES",
     "ImportResult",
     "RecordedFlight",
