@@ -279,6 +279,12 @@ def _import_parser(sub: Any) -> None:
         help="ULog: body rates and specific force from sensor_combined, from vehicle_angular_velocity and "
         "vehicle_acceleration, or (auto) from these where logged as fast as sensor_combined",
     )
+    sp.add_argument(
+        "--max-file-bytes",
+        type=int,
+        metavar="N",
+        help="refuse a recorded flight larger than N bytes before reading it (default 1 GiB)",
+    )
     _json_arg(sp)
     add_instrument_args(sp)
     sp.set_defaults(func=cmd_import)

@@ -53,6 +53,7 @@ INT_RANGES: dict[str, tuple[int, int, str]] = {
     "max_points": (1, 10**9, "a number of points"),
     "fps": (1, 50, "a number of frames per second"),
     "max_frames": (1, 10**6, "a number of frames"),
+    "max_file_bytes": (1, 2**62, "a file size in bytes"),
 }
 
 

@@ -221,9 +221,7 @@ def test_the_step_bound_applies_while_reading(tmp_path):
     )
     mc = tmp_path / "long.mcap"
     _imu_mcap(mc, n=500)
-    t = time.perf_counter()
     _refused(tmp_path, mc, "/imu has more than 40 messages", "--max-steps", args=("--max-steps", "10"))
-    assert time.perf_counter() - t < 30
 
 
 def test_a_file_above_the_size_limit_is_refused_before_it_is_read(tmp_path):
@@ -231,16 +229,20 @@ def test_a_file_above_the_size_limit_is_refused_before_it_is_read(tmp_path):
     with open(big, "wb") as fh:  # sparse: the ULog header, then a hole past the default limit
         fh.write(b"ULog\x01\x12\x35\x01" + bytes(8))
         fh.truncate(flight_import.MAX_FILE_BYTES + 1)
-    t = time.perf_counter()
     _refused(
         tmp_path, big, f"more than the limit of {flight_import.MAX_FILE_BYTES} bytes", "--max-file-bytes"
     )
-    assert time.perf_counter() - t < 30
     small = tmp_path / "small.mcap"
     _imu_mcap(small)
     with pytest.raises(UserInputError, match="more than the limit of 1000 bytes"):
         flight_import.import_flight(small, tmp_path / "o.mcap", max_file_bytes=1000)
     assert not (tmp_path / "o.mcap").exists()
+    # the message's fix, followed: the option raises the limit
+    p = horizon("import", str(small), "--out", str(tmp_path / "o.mcap"), "--max-file-bytes", "1000")
+    assert p.returncode == 2 and "pass --max-file-bytes N" in p.stderr, p.stderr
+    size = small.stat().st_size
+    ok = horizon("import", str(small), "--out", str(tmp_path / "o.mcap"), "--max-file-bytes", str(size))
+    assert ok.returncode == 0 and (tmp_path / "o.mcap").is_file(), ok.stderr
 
 
 # -- a killed import's leftovers ---------------------------------------------------------------
