@@ -10,6 +10,7 @@ import numpy as np
 
 from .instrument import regime_name
 from .log import NS_PER_S, TOPIC_FDM, TOPIC_HORIZON, read_log
+from .outputs import printable
 from .runner import summarize
 
 __all__ = ["describe", "to_text"]
@@ -81,22 +82,25 @@ def to_text(d: dict[str, Any]) -> str:
     Returns
     -------
     str
-        Lines ending in a newline: the channels, attachments, metadata and the roll-in summary.
+        Lines ending in a newline: the channels, attachments, metadata and the roll-in summary. Every
+        string the log holds is printed with its control characters escaped (:func:`~horizon_plugin.outputs.printable`):
+        a log's metadata cannot set the terminal's title or clear its screen.
     """
     s = d["summary"]
+    p = printable
     lines = [
-        f"{d['log']}: {d['source']} log, {d['status']}, {d['duration_s']:.3f} s at dt = {d['dt_s']:.6g} s, "
-        f"{d['messages']} messages, {d['size_bytes'] / 1e6:.2f} MB",
+        f"{p(d['log'])}: {p(d['source'])} log, {p(d['status'])}, {d['duration_s']:.3f} s at dt = "
+        f"{d['dt_s']:.6g} s, {d['messages']} messages, {d['size_bytes'] / 1e6:.2f} MB",
         "channels:",
     ]
     for ch in d["channels"]:
-        lines.append(f"  {ch['topic']:<10} {ch['messages']:>8} messages  {ch['rate_hz']:8.2f} Hz")
-    lines.append("attachments: " + ", ".join(d["attachments"]))
+        lines.append(f"  {p(ch['topic']):<10} {ch['messages']:>8} messages  {ch['rate_hz']:8.2f} Hz")
+    lines.append("attachments: " + ", ".join(p(a) for a in d["attachments"]))
     for what in d.get("unverified", []):
-        lines.append(f"not verified: {what}")
+        lines.append(f"not verified: {p(what)}")
     lines.append("metadata:")
     for k, v in d["metadata"].items():
-        lines.append(f"  {k}: {v}")
+        lines.append(f"  {p(k)}: {p(v)}")
     lines.append(f"roll-in (start at {s['roll_in_start_s']:.3f} s):")
     lines.append(f"  bank at 1 s        {s['bank_at_1s_deg']:.3f} deg")
     lines.append(
@@ -108,6 +112,6 @@ def to_text(d: dict[str, Any]) -> str:
     lines.append(f"  max |roll error|   {s['max_abs_roll_error_deg']:.3f} deg")
     lines.append(f"  max |pitch error|  {s['max_abs_pitch_error_deg']:.3f} deg")
     lines.append(f"  tumbled            {s['tumbled']}")
-    hist = ", ".join(f"{h['regime']}@{h['t_s']:.2f}s" for h in s["regime_history"][:12])
+    hist = ", ".join(f"{p(h['regime'])}@{h['t_s']:.2f}s" for h in s["regime_history"][:12])
     lines.append(f"  regimes            {hist}")
     return "\n".join(lines) + "\n"

@@ -6,6 +6,7 @@ from __future__ import annotations
 import contextlib
 import os
 import tempfile
+import unicodedata
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 
@@ -17,9 +18,44 @@ __all__ = [
     "file_out",
     "log_out",
     "out_dir",
+    "printable",
     "refuse_existing",
     "written_whole",
 ]
+
+
+#: The character classes never printed raw: controls (escape sequences, carriage returns), format
+#: characters (bidirectional overrides), line and paragraph separators, surrogates.
+_UNPRINTABLE = frozenset({"Cc", "Cf", "Zl", "Zp", "Cs"})
+
+
+def printable(text: object) -> str:
+    """Text from a file made safe for a terminal: each control or format character escaped.
+
+    Parameters
+    ----------
+    text
+        A string (anything else is made one with ``str``) read from a log, a folder, a page.
+
+    Returns
+    -------
+    str
+        The text, ``\\x1b`` for ESC, ``\\n`` for a newline, ``\\u202e`` for a bidirectional override.
+    """
+    s = str(text)
+    if s.isprintable():
+        return s
+    out = []
+    for ch in s:
+        if unicodedata.category(ch) in _UNPRINTABLE:
+            n = ord(ch)
+            out.append(
+                {"\n": "\\n", "\r": "\\r", "\t": "\\t"}.get(ch)
+                or (f"\\x{n:02x}" if n < 0x100 else f"\\u{n:04x}")
+            )
+        else:
+            out.append(ch)
+    return "".join(out)
 
 
 def out_dir(path: str) -> Path:
