@@ -1,15 +1,20 @@
 """The study's pages as plain blocks (headings, paragraphs, bullets, tables, images, links), each
 rendered to markdown here and to HTML by :mod:`horizon_plugin.html_report` from the same objects.
 
-The text of a block is plain: no markup but a bullet's bold ``lead``. Paths (an image's ``src``,
+The text of a block is plain: no markup but a bullet's bold ``lead``. Much of it comes from files
+(a scenario's name and description, a failure's message, an aircraft's name), so the markdown
+escapes it (:func:`md_text`): what would make a tag, a link, an emphasis, a code span or a new
+block is written as the character itself; plain prose is left as it is. Paths (an image's ``src``,
 a link's ``page``) are relative to the study folder; a page in a subfolder (``scenarios/x.md``)
-gets them relative to itself in its markdown.
+gets them relative to itself in its markdown, percent-encoded where not a plain file name.
 """
 
 from __future__ import annotations
 
 import posixpath
+import re
 from dataclasses import dataclass, field
+from urllib.parse import quote
 
 __all__ = [
     "Block",
@@ -24,12 +29,44 @@ __all__ = [
     "Quote",
     "Table",
     "blocks_markdown",
+    "md_text",
 ]
+
+#: What markdown would read as markup in running text: a backslash, a code span, an emphasis (an
+#: underscore only at a word's edge), a link's brackets, a strikethrough, the start of a tag or of
+#: a character reference.
+_MARKUP = re.compile(r"[\\`*\[\]~]|(?<![^\W_])_|_(?![^\W_])|<(?=[A-Za-z/!?])|&(?=[A-Za-z#])")
+_ESCAPED = {"<": "&lt;", "&": "&amp;"}
+#: What starts a block at the start of a line: a heading, a quote, a list item, a table row, a rule.
+_BLOCK_START = re.compile(r"^(\s*)([#>+=|-]|\d+(?=[.)]))")
+_NEWLINES = re.compile(r"[\r\n\x0b\x0c\x1c-\x1e\x85\u2028\u2029]+")
+
+
+def md_text(text: str, line_start: bool = False) -> str:
+    """Plain text as markdown that shows it as it is (one line: newlines become spaces).
+
+    Parameters
+    ----------
+    text
+        The text, perhaps from a file.
+    line_start
+        The text begins a line (a paragraph's, a bullet's): a heading's ``#``, a quote's ``>`` or a
+        list's marker there is escaped too.
+
+    Returns
+    -------
+    str
+        The markdown (the same characters for plain prose).
+    """
+    s = _MARKUP.sub(lambda m: _ESCAPED.get(m[0], "\\" + m[0]), _NEWLINES.sub(" ", text))
+    if line_start:
+        s = _BLOCK_START.sub(lambda m: m[1] + (m[2] + "\\" if m[2][0].isdigit() else "\\" + m[2]), s)
+    return s
 
 
 def _rel(target: str, page: str) -> str:
-    """``target`` (relative to the study folder) as seen from ``page``'s folder."""
-    return posixpath.relpath(target, posixpath.dirname(page) or ".")
+    """``target`` (relative to the study folder) as seen from ``page``'s folder, as a link's target."""
+    return quote(posixpath.relpath(target, posixpath.dirname(page) or "."), safe="/~+")
 
 
 @dataclass(frozen=True)
@@ -42,7 +79,7 @@ class Heading:
 
     def markdown(self, page: str = "") -> str:
         """The heading as markdown (``page`` is unused: a heading has no path)."""
-        return "#" * self.level + " " + self.text
+        return "#" * self.level + " " + md_text(self.text)
 
 
 @dataclass(frozen=True)
@@ -52,8 +89,8 @@ class Paragraph:
     text: str
 
     def markdown(self, page: str = "") -> str:
-        """The paragraph as it is."""
-        return self.text
+        """The paragraph, escaped (:func:`md_text`)."""
+        return md_text(self.text, line_start=True)
 
 
 @dataclass(frozen=True)
@@ -64,7 +101,7 @@ class Quote:
 
     def markdown(self, page: str = "") -> str:
         """The paragraph behind ``>``."""
-        return "> " + self.text
+        return "> " + md_text(self.text)
 
 
 @dataclass(frozen=True)
@@ -76,7 +113,9 @@ class Bullet:
 
     def markdown(self) -> str:
         """``- **lead**text``."""
-        return f"- **{self.lead}**{self.text}" if self.lead else f"- {self.text}"
+        if self.lead:
+            return f"- **{md_text(self.lead)}**{md_text(self.text)}"
+        return f"- {md_text(self.text, line_start=True)}"
 
 
 @dataclass(frozen=True)
@@ -106,7 +145,7 @@ class Table:
         """The table as a GitHub markdown table (``|`` in a cell escaped)."""
 
         def line(cells: tuple[str, ...]) -> str:
-            return "| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |"
+            return "| " + " | ".join(md_text(c).replace("|", "\\|") for c in cells) + " |"
 
         return "\n".join([line(self.head), "|" + "---|" * len(self.head), *(line(r) for r in self.rows)])
 
@@ -121,8 +160,8 @@ class Image:
 
     def markdown(self, page: str = "") -> str:
         """``![alt](src)`` relative to ``page``, the caption on the next line."""
-        md = f"![{self.alt}]({_rel(self.src, page)})"
-        return md + ("\n\n" + self.caption if self.caption else "")
+        md = f"![{md_text(self.alt)}]({_rel(self.src, page)})"
+        return md + ("\n\n" + md_text(self.caption, line_start=True) if self.caption else "")
 
 
 @dataclass(frozen=True)
@@ -143,7 +182,8 @@ class Links:
     def markdown(self, page: str = "") -> str:
         """One bullet per link."""
         return "\n".join(
-            f"- [{k.text}]({_rel(k.page, page)})" + (f": {k.note}" if k.note else "") for k in self.items
+            f"- [{md_text(k.text)}]({_rel(k.page, page)})" + (f": {md_text(k.note)}" if k.note else "")
+            for k in self.items
         )
 
 
@@ -183,4 +223,4 @@ class Page:
 
     def markdown(self) -> str:
         """The page as a markdown document (its title a level-1 heading), ending in a newline."""
-        return f"# {self.title}\n\n" + blocks_markdown(self.blocks, self.path) + "\n"
+        return f"# {md_text(self.title)}\n\n" + blocks_markdown(self.blocks, self.path) + "\n"

@@ -112,13 +112,17 @@ def flights_blocks(flights: list[dict[str, Any]]) -> list[Block]:
             "largest tilt",
         )
 
-        def at(fig: dict[str, Any], key: str) -> str:
-            v, t = fig[f"max{key}_rad"], fig[f"max{key}_at_s"]
-            return "-" if v is None else f"{math.degrees(v):+.3f} deg at {t:.1f} s"
+        def at(fig: dict[str, Any] | None, key: str) -> str:
+            v, t = (fig or {}).get(f"max{key}_rad"), (fig or {}).get(f"max{key}_at_s")
+            return "-" if v is None or t is None else f"{math.degrees(v):+.3f} deg at {t:.1f} s"
+
+        def text(v: Any) -> str:
+            return "-" if v is None else str(v)
 
         rows = tuple(
-            (f["name"], f["aircraft"], f["sentence"], at(f["figures"], "_abs_roll_error"),
-             at(f["figures"], "_abs_pitch_error"), at(f["figures"], "_tilt"))
+            (text(f.get("name")), text(f.get("aircraft")), text(f.get("sentence")),
+             at(f.get("figures"), "_abs_roll_error"), at(f.get("figures"), "_abs_pitch_error"),
+             at(f.get("figures"), "_tilt"))
             for f in other
         )  # fmt: skip
         out += [
