@@ -1,5 +1,5 @@
 """The ``horizon report`` command: its options, and a short handler calling
-:func:`horizon_plugin.study.rebuild_report` (the command line's part, beside ``cli.py``)."""
+:func:`horizon_plugin.study_rebuild.rebuild_report` (the command line's part, beside ``cli.py``)."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ INTERRUPTED = {"report": "each page is whole (the old one or the new); the folde
 def cmd_report(args: argparse.Namespace) -> int:
     """``horizon report DIR``: the pages and ``report.html`` rebuilt, one line each (or one JSON object)."""
     from .commands import print_json
-    from .study import rebuild_report
+    from .study_rebuild import rebuild_report
 
     res = rebuild_report(args.dir, force=args.force, screenshot=args.screenshot)
     if args.json:

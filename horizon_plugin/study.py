@@ -5,7 +5,10 @@ Writes under ``out`` (default ``logs/study/``): ``logs/*.mcap`` (the flights; th
 ``scenarios/*.md``, ``faces/``, ``report.html``), ``summary.csv``, ``sensitivity.csv``, ``options.csv`` (the
 instrument's options of issue 16 on the 25 deg flights), ``acceleration.csv`` (the acceleration
 scenarios, which have no roll-in and no matched ramp: :mod:`horizon_plugin.acceleration`) and
-``study.json``. A scenario that fails is reported and the others go on.
+``study.json``. A scenario that fails is reported and the others go on. Each file is recorded with
+its size and sha256 as it is written (by the worker that wrote it:
+:func:`~horizon_plugin.ownership.record_written`); ``horizon report`` is
+:mod:`horizon_plugin.study_rebuild`.
 
 The scenarios are flown in a pool of worker processes, the longest first; a flight's pieces of the
 report (its animation, faces, long ramp: :data:`~horizon_plugin.study_tasks.FOLLOW_UPS`) are tasks
@@ -18,8 +21,9 @@ from __future__ import annotations
 
 import contextlib
 import csv
-import math
+import os
 import sys
+from collections.abc import Iterable
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -33,6 +37,8 @@ from .closed_loop import ClosedLoopRow
 from .compare import Comparison, LongTurn, SensitivityRow, SummaryRow
 from .effects import OptionRow
 from .errors import HorizonError, UserInputError
+from .outputs import printable
+from .ownership import record_written
 from .report import summary_rows
 from .report_pages import StudyContent
 from .sensitivity import PARAM_SETS, sensitivity, sensitivity_of
@@ -42,9 +48,9 @@ from .textbook import TextbookRow
 from .vacuum_failure import FailureRow
 
 __all__ = [
+    "OWNED",
     "PARAM_SETS",
     "StudyResult",
-    "rebuild_report",
     "run_study",
     "sensitivity",
     "sensitivity_of",
@@ -83,6 +89,56 @@ class StudyResult:
     textbook: list[TextbookRow] = field(default_factory=list)
     #: each scenario's flight record (``study_tasks.flight_record``): aircraft, speed, kind, settle
     flights: list[dict[str, Any]] = field(default_factory=list)
+    #: the folder's files the study kept (not its own, or changed since it wrote them), new since the last run
+    kept: list[str] = field(default_factory=list)
+
+
+def _record(out_dir: Path, paths: Iterable[str | Path]) -> None:
+    """Record files the study has just written in its folder's journal (any process)."""
+    record_written(out_dir, "study", paths)
+
+
+def _identity(path: Path) -> tuple[int, ...] | None:
+    """A file's identity and last change (``None`` if absent), not following a link."""
+    try:
+        st = os.lstat(path)
+    except FileNotFoundError:
+        return None
+    return (st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns, st.st_ctime_ns)
+
+
+def _recorded_scenario(
+    script: Path,
+    out_dir: Path,
+    aircraft: str | None,
+    root: Path | None = None,
+    initial: tuple[float | None, float | None] = (None, None),
+) -> dict[str, Any]:
+    """:func:`~horizon_plugin.study_tasks.scenario_task`, recording the files it wrote as it returns:
+    its figures, and its log if the task made it (also when an interrupt stopped the flight)."""
+    log = out_dir / "logs" / f"{script.stem}.mcap"
+    was = _identity(log)
+
+    def made_log() -> list[Path]:
+        return [log] if _identity(log) not in (None, was) else []
+
+    try:
+        res = scenario_task(script, out_dir, aircraft, root, initial)
+    except BaseException:
+        _record(out_dir, made_log())  # finished and marked incomplete: the study's
+        raise
+    _record(out_dir, [*made_log(), *res.get("figures", [])])
+    return res
+
+
+def _recorded_follow_up(kind: str, flown: Any, out_dir: Path) -> Any:
+    """:func:`~horizon_plugin.study_tasks.follow_up_task`, recording the files it drew as it returns."""
+    value = follow_up_task(kind, flown, out_dir)
+    if kind == "animation":
+        _record(out_dir, [out_dir / value[0]])
+    elif kind == "faces":
+        _record(out_dir, [out_dir / f.src for f in value])
+    return value
 
 
 def _write_csv(path: Path, rows: list[dict[str, Any]]) -> None:
@@ -111,7 +167,8 @@ def run_study(
 
     A study with no scenario to fly is refused (:class:`UserInputError`). The folder is held by a
     lock and owned through its manifest (:class:`~horizon_plugin.ownership.OwnedDir`): a re-run
-    removes only the files the last study made. On SIGINT or SIGTERM the workers stop at a step
+    removes only the files the studies wrote that are still as written (the others are kept and
+    named on stderr); nothing is written through a link. On SIGINT or SIGTERM the workers stop at a step
     (their logs finished, marked incomplete), the finished scenarios' files are kept and listed, and
     the interrupt is raised.
 
@@ -149,7 +206,14 @@ def run_study(
     state = "failed"
     try:
         owned.remove_owned()
+        if owned.kept:
+            names = ", ".join(printable(f) for f in owned.kept[:5]) + (", ..." if len(owned.kept) > 5 else "")
+            sys.stderr.write(
+                f"horizon study: {owned.out}: kept {len(owned.kept)} files it did not write (or that changed "
+                f"since it did): {names}\n"
+            )
         res = _run_study(owned.out, scripts, aircraft, quiet, jobs, root, (speed_kmh, altitude_m))
+        res.kept = list(owned.kept)
         state = "complete"
         return res
     except KeyboardInterrupt:
@@ -237,10 +301,10 @@ def _fly(
     extras: dict[str, dict[str, Any]] = {}  # the follow-ups' results, by flight and kind
     if pool is None:
         for script in scripts:
-            res = results[script.stem] = scenario_task(script, out_dir, aircraft, root, initial)
+            res = results[script.stem] = _recorded_scenario(script, out_dir, aircraft, root, initial)
             for kind in follow_ups_of(res):
                 try:
-                    value = follow_up_task(kind, res["pair"].real, out_dir)
+                    value = _recorded_follow_up(kind, res["pair"].real, out_dir)
                 except Exception as exc:
                     _follow_up_failed(results, script.stem, kind, exc)
                 else:
@@ -250,7 +314,7 @@ def _fly(
     futs: dict[Any, tuple[str, str]] = {}
     try:
         for sc in _longest_first(scripts):
-            futs[pool.submit(scenario_task, sc, out_dir, aircraft, root, initial)] = (sc.stem, "")
+            futs[pool.submit(_recorded_scenario, sc, out_dir, aircraft, root, initial)] = (sc.stem, "")
         pending = set(futs)
         while pending:
             check_interrupt()  # SIGINT/SIGTERM to this process: stop now, not at the end
@@ -274,7 +338,7 @@ def _fly(
                 # the flight's report pieces: tasks of their own, run beside the flights still flying
                 for k in follow_ups_of(value):
                     try:
-                        f = pool.submit(follow_up_task, k, value["pair"].real, out_dir)
+                        f = pool.submit(_recorded_follow_up, k, value["pair"].real, out_dir)
                     except BrokenProcessPool:  # a worker died: the piece is drawn after the pool
                         continue
                     futs[f] = (name, k)
@@ -341,23 +405,30 @@ def _analyse(
     figures.update({r["name"]: r["figures"] for r in ordered if "acceleration" in r})
     cmp = Comparison(pairs, [], [str(out_dir / "logs" / f"{r['name']}.mcap") for r in ordered if "pair" in r])
     rows = summary_rows(cmp) if pairs else []
-    drawing: list[tuple[Any, Any, tuple[Any, ...]]] = []
+    figs: list[tuple[Any, Any, str]] = []
     if rows:
-        drawing += _draw(pool, plots.first_seconds_figure, pairs, out_dir / "first2s_all.png")
-        drawing += _draw(pool, plots.summary_figure, rows, out_dir / "summary.png")
+        figs += [
+            (plots.first_seconds_figure, pairs, "first2s_all.png"),
+            (plots.summary_figure, rows, "summary.png"),
+        ]
     if sens:
-        drawing += _draw(pool, plots.sensitivity_figure, sens, out_dir / "sensitivity.png")
-    _write_csv(out_dir / "summary.csv", [r.to_dict() for r in rows])
-    _write_csv(out_dir / "sensitivity.csv", [r.to_dict() for r in sens])
-    _write_csv(out_dir / "options.csv", [r.to_dict() for r in opts])
-    _write_csv(out_dir / "acceleration.csv", acceleration_rows(accel))
-    _write_csv(out_dir / "closed_loop.csv", [r.to_dict() for r in loops])
-    _write_csv(out_dir / "textbook.csv", [r.to_dict() for r in book])
-    _write_csv(
-        out_dir / "vacuum_failure.csv",
-        [{**{k: v for k, v in r.to_dict().items() if k != "first_over_deg"},
-          **{f"first_over_{k}_deg_after_s": v for k, v in r.first_over_deg.items()}} for r in vac],
-    )  # fmt: skip
+        figs.append((plots.sensitivity_figure, sens, "sensitivity.png"))
+    drawing = [d for draw, of, name in figs for d in _draw(pool, draw, of, out_dir / name)]
+    tables = {
+        "summary.csv": [r.to_dict() for r in rows],
+        "sensitivity.csv": [r.to_dict() for r in sens],
+        "options.csv": [r.to_dict() for r in opts],
+        "acceleration.csv": acceleration_rows(accel),
+        "closed_loop.csv": [r.to_dict() for r in loops],
+        "textbook.csv": [r.to_dict() for r in book],
+        "vacuum_failure.csv": [
+            {**{k: v for k, v in r.to_dict().items() if k != "first_over_deg"},
+             **{f"first_over_{k}_deg_after_s": v for k, v in r.first_over_deg.items()}} for r in vac
+        ],
+    }  # fmt: skip
+    for name, table in tables.items():
+        _write_csv(out_dir / name, table)
+        _record(out_dir, [out_dir / name])
     done = {n: ex for n, ex in extras.items() if "failure" not in results[n]}
     lt = long_turn_of(pairs, {n: ex["long_turn"] for n, ex in done.items() if "long_turn" in ex})
     rel_figures = {k: [Path(f).name for f in v] for k, v in figures.items()}
@@ -378,6 +449,7 @@ def _analyse(
             option=orjson.OPT_INDENT_2 | orjson.OPT_SERIALIZE_NUMPY,
         )
     )
+    _record(out_dir, [out_dir / "study.json"])
     content = StudyContent(
         cmp if pairs else None,
         rows,
@@ -395,7 +467,8 @@ def _analyse(
     animation = next((ex["animation"] for ex in done.values() if "animation" in ex), None)
     drawn = {n: ex["faces"] for n, ex in done.items() if "faces" in ex}
     _drawn(drawing)  # report.html embeds every figure
-    write_report(out_dir, content, animation=animation, drawn=drawn)
+    _record(out_dir, [out_dir / name for _draw_it, _of, name in figs])
+    write_report(out_dir, content, animation=animation, drawn=drawn, record=lambda ps: _record(out_dir, ps))
     return StudyResult(
         out_dir, cmp if pairs else None, rows, sens, failures, lt, opts, accel, loops, vac, book, flown
     )
@@ -407,118 +480,3 @@ def _follow_up_failed(results: dict[str, dict[str, Any]], name: str, kind: str, 
     if kind == "animation":
         why = str(exc) if isinstance(exc, HorizonError) else f"{type(exc).__name__}: {exc}"
         results[name] = {"name": name, "failure": f"analysis failed: {why}"}
-
-
-def _revive(obj: Any) -> Any:
-    """A row as study.json holds it, NaN back where JSON has null."""
-    if obj is None:
-        return math.nan
-    if isinstance(obj, dict):
-        return {k: _revive(v) for k, v in obj.items()}
-    return obj
-
-
-def _study_flights(folder: Path, names: list[str]) -> list[Any]:
-    """The named flights' logs read back (their /fdm and /horizon)."""
-    from .log import read_log
-    from .metrics import ANALYSIS_TOPICS
-
-    logs = []
-    for name in names:
-        path = folder / "logs" / f"{name}.mcap"
-        if not path.is_file():
-            raise UserInputError(
-                f"{folder}: its log {path.relative_to(folder)} is missing; cannot rebuild the report"
-            )
-        logs.append(read_log(path, topics=ANALYSIS_TOPICS))
-    return logs
-
-
-def rebuild_report(folder: str | Path, force: bool = False, screenshot: bool = False) -> dict[str, Any]:
-    """``horizon report DIR``: the report's pages and ``report.html`` again from a study folder, without flying.
-
-    The rows come from ``study.json``; the flights from ``logs/`` (their matched ramps are flown again
-    in memory, as the study did, and the acceleration scenarios analysed again), the faces are drawn
-    from them. The folder is locked and its manifest updated as by the study.
-
-    Parameters
-    ----------
-    folder
-        A folder written by ``horizon study``.
-    force
-        Write even where the folder holds foreign files of the kinds the study writes.
-    screenshot
-        Also render ``report.html`` in headless Chromium (:func:`horizon_plugin.browser.check_page`),
-        keeping ``report_screenshot.png``.
-
-    Returns
-    -------
-    dict
-        ``pages`` (the files written), ``html_bytes`` and, with ``screenshot``, ``browser`` (the check).
-    """
-    from .acceleration import acceleration_analysis
-    from .compare import compare_series
-    from .metrics import series
-    from .ownership import OwnedDir
-
-    d = Path(folder)
-    if not (d / "study.json").is_file() or not (d / ".horizon-study.json").is_file():
-        raise UserInputError(
-            f"{folder}: not a study folder (no study.json and .horizon-study.json in it); expected the --out "
-            "folder of a finished horizon study"
-        )
-    owned = OwnedDir(d, "study", OWNED, force=force).acquire()
-    try:
-        state = str(owned.previous.get("state", "complete"))
-        try:
-            data = orjson.loads((d / "study.json").read_bytes())
-            rows = [SummaryRow(**_revive(r)) for r in data["summary"]]
-            sens = [SensitivityRow(**_revive(r)) for r in data["sensitivity"]]
-            opts = [OptionRow(**_revive(r)) for r in data["options"]]
-            loops = [ClosedLoopRow(**_revive(r)) for r in data["closed_loop"]]
-            vac = [FailureRow(**_revive(r)) for r in data["vacuum_failure"]]
-            book = [TextbookRow(**_revive(r)) for r in data["textbook"]]
-            accel_names = [str(a["name"]) for a in data["acceleration"]]
-            failures = [(str(n), str(w)) for n, w in data["failures"]]
-            figures = {str(k): [str(f) for f in v] for k, v in data.get("figures", {}).items()}
-            flown = [dict(f) for f in data.get("flights", [])]
-        except (orjson.JSONDecodeError, KeyError, TypeError, ValueError) as exc:
-            raise UserInputError(
-                f"{d / 'study.json'}: not a study's results ({type(exc).__name__}: {exc})"
-            ) from None
-        flights = _study_flights(d, [r.scenario for r in rows])
-        cmp = compare_series([series(log) for log in flights], sources=[str(log.path) for log in flights])
-        accel = [
-            acceleration_analysis(series(log), log.topic("/fdm")["altitude_m"])
-            for log in _study_flights(d, accel_names)
-        ]
-        for name in [r.scenario for r in rows] + accel_names:
-            figures.setdefault(name, sorted(p.name for p in d.glob(f"{name}_*.png")))
-        content = StudyContent(
-            cmp if rows else None,
-            rows,
-            sens,
-            figures,
-            failures,
-            long_turn_of(cmp.pairs),
-            opts,
-            accel,
-            loops,
-            vac,
-            book,
-            flights=flown,
-        )
-        pages = write_report(d, content)
-        out: dict[str, Any] = {
-            "pages": [str(p) for p in pages],
-            "html_bytes": (d / "report.html").stat().st_size,
-        }
-        if screenshot:
-            from .browser import check_page
-
-            out["browser"] = check_page(d / "report.html", d / "report_screenshot.png").to_dict()
-        return out
-    finally:
-        with contextlib.suppress(OSError):
-            owned.write(state)
-        owned.release()

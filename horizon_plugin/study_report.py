@@ -3,12 +3,14 @@
 
 Used by ``horizon study`` on the flights it holds in memory, and by ``horizon report`` on the
 same flights read back from the study's logs: both draw from a :class:`~horizon_plugin.metrics.Series`,
-so the two write the same files.
+so the two write the same files. Nothing is written through a link: a ``faces/`` or ``scenarios/``
+that is one is refused (one line), as the folder's owner refuses it before anything is written.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 
@@ -19,6 +21,7 @@ from .faces import caption
 from .html_report import render_html
 from .metrics import Series
 from .outputs import written_whole
+from .ownership import inside
 from .pictures import (
     DEFAULT_AT,
     FaceTrack,
@@ -130,6 +133,17 @@ def long_turn_or_none(s: Series) -> LongTurn | None:
         return None
 
 
+def _folder(out_dir: Path, name: str) -> Path:
+    """A subfolder of the study folder, created if missing (refused if it is a link)."""
+    d = inside(out_dir, name)
+    d.mkdir(exist_ok=True)
+    return d
+
+
+def _none(paths: list[Path]) -> None:
+    """Record nothing (the default of the writers' ``record``)."""
+
+
 def face_track_of(s: Series, log: Path) -> FaceTrack:
     """A flight's faces from its series (indicated = true + error, as the log's ``/horizon`` holds it).
 
@@ -168,11 +182,13 @@ def animate_flight(s: Series, log: Path, out_dir: Path) -> tuple[str, str]:
     (str, str)
         The file (relative to ``out_dir``) and its caption.
     """
-    (out_dir / "faces").mkdir(exist_ok=True)
+    _folder(out_dir, "faces")
     return _animate(face_track_of(s, log), out_dir)
 
 
-def _animate(track: FaceTrack, out_dir: Path) -> tuple[str, str]:
+def _animate(
+    track: FaceTrack, out_dir: Path, record: Callable[[list[Path]], None] = _none
+) -> tuple[str, str]:
     s = track.series
     end = float(s.t_s[-1])
     shots, _ = resolve(track, parse_at("rollout"), skip_unreached=True)
@@ -183,6 +199,7 @@ def _animate(track: FaceTrack, out_dir: Path) -> tuple[str, str]:
     plan = animation_plan(track, GIF_FPS, speed, start, end)
     rel = f"faces/{s.name}.gif"
     res = write_animation(track, plan, out_dir / rel, progress=False, size_px=GIF_SIZE_PX, dpi=GIF_DPI)
+    record([out_dir / rel])
     note = (
         f"{s.name} animated: t = {res.start_s - s.roll_in_start_s:+.0f} to {res.end_s - s.roll_in_start_s:+.0f} s "
         f"from the roll-in start at {res.speed:g} times real time, {res.frames} frames at {res.fps} per second "
@@ -212,15 +229,18 @@ def faces_of(s: Series, log: Path, out_dir: Path, at: str) -> list[FaceShot]:
     list of FaceShot
         The instants drawn.
     """
-    (out_dir / "faces").mkdir(exist_ok=True)
+    _folder(out_dir, "faces")
     return _faces(face_track_of(s, log), out_dir, at)
 
 
-def _faces(track: FaceTrack, out_dir: Path, at: str) -> list[FaceShot]:
+def _faces(
+    track: FaceTrack, out_dir: Path, at: str, record: Callable[[list[Path]], None] = _none
+) -> list[FaceShot]:
     name = track.series.name
     found, _skipped = resolve(track, parse_at(at), skip_unreached=True)
     files = [out_dir / "faces" / f"{name}_{inst.label}.png" for inst, _k in found]
     readings = write_frames(track, found, files)
+    record(files)
     return [
         FaceShot(name, inst.label, inst.title, f"faces/{f.name}", caption(r).replace("\n", "; "))
         for (inst, _k), f, r in zip(found, files, readings)
@@ -233,6 +253,7 @@ def draw_faces(
     logs_dir: Path,
     animation: tuple[str, str] | None = None,
     drawn: dict[str, list[FaceShot]] | None = None,
+    record: Callable[[list[Path]], None] = _none,
 ) -> tuple[list[FaceShot], str | None, str]:
     """The main scenarios' faces at their instants (PNG) and one scenario's animation (GIF).
 
@@ -248,6 +269,8 @@ def draw_faces(
         The animated scenario's GIF and caption if already drawn (:func:`animate_flight`).
     drawn
         The faces already drawn at their :data:`FACE_INSTANTS` (:func:`faces_of`), by flight.
+    record
+        Called with the files drawn here, as each is written.
 
     Returns
     -------
@@ -260,7 +283,7 @@ def draw_faces(
     chosen = [(by[name], at) for name, at in FACE_INSTANTS.items() if name in by]
     if not chosen:
         chosen = [(cmp.pairs[0], DEFAULT_AT)]
-    (out_dir / "faces").mkdir(exist_ok=True)
+    _folder(out_dir, "faces")
     shots: list[FaceShot] = []
     tracks = []
     for pair, at in chosen:
@@ -269,13 +292,13 @@ def draw_faces(
         if drawn is not None and name in drawn and FACE_INSTANTS.get(name) == at:
             shots += drawn[name]
         else:
-            shots += _faces(track, out_dir, at)
+            shots += _faces(track, out_dir, at, record)
         tracks.append(track)
     anim = next((t for t in tracks if t.series.name == ANIMATED), tracks[0])
     if animation is not None and anim.series.name == ANIMATED:
         gif, note = animation
     else:
-        gif, note = _animate(anim, out_dir)
+        gif, note = _animate(anim, out_dir, record)
     return shots, gif, note
 
 
@@ -285,6 +308,7 @@ def write_report(
     logs_dir: Path | None = None,
     animation: tuple[str, str] | None = None,
     drawn: dict[str, list[FaceShot]] | None = None,
+    record: Callable[[list[Path]], None] = _none,
 ) -> list[Path]:
     """Draw the faces, write every markdown page and ``report.html``.
 
@@ -300,21 +324,26 @@ def write_report(
         The animation if a worker drew it (:func:`animate_flight`), else it is drawn here.
     drawn
         The faces a worker drew (:func:`faces_of`), by flight; the others are drawn here.
+    record
+        Called with each file written here (faces, pages, ``report.html``) as it is written.
 
     Returns
     -------
     list of Path
         The pages written, ``report.md`` first and ``report.html`` last.
     """
-    shots, gif, note = draw_faces(out_dir, content.cmp, logs_dir or out_dir / "logs", animation, drawn)
+    logs = logs_dir or out_dir / "logs"
+    shots, gif, note = draw_faces(out_dir, content.cmp, logs, animation, drawn, record)
     content = replace(content, faces=shots, animation=gif, animation_note=note)
     pages = study_pages(content)
     written = []
     for page in pages:
-        path = out_dir / page.path
-        path.parent.mkdir(parents=True, exist_ok=True)
+        path = inside(out_dir, page.path)
+        if path.parent != out_dir:
+            _folder(out_dir, path.parent.relative_to(out_dir).as_posix())
         with written_whole(path) as tmp:
             tmp.write_text(page.markdown())
+        record([path])
         written.append(path)
     glance = next((Image(f.src, f"{f.scenario} {f.label}", f"{f.scenario}, {f.title}") for f in shots), None)
     html = render_html(
@@ -325,4 +354,5 @@ def write_report(
     )
     with written_whole(out_dir / "report.html") as tmp:
         tmp.write_text(html, encoding="utf-8")
+    record([out_dir / "report.html"])
     return [*written, out_dir / "report.html"]
