@@ -212,6 +212,14 @@ def run_study(
                 f"horizon study: {owned.out}: kept {len(owned.kept)} files it did not write (or that changed "
                 f"since it did): {names}\n"
             )
+        if force:  # --force replaces files of an output's name: a killed run's unfinished logs too
+            for sc in scripts:
+                stale = owned.out / "logs" / f"{sc.stem}.mcap.partial"
+                if stale.is_file() and not stale.is_symlink():
+                    stale.unlink()
+                    sys.stderr.write(
+                        f"horizon study: {owned.out}: replaced the unfinished {printable(stale.name)}\n"
+                    )
         res = _run_study(owned.out, scripts, aircraft, quiet, jobs, root, (speed_kmh, altitude_m))
         res.kept = list(owned.kept)
         state = "complete"

@@ -388,3 +388,20 @@ def test_info_prints_a_logs_strings_escaped(tmp_path):
         assert raw not in p.stdout + p.stderr
     assert r"\x1b[2J\x1b[Hcleared\r" in p.stdout and r"evil\x1b[2J.txt" in p.stdout
     assert r"title\x1b]2;x\x07" in p.stdout and r"\u202etxt.exe" in p.stdout
+
+
+def test_force_replaces_a_killed_runs_unfinished_log_of_a_scenario_it_flies(tmp_path):
+    # a killed study leaves logs/<scenario>.mcap.partial: unproven, so a re-run refuses without
+    # --force; with it, the re-run replaces that file of its own output's name and flies the scenario
+    scripts = tmp_path / "scripts"
+    scripts.mkdir()
+    _script(scripts, "short.xml", 'end="70.0"', 'end="8.0"')
+    out = tmp_path / "out"
+    assert horizon("study", "--scripts", str(scripts), "--out", str(out)).returncode == 0
+    stale = out / "logs" / "short.mcap.partial"
+    stale.write_bytes(b"\x89MCAP0\r\n unfinished")
+    one_line(horizon("study", "--scripts", str(scripts), "--out", str(out)), 2, "logs/short.mcap.partial")
+    p = horizon("study", "--scripts", str(scripts), "--out", str(out), "--force")
+    assert p.returncode == 0, p.stderr
+    assert "replaced the unfinished short.mcap.partial" in p.stderr
+    assert not stale.exists() and (out / "logs" / "short.mcap").is_file()
