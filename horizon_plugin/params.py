@@ -10,7 +10,12 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass
 
+from .limits import RANGES
+
 __all__ = ["HorizonParams"]
+
+#: The largest erection constant, 1/s: the command line's bound (``--eps-per-s``).
+_EPS_MAX_PER_S = RANGES["eps_per_s"][1]
 
 
 @dataclass(frozen=True)
@@ -94,7 +99,13 @@ class HorizonParams:
 
     def __post_init__(self) -> None:
         checks = (
-            ("eps_per_s", self.eps_per_s, 0.0, math.inf, "a finite number >= 0 (1/s)"),
+            (
+                "eps_per_s",
+                self.eps_per_s,
+                0.0,
+                _EPS_MAX_PER_S,
+                f"an erection constant in [0, {_EPS_MAX_PER_S:g}] 1/s",
+            ),
             ("alpha_rad", self.alpha_rad, 1e-12, math.pi, "a finite angle in (0, pi] rad"),
             (
                 "pitch_limit_rad",

@@ -1,11 +1,13 @@
 """Reading a log: a linear scan that stops cleanly at a cut or damage, the summary checks, the log
-as numpy columns (:class:`LogData`, :func:`read_log`), the samples it recorded, and the errors."""
+as numpy columns (:class:`LogData`, :func:`read_log`) and the samples it recorded (the checks of
+its contents and the errors are :mod:`.checks`')."""
 
 from __future__ import annotations
 
 import contextlib
 import io
 import math
+import stat
 import struct
 import zlib
 from collections.abc import Iterator, Sequence
@@ -20,11 +22,10 @@ from mcap.exceptions import McapError
 from mcap.records import Attachment, Channel, Chunk, Footer, Message, Metadata, Schema, Statistics
 from mcap.stream_reader import CRCValidationError, StreamReader, breakup_chunk
 
-from ..errors import UserInputError
 from ..samples import CONTROL_FIELDS, FDM_REQUIRED, FDM_SCALAR_FIELDS, FdmSample
 from . import cdr
+from .checks import LogError, TruncatedLogError, check_columns, check_run, check_times
 from .schema import (
-    HORIZON_FLOAT_FIELDS,
     MAX_CHUNK_BYTES,
     METADATA_NAME,
     NS_PER_S,
@@ -49,19 +50,6 @@ __all__ = [
     "scan",
     "scan_bytes",
 ]
-
-
-class LogError(UserInputError):
-    """A log that cannot be read as asked (exit status 2)."""
-
-
-class TruncatedLogError(LogError):
-    """A log cut mid-write or damaged: ``messages`` could be read, up to ``last_time_s``."""
-
-    def __init__(self, message: str, messages: int, last_time_s: float) -> None:
-        super().__init__(message)
-        self.messages = messages
-        self.last_time_s = last_time_s
 
 
 class _StrictStream:
@@ -121,7 +109,10 @@ def scan(path: str | Path) -> ScanResult:
     """
     p = Path(path)
     try:
-        size = p.stat().st_size
+        st = p.stat()
+        if not stat.S_ISREG(st.st_mode):  # a FIFO or a device would block or never end
+            raise LogError(f"{p}: not a regular file, expected an MCAP log")
+        size = st.st_size
         fh = open(p, "rb")  # noqa: SIM115
     except OSError as exc:
         raise LogError(f"{p}: cannot open: {exc.strerror}") from None
@@ -499,56 +490,10 @@ def read_log(path: str | Path, topics: Sequence[str] | None = None, allow_trunca
         run = {k: meta_value(v) for k, v in meta.items()}
     check_run(p, run)
     cols, counts, times = _decode_messages(p, res, topics)
-    _check_columns(p, cols, res.complete)
+    check_columns(p, cols, res.complete)
+    check_times(p, cols, float(run["dt_s"]))
     atts = {a.name: a.data for a in res.attachments}
     return LogData(p, run, meta, cols, counts, times, atts, res.complete, tuple(res.unverified))
-
-
-def check_run(p: Path, run: dict[str, Any]) -> None:
-    """Check a run description's ``dt_s`` (positive, finite) and ``roll_in_start_s`` (finite, or None).
-
-    Parameters
-    ----------
-    p
-        The log (named in the :class:`LogError` raised for a number that is not).
-    run
-        Its run description (``run.json``).
-    """
-    dt = run.get("dt_s")
-    if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not (math.isfinite(dt) and dt > 0):
-        raise LogError(f"{p}: {RUN_ATTACHMENT} dt_s = {dt!r}, expected a positive step in seconds")
-    t0 = run.get("roll_in_start_s", 0.0)
-    if t0 is not None and (isinstance(t0, bool) or not isinstance(t0, (int, float)) or not math.isfinite(t0)):
-        raise LogError(f"{p}: {RUN_ATTACHMENT} roll_in_start_s = {t0!r}, expected a time in seconds")
-
-
-def _check_columns(p: Path, cols: dict[str, dict[str, np.ndarray]], complete: bool) -> None:
-    """/fdm and /horizon as decoded: numeric fields numeric and finite, one message of each per step."""
-    wanted = {
-        TOPIC_FDM: (*FDM_SCALAR_FIELDS, "specific_force_body_m_s2"),
-        TOPIC_HORIZON: ("t_s", *HORIZON_FLOAT_FIELDS),
-    }
-    for topic, fields in wanted.items():
-        c = cols.get(topic)
-        if not c:
-            continue
-        for k in fields:
-            v = c.get(k)
-            if v is None:
-                raise LogError(f"{p}: {topic} has no field {k!r}")
-            if v.dtype.kind != "f":
-                raise LogError(f"{p}: {topic} field {k} holds {v.dtype.name} values, expected numbers")
-            bad = np.flatnonzero(~np.isfinite(v.reshape(v.shape[0], -1)).all(axis=1))
-            if bad.size:
-                raise LogError(
-                    f"{p}: {topic} field {k} is null or not finite in message {int(bad[0])}, expected a number"
-                )
-    if cols.get(TOPIC_FDM) and cols.get(TOPIC_HORIZON):
-        n_fdm, n_hor = len(cols[TOPIC_FDM]["t_s"]), len(cols[TOPIC_HORIZON]["t_s"])
-        if abs(n_fdm - n_hor) > (0 if complete else 1):
-            raise LogError(
-                f"{p}: /horizon has {n_hor} messages but /fdm has {n_fdm}, expected one of each per step"
-            )
 
 
 def meta_value(v: str) -> Any:

@@ -1,0 +1,143 @@
+"""Garbage refused, work bounded: hostile logs, options and files each get one line on stderr and
+exit status 2 before anything is computed, never a traceback or output that looks complete."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+from helpers import SCRIPTS, horizon
+from mcap.writer import Writer
+
+from horizon_plugin import log as hlog
+from horizon_plugin import ramp
+from horizon_plugin.instrument import HorizonParams
+from horizon_plugin.log import cdr
+from horizon_plugin.log.checks import DT_TOLERANCE
+
+
+@pytest.fixture(scope="module")
+def seed(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A 3 s ramp log at 60 Hz."""
+    path = tmp_path_factory.mktemp("seed") / "seed.mcap"
+    spec = ramp.RampSpec(0.05, "b", 25.0, duration_s=3.0, lead_in_s=0.5, dt_s=1 / 60)
+    ramp.run_ramp(spec, HorizonParams(), path)
+    return path
+
+
+def _rewrite(src: Path, dst: Path, t_s=None, run_patch: dict | None = None) -> Path:
+    """``src`` copied with /fdm's and /horizon's ``t_s`` set by ``t_s(i, t)`` and run.json patched
+    (a dict value is merged into the field's object)."""
+    res = hlog.scan(src)
+    with open(dst, "wb") as fh:
+        w = Writer(fh)
+        w.start(profile="horizon_plugin", library="test")
+        schemas = {sid: w.register_schema(s.name, s.encoding, s.data) for sid, s in res.schemas.items()}
+        chans = {
+            cid: w.register_channel(c.topic, c.message_encoding, schemas[c.schema_id])
+            for cid, c in res.channels.items()
+        }
+        for a in res.attachments:
+            data = a.data
+            if a.name == "run.json" and run_patch:
+                run = json.loads(data)
+                for k, v in run_patch.items():
+                    run[k] = {**run.get(k, {}), **v} if isinstance(v, dict) else v
+                data = json.dumps(run).encode()
+            w.add_attachment(0, 0, a.name, a.media_type, data)
+        index: dict[str, int] = {}
+        dtypes = {"/fdm": cdr.FDM_DTYPE, "/horizon": cdr.HORIZON_DTYPE}
+        for m in res.messages:
+            topic = res.channels[m.channel_id].topic
+            data = m.data
+            if t_s is not None and topic in dtypes:
+                i = index[topic] = index.get(topic, -1) + 1
+                rec = np.frombuffer(data, dtypes[topic]).copy()
+                rec["t_s"] = t_s(i, float(rec["t_s"][0]))
+                data = rec.tobytes()
+            w.add_message(chans[m.channel_id], m.log_time, data, m.publish_time)
+        for md in res.metadata:
+            w.add_metadata(md.name, md.metadata)
+        w.finish()
+    return dst
+
+
+def _refused(p, *needles: str) -> None:
+    """One line on stderr holding ``needles``, exit status 2, nothing on stdout."""
+    err = p.stderr.strip()
+    assert p.returncode == 2, (p.returncode, p.stdout, p.stderr)
+    assert "\n" not in err and "Traceback" not in err and "Warning" not in err, err
+    assert p.stdout == "", p.stdout
+    for n in needles:
+        assert n in err, err
+
+
+# -- logs ------------------------------------------------------------------------------------
+TIME_CASES = {
+    "backwards": (lambda i, t: 3.5 - t, "expected time to run forward"),
+    "all zero": (lambda i, t: 0.0, "expected time to run forward"),
+    "alternating": (lambda i, t: (i % 2) / 60, "expected time to run forward"),
+    "twice the step": (lambda i, t: 2 * t, "expected every step within"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(TIME_CASES))
+def test_log_whose_time_does_not_run_by_its_step_is_refused(seed, tmp_path, case):
+    fn, needle = TIME_CASES[case]
+    path = _rewrite(seed, tmp_path / "bad.mcap", t_s=fn)
+    with pytest.raises(hlog.LogError, match=needle):
+        hlog.read_log(path)
+    for cmd in (["info"], ["replay"], ["frames", "--at", "1", "--out", str(tmp_path / "frames")]):
+        _refused(horizon(cmd[0], str(path), *cmd[1:]), str(path), "t_s", needle)
+    assert not (tmp_path / "frames").exists()
+
+
+def test_steps_within_the_tolerance_are_read(seed, tmp_path):
+    # time a float sum would drift, well inside the stated tolerance: read as it is
+    path = _rewrite(seed, tmp_path / "jitter.mcap", t_s=lambda i, t: t * (1 + DT_TOLERANCE / 10))
+    assert hlog.read_log(path).complete
+
+
+@pytest.mark.parametrize(
+    ("patch", "needles"),
+    [
+        ({"dt_s": 1e6}, ("dt_s = 1000000.0", "expected a step in seconds in (0, 1]")),
+        ({"dt_s": 1e-300}, ("dt_s = 1e-300", "steps by 0.0166667 s", "within 1% of dt_s")),
+        ({"dt_s": 1 / 120}, ("dt_s = 0.00833333", "steps by 0.0166667 s")),
+        ({"instrument": {"eps_per_s": 1e9}}, ("instrument.eps_per_s", "in [0, 10] 1/s")),
+        ({"instrument": {"alpha_rad": -1.0}}, ("instrument.alpha_rad",)),
+        ({"instrument": {"warp": 1}}, ("unknown field(s) ['warp']",)),
+        ({"instrument": [1, 2]}, ("instrument = [1, 2], expected an object",)),
+    ],
+)
+def test_run_description_out_of_range_is_refused(seed, tmp_path, patch, needles):
+    path = _rewrite(seed, tmp_path / "bad.mcap", run_patch=patch)
+    for cmd in ("info", "replay"):
+        _refused(horizon(cmd, str(path)), "run.json", *needles)
+
+
+def test_fifo_and_device_are_refused_not_read(tmp_path):
+    fifo = tmp_path / "log.mcap"
+    os.mkfifo(fifo)
+    for path in (fifo, Path("/dev/zero")):
+        for cmd in ("info", "replay"):
+            _refused(horizon(cmd, str(path), timeout=60), str(path), "not a regular file")
+
+
+def test_valid_log_still_reads(seed):
+    log = hlog.read_log(seed)
+    assert log.complete and len(log.topic("/fdm")["t_s"]) == 181
+
+
+# -- a run shortened before its roll-in ------------------------------------------------------
+def test_run_ending_before_its_roll_in_says_so(tmp_path):
+    out = tmp_path / "short.mcap"
+    p = horizon(
+        "run", str(SCRIPTS / "turn_entry_25deg_1s_case_b.xml"), "--duration-s", "4", "--out", str(out)
+    )
+    _refused(p, "roll-in at roll_in_start_s = 5 s lies beyond the run", "--duration-s")
+    assert "bank at 1 s" not in p.stdout
+    assert hlog.read_log(out).status == "incomplete"
