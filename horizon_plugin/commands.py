@@ -361,6 +361,13 @@ def cmd_bench(args: argparse.Namespace) -> int:
     from .limits import check_steps
 
     check_steps("bench", args.duration_s * args.repeats * 4, 1 / 120, None)
+    from .ramp import DEFAULT_LEAD_IN_S
+
+    if not args.duration_s > DEFAULT_LEAD_IN_S:  # the ramp variant's lead-in, refused before any run
+        raise UserInputError(
+            f"--duration-s {args.duration_s:g}: expected a flight longer than the ramp's "
+            f"{DEFAULT_LEAD_IN_S:g} s lead-in"
+        )
     res = bench.run_bench(repeats=args.repeats, duration_s=args.duration_s, progress=progress)
     if not args.json:
         sys.stderr.write("\r" + " " * 44 + "\r")
@@ -507,7 +514,14 @@ def cmd_compensate(args: argparse.Namespace) -> int:
     for flag, value in (("--turn-s", args.turn_s), ("--speed-kmh", args.speed_kmh), ("--c", args.c)):
         if not (math.isfinite(value) and value > 0):
             raise UserInputError(f"{flag} {value!r}: expected a positive number")
-    r = optimal_tilt(params, math.radians(args.bank_deg), args.speed_kmh / 3.6, args.c, args.turn_s)
+    r = optimal_tilt(
+        params,
+        math.radians(args.bank_deg),
+        args.speed_kmh / 3.6,
+        args.c,
+        args.turn_s,
+        max_steps=args.max_steps,
+    )
     obj = {
         **r.to_dict(),
         "optimal_tilt_deg": math.degrees(r.optimal_tilt_rad),

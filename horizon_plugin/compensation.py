@@ -27,6 +27,7 @@ import numpy as np
 from . import paper
 from .batch import prepare, replay_batch
 from .errors import UserInputError
+from .limits import check_steps
 from .params import HorizonParams
 from .ramp import RampSpec, samples
 
@@ -104,6 +105,7 @@ def optimal_tilt(
     turn_s: float = 120.0,
     grid: int = 41,
     rounds: int = 4,
+    max_steps: int | None = None,
 ) -> CompensationResult:
     """The forward pre-tilt that minimises the largest tilt of a roll-in and steady turn.
 
@@ -128,6 +130,9 @@ def optimal_tilt(
         Tilts per round (>= 5).
     rounds
         Refinements (>= 1).
+    max_steps
+        The bound on the flight's steps (:func:`horizon_plugin.limits.check_steps`; ``None``, the
+        default bound).
 
     Returns
     -------
@@ -137,7 +142,8 @@ def optimal_tilt(
     Raises
     ------
     UserInputError
-        The best tilt lies at the model's 30 deg limit (a slow turn), where no optimum is found.
+        The best tilt lies at the model's 30 deg limit (a slow turn), where no optimum is found;
+        the ramp does not reach the bank within ``turn_s``; the flight has more than ``max_steps``.
     """
     base = replace(params if params is not None else HorizonParams(), compensating_tilt_rad=0.0)
     if base.transforms_inputs:
@@ -153,6 +159,13 @@ def optimal_tilt(
         duration_s=2.0 + turn_s,
         v_m_s=speed_m_s,
     )
+    if not spec.roll_in_time_s < turn_s:
+        raise UserInputError(
+            f"--c {roll_in_c_rad_s2:g}: the ramp takes {spec.roll_in_time_s:.3g} s to reach the "
+            f"{math.degrees(bank_rad):g} deg bank, not within the {turn_s:g} s turn (--turn-s); expected a "
+            "turn the ramp reaches"
+        )
+    check_steps("compensate", spec.duration_s, spec.dt_s, max_steps)
     flight = list(samples(spec))
     inputs = prepare(flight, spec.dt_s, base.min_specific_force_m_s2)
     omega = paper.G_PAPER_M_S2 * math.tan(bank_rad) / speed_m_s
