@@ -21,7 +21,7 @@ def cmd_frames(args: argparse.Namespace) -> int:
     """``horizon frames LOG [--at LIST] --out DIR``: one PNG per instant, one line each."""
     from .pictures import frames
 
-    res = frames(args.log, args.at, args.out, args.force)
+    res = frames(args.log, args.at, args.out, args.force, args.max_frames)
     for path, r in zip(res.files, res.readings):
         sys.stdout.write(
             f"wrote {path}: t = {r.t_s:.3f} s, bank indicated {math.degrees(r.indicated_roll_rad):.2f} deg, "
@@ -70,6 +70,9 @@ def add_parsers(sub: Any) -> None:
     )
     sp.add_argument("--out", required=True, metavar="DIR", help="folder for <log stem>_<instant>.png")
     sp.add_argument("--force", action="store_true", help="replace existing frames of the same names")
+    sp.add_argument(
+        "--max-frames", type=int, metavar="N", help=f"refuse more than N instants (default {MAX_FRAMES:,})"
+    )
     sp.set_defaults(func=cmd_frames)
 
     sp = sub.add_parser("animate", help="an animation of both faces with the time, bank and error (GIF, MP4)")

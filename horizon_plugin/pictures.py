@@ -283,7 +283,9 @@ def write_frames(track: FaceTrack, found: list[tuple[Instant, int]], files: list
     return readings
 
 
-def frames(log: str, at: str | None, out: str, force: bool = False) -> FramesResult:
+def frames(
+    log: str, at: str | None, out: str, force: bool = False, max_frames: int | None = None
+) -> FramesResult:
     """``horizon frames``: the faces at each instant of ``at``, as ``OUT/<log stem>_<instant>.png``.
 
     Everything is checked (the log, every instant, the outputs) before the first file is written.
@@ -298,12 +300,19 @@ def frames(log: str, at: str | None, out: str, force: bool = False) -> FramesRes
         The folder (created if missing).
     force
         Replace existing frames of the same names.
+    max_frames
+        Refuse a list of more instants (default :data:`MAX_FRAMES`).
 
     Returns
     -------
     FramesResult
         The files and what they show.
     """
+    limit = MAX_FRAMES if max_frames is None else max_frames
+    if at is not None and (n_at := at.count(",") + 1) > limit:
+        raise UserInputError(
+            f"--at: {n_at} instants, more than the limit of {limit} frames; pass --max-frames N to allow it"
+        )
     instants = parse_at(DEFAULT_AT if at is None else at)
     track = face_track(log)
     found, skipped = resolve(track, instants, skip_unreached=at is None)
@@ -368,13 +377,15 @@ def animation_plan(
             raise UserInputError(f"{flag} {v:g}: {span}; expected a time in it")
     if not a < b:
         raise UserInputError(f"--start-s {a:g} --end-s {b:g}: expected the start before the end")
-    n = int(math.floor((b - a) * fps / speed + 1e-9)) + 1
+    n_frames = (b - a) * fps / speed + 1e-9  # inf for a speed so small the division overflows
     limit = MAX_FRAMES if max_frames is None else max_frames
-    if n > limit:
+    if not n_frames < limit:
+        count = f"{int(math.floor(n_frames)) + 1}" if math.isfinite(n_frames) else "unboundedly many"
         raise UserInputError(
-            f"{b - a:g} s of log at speed {speed:g} and {fps} fps is {n} frames, more than the "
+            f"{b - a:g} s of log at speed {speed:g} and {fps} fps is {count} frames, more than the "
             f"limit of {limit}; pass --speed, --fps, --start-s/--end-s, or --max-frames N to allow it"
         )
+    n = int(math.floor(n_frames)) + 1
     times = a + np.arange(n) * (speed / fps)
     return AnimationPlan(times, np.array([_nearest(t, x) for x in times]), fps, speed)
 
