@@ -164,6 +164,7 @@ def run_bench(
         if progress is not None:
             progress(msg)
 
+    spec = RampSpec(0.05, "b", 25.0, duration_s=duration_s)  # checked before the first variant runs
     res: dict[str, Any] = {"machine": machine(), "duration_s": duration_s, "variants": {}}
     with tempfile.TemporaryDirectory(prefix="horizon-bench-") as tmp:
         work = Path(tmp)
@@ -212,7 +213,6 @@ def run_bench(
         log_path = work / "bench_0.mcap"
         res["variants"]["c_logged"]["log_bytes"] = log_path.stat().st_size
         # (e) ramp and replay
-        spec = RampSpec(0.05, "b", 25.0, duration_s=duration_s)
         t_ramp, t_replay = [], []
         flight = read_log(log_path, topics=("/fdm", "/horizon"))
         for r in range(repeats):
