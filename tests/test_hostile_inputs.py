@@ -141,3 +141,37 @@ def test_run_ending_before_its_roll_in_says_so(tmp_path):
     _refused(p, "roll-in at roll_in_start_s = 5 s lies beyond the run", "--duration-s")
     assert "bank at 1 s" not in p.stdout
     assert hlog.read_log(out).status == "incomplete"
+
+
+# -- options that asked for unbounded or meaningless work ------------------------------------
+@pytest.mark.parametrize(
+    ("args", "needles"),
+    [
+        (["compensate", "--c", "1e-300"], ("--c 1e-300", "not within the 120 s turn")),
+        (["compensate", "--turn-s", "1e6"], ("1.2e+08 steps", "--max-steps")),
+        (["bench", "--duration-s", "1e-300"], ("--duration-s 1e-300", "lead-in")),
+    ],
+)
+def test_option_asking_for_no_answer_or_unbounded_work_is_refused(args, needles):
+    _refused(horizon(*args, timeout=60), *needles)
+
+
+def test_compensate_bound_is_raised_by_max_steps():
+    p = horizon("compensate", "--turn-s", "120", "--max-steps", "1000")
+    _refused(p, "1.46e+04 steps", "limit of 1000")
+
+
+def test_animation_and_frames_are_bounded(seed, tmp_path):
+    _refused(
+        horizon("animate", str(seed), "--speed", "5e-324", "--out", str(tmp_path / "a.gif")),
+        "unboundedly many frames",
+        "--max-frames",
+    )
+    at = ",".join(f"{1 + i / 1000:g}" for i in range(3000))
+    _refused(
+        horizon("frames", str(seed), "--at", at, "--out", str(tmp_path / "f")),
+        "--at: 3000 instants, more than the limit of 2000",
+    )
+    assert not (tmp_path / "a.gif").exists() and not (tmp_path / "f").exists()
+    p = horizon("frames", str(seed), "--at", "1,2", "--max-frames", "1", "--out", str(tmp_path / "f"))
+    _refused(p, "2 instants, more than the limit of 1")
