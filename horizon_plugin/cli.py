@@ -310,7 +310,7 @@ def _safety_options(parsers: dict[str, argparse.ArgumentParser]) -> None:
         parsers[name].add_argument(
             "--force", action="store_true", help=text + "; without it an existing output is refused"
         )
-    for name in ("run", "ramp", "study", "import", "compensate"):
+    for name in ("run", "ramp", "study", "import", "compensate", "sweep"):
         parsers[name].add_argument(
             "--max-steps",
             type=int,

@@ -397,7 +397,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     config = find_shipped(args.config) or Path(args.config)
     defaults = {"speed_kmh": args.speed_kmh, "altitude_m": args.altitude_m}
     load_config(
-        config, check_root(args.root), args.max_points, defaults
+        config, check_root(args.root), args.max_points, defaults, args.max_steps
     )  # a bad config is refused before any connection
     check_sweep_out(args.out)
     executor = None
@@ -422,6 +422,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             max_points=args.max_points,
             force=args.force,
             defaults=defaults,
+            max_steps=args.max_steps,
         )
     finally:
         if client is not None:

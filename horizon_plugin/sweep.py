@@ -30,14 +30,11 @@ order: every point is a pure function of its parameters.
 
 from __future__ import annotations
 
-import contextlib
-import csv
 import hashlib
 import itertools
 import math
-import os
+import sys
 import tempfile
-import tomllib
 import xml.etree.ElementTree as ET
 from collections.abc import Callable
 from concurrent.futures import Executor
@@ -49,6 +46,7 @@ import orjson
 
 from . import properties as P
 from .errors import HorizonError, UserInputError
+from .sweep_files import check_point_steps, read_config, stored_result, write_atomic, write_results
 
 __all__ = [
     "PointsNotRunError",
@@ -74,19 +72,6 @@ DEFAULTS: dict[str, Any] = {
 }
 #: The keys a point may give: the defaulted ones, and the altitude (absent: the initialization file's).
 KEYS = {*DEFAULTS, "altitude_m"}
-RESULT_FIELDS = (
-    "status",
-    "error",
-    "bank_at_1s_deg",
-    "E_1s_rad",
-    "E_10s_rad",
-    "tilt_180_rad",
-    "max_tilt_rad",
-    "peak_roll_error_deg",
-    "peak_pitch_error_deg",
-    "steps",
-    "log",
-)
 
 
 @dataclass(frozen=True)
@@ -106,6 +91,7 @@ def load_config(
     root: Path | None = None,
     max_points: int | None = None,
     defaults: dict[str, Any] | None = None,
+    max_steps: int | None = None,
 ) -> tuple[list[Point], Path]:
     """Parse a sweep config into points (validated; errors name the file and the key).
 
@@ -121,6 +107,9 @@ def load_config(
     defaults
         Values for the points whose config gives none (the command line's ``--speed-kmh``,
         ``--altitude-m``): they replace the built-in defaults, the config's own values win.
+    max_steps
+        A point of more steps than this (default :data:`~horizon_plugin.limits.MAX_STEPS`) is
+        refused before any point runs.
 
     Returns
     -------
@@ -130,16 +119,7 @@ def load_config(
     from .limits import check_points
 
     p = Path(path)
-    try:
-        data = tomllib.loads(p.read_text())
-    except FileNotFoundError:
-        raise UserInputError(f"{p}: no such sweep config") from None
-    except IsADirectoryError:
-        raise UserInputError(f"{p}: is a directory, expected a sweep config (TOML file)") from None
-    except OSError as exc:
-        raise UserInputError(f"{p}: cannot read the sweep config: {exc.strerror or exc}") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise UserInputError(f"{p}: not valid TOML ({exc})") from None
+    data = read_config(p)
     unknown_sections = set(data) - {"defaults", "grid", "point"}
     if unknown_sections:
         raise UserInputError(
@@ -170,6 +150,7 @@ def load_config(
         if params["kind"] == "jsbsim":
             params["script"] = str(_script_path(p.parent, params["script"], root))
         points.append(Point(i, params))
+    check_point_steps(p, points, max_steps)
     return points, p.parent
 
 
@@ -342,12 +323,6 @@ def run_point(params: dict[str, Any], log_dir: str | None = None, root: str | No
     return out
 
 
-def _write_atomic(path: Path, data: bytes) -> None:
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    tmp.write_bytes(data)
-    os.replace(tmp, path)
-
-
 #: The kinds of file a sweep writes in DIR (a foreign one of these kinds is refused unless --force).
 SWEEP_OUTPUTS = ("results.csv", "summary.png", "points/*", "logs/*")
 
@@ -370,6 +345,7 @@ def run_sweep(
     max_points: int | None = None,
     force: bool = False,
     defaults: dict[str, Any] | None = None,
+    max_steps: int | None = None,
 ) -> list[dict[str, Any]]:
     """Run every point not already done; return the rows of ``results.csv`` (config order).
 
@@ -404,6 +380,8 @@ def run_sweep(
         Write into a folder holding other files or another sweep's results.
     defaults
         As :func:`load_config`'s: the points' values where the config gives none.
+    max_steps
+        The bound on each point's steps (default :data:`~horizon_plugin.limits.MAX_STEPS`).
 
     Returns
     -------
@@ -425,7 +403,7 @@ def run_sweep(
     root_dir = check_root(root)
     root_str = str(root_dir) if root_dir is not None else None
 
-    points, _base = load_config(config, root_dir, max_points, defaults)
+    points, _base = load_config(config, root_dir, max_points, defaults, max_steps)
     owned = OwnedDir(out, "sweep", SWEEP_OUTPUTS, force=True).acquire()
     try:
         out_dir = owned.out
@@ -436,7 +414,14 @@ def run_sweep(
             log_dir.mkdir(exist_ok=True)
         owned.previous["points"] = sorted({p.id for p in points} | set(owned.previous.get("points", [])))
         _write_marker(owned, points)
-        done = {p.id for p in points if (out_dir / "points" / f"{p.id}.json").is_file()}
+        done = set()
+        for p in points:
+            stored = out_dir / "points" / f"{p.id}.json"
+            res, why = stored_result(stored, p.params)
+            if res is not None:
+                done.add(p.id)
+            elif why is not None:  # cut or damaged: its point runs again (and is stored anew)
+                sys.stderr.write(f"horizon sweep: {stored}: {why}; point {p.index} is run again\n")
         todo = [p for p in points if p.id not in done]
         own = executor is None
         if own:
@@ -465,7 +450,7 @@ def run_sweep(
             bar.close()
             if own:
                 executor.shutdown(wait=True, cancel_futures=True)
-            rows = write_results(points, out_dir)
+            rows = write_results(points, out_dir, sorted(DEFAULTS))
         if not_run:
             _p, why = not_run[0]
             raise PointsNotRunError(
@@ -506,7 +491,7 @@ def _write_marker(owned: Any, points: list[Point]) -> None:
         {"tool": "horizon sweep", "version": __version__, "points": owned.previous["points"]},
         option=orjson.OPT_INDENT_2,
     )
-    _write_atomic(owned.manifest_path, blob)
+    write_atomic(owned.manifest_path, blob)
 
 
 def _run_points(
@@ -546,7 +531,7 @@ def _run_points(
                 if not isinstance(res, dict) or "status" not in res:
                     not_run.append((p, f"the worker returned {type(res).__name__}"))
                     continue
-                _write_atomic(
+                write_atomic(
                     out_dir / "points" / f"{p.id}.json",
                     orjson.dumps({"params": p.params, "result": res}, option=orjson.OPT_SORT_KEYS),
                 )
@@ -561,31 +546,3 @@ def _run_points(
         if own:
             stop_children()  # each stops at a step boundary; its point is not stored
         raise
-
-
-def write_results(points: list[Point], out_dir: Path) -> list[dict[str, Any]]:
-    """results.csv (config order) and summary.png from the per-point files."""
-    rows = []
-    for p in points:
-        f = out_dir / "points" / f"{p.id}.json"
-        if not f.is_file():
-            continue
-        res = orjson.loads(f.read_bytes())["result"]
-        row = {"point": p.index, "id": p.id, **{k: p.params[k] for k in sorted(DEFAULTS)}}
-        row.update({k: res.get(k) for k in RESULT_FIELDS})
-        row["script"] = Path(str(row["script"])).name
-        rows.append(row)
-    tmp = out_dir / ".results.csv.tmp"
-    with open(tmp, "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]) if rows else ["point"])
-        w.writeheader()
-        for r in rows:
-            w.writerow(
-                {k: (repr(v) if isinstance(v, float) else ("" if v is None else v)) for k, v in r.items()}
-            )
-    os.replace(tmp, out_dir / "results.csv")
-    from .plots import sweep_figure
-
-    with contextlib.suppress(Exception):
-        sweep_figure(rows, out_dir / "summary.png")
-    return rows

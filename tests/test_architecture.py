@@ -68,7 +68,19 @@ LAYERS: tuple[frozenset[str], ...] = (
             "html_report",
         }
     ),
-    frozenset({"study", "study_tasks", "study_report", "browser", "sweep", "bench", "scheduler", "pictures"}),
+    frozenset(
+        {
+            "study",
+            "study_tasks",
+            "study_report",
+            "browser",
+            "sweep",
+            "sweep_files",
+            "bench",
+            "scheduler",
+            "pictures",
+        }
+    ),
     frozenset(
         {
             "cli",
