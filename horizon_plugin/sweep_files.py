@@ -137,7 +137,15 @@ def stored_result(path: Path, params: dict[str, Any]) -> tuple[dict[str, Any] | 
 
 
 def write_atomic(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file and a rename (never half a file)."""
+    """Write ``data`` to ``path`` through a temporary file and a rename (never half a file).
+
+    Parameters
+    ----------
+    path
+        The file.
+    data
+        Its bytes.
+    """
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     tmp.write_bytes(data)
     os.replace(tmp, path)
