@@ -26,6 +26,11 @@ def run_summary_text(obj: dict[str, Any]) -> str:
             f"({math.degrees(obj['E_1s_rad']) * 60:.2f} arcmin), max tilt {obj['max_tilt_rad']:.4e} rad "
             f"({math.degrees(obj['max_tilt_rad']):.3f} deg)"
         )
+    elif has_start and obj.get("duration_s", math.inf) <= t0:  # e.g. cut short by --duration-s
+        lines.append(
+            f"  the roll-in at {t0:.3f} s lies beyond the run, which ends at {obj['duration_s']:.3f} s: "
+            f"no roll-in was flown, no bank or E at 1 s; max tilt {obj['max_tilt_rad']:.4e} rad"
+        )
     elif has_start:
         lines.append(f"  the run ended before 1 s after the roll-in; max tilt {obj['max_tilt_rad']:.4e} rad")
     fig = obj.get("figures")

@@ -134,13 +134,17 @@ def test_valid_log_still_reads(seed):
 
 # -- a run shortened before its roll-in ------------------------------------------------------
 def test_run_ending_before_its_roll_in_says_so(tmp_path):
+    # the roll-in is at 5 s: a 4 s run flies none of it, and says so instead of figures at 1 s
     out = tmp_path / "short.mcap"
     p = horizon(
         "run", str(SCRIPTS / "turn_entry_25deg_1s_case_b.xml"), "--duration-s", "4", "--out", str(out)
     )
-    _refused(p, "roll-in at roll_in_start_s = 5 s lies beyond the run", "--duration-s")
-    assert "bank at 1 s" not in p.stdout
-    assert hlog.read_log(out).status == "incomplete"
+    assert p.returncode == 0, p.stderr
+    assert (
+        "the roll-in at 5.000 s lies beyond the run, which ends at 3.992 s: no roll-in was flown" in p.stdout
+    )
+    assert "bank at 1 s" not in p.stdout and "E at 1 s 0" not in p.stdout
+    assert hlog.read_log(out).run["roll_in_start_s"] == 5.0
 
 
 # -- options that asked for unbounded or meaningless work ------------------------------------
