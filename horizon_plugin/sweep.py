@@ -44,6 +44,7 @@ from typing import Any
 
 import orjson
 
+from . import interrupts
 from . import properties as P
 from .errors import HorizonError, UserInputError
 from .sweep_files import check_point_steps, read_config, stored_result, write_atomic, write_results
@@ -266,7 +267,7 @@ def run_point(params: dict[str, Any], log_dir: str | None = None, root: str | No
 
     pid = Point(0, params).id
     out: dict[str, Any] = {"status": "failed", "error": None}
-    with tempfile.TemporaryDirectory(prefix="horizon-sweep-") as tmp:
+    with interrupts.task(), tempfile.TemporaryDirectory(prefix="horizon-sweep-") as tmp:
         work = Path(tmp)
         log = (Path(log_dir) / f"{pid}.mcap") if log_dir else work / f"{pid}.mcap"
         try:
@@ -444,13 +445,16 @@ def run_sweep(
             disable=not progress,
         )
         not_run: list[tuple[Point, str]] = []
+        interrupted = True
         try:
             _run_points(executor, todo, out_dir, log_dir, on_result, bar, not_run, own, root_str)
+            interrupted = False
         finally:
             bar.close()
             if own:
                 executor.shutdown(wait=True, cancel_futures=True)
-            rows = write_results(points, out_dir, sorted(DEFAULTS))
+            # interrupted: the table now, the figure at the resume (drawing it would delay the stop)
+            rows = write_results(points, out_dir, sorted(DEFAULTS), figure=not interrupted)
         if not_run:
             _p, why = not_run[0]
             raise PointsNotRunError(
@@ -517,7 +521,7 @@ def _run_points(
     try:
         while pending:
             check_interrupt()  # SIGINT/SIGTERM to this process: stop now, not at the end
-            done, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
+            done, pending = wait(pending, timeout=0.05, return_when=FIRST_COMPLETED)
             for fut in done:
                 p = futs[fut]
                 try:

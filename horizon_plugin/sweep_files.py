@@ -151,7 +151,9 @@ def write_atomic(path: Path, data: bytes) -> None:
     os.replace(tmp, path)
 
 
-def write_results(points: Sequence[Any], out_dir: Path, columns: Sequence[str]) -> list[dict[str, Any]]:
+def write_results(
+    points: Sequence[Any], out_dir: Path, columns: Sequence[str], figure: bool = True
+) -> list[dict[str, Any]]:
     """results.csv (config order) and summary.png from the per-point files (whole ones only).
 
     Parameters
@@ -162,6 +164,8 @@ def write_results(points: Sequence[Any], out_dir: Path, columns: Sequence[str]) 
         The sweep's folder.
     columns
         The parameters written before the results.
+    figure
+        Draw summary.png too.
 
     Returns
     -------
@@ -186,6 +190,8 @@ def write_results(points: Sequence[Any], out_dir: Path, columns: Sequence[str]) 
                 {k: (repr(v) if isinstance(v, float) else ("" if v is None else v)) for k, v in r.items()}
             )
     os.replace(tmp, out_dir / "results.csv")
+    if not figure:
+        return rows
     from .plots import sweep_figure
 
     with contextlib.suppress(Exception):
