@@ -5,6 +5,10 @@ from __future__ import annotations
 
 import json
 import os
+import signal
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -179,3 +183,120 @@ def test_animation_and_frames_are_bounded(seed, tmp_path):
     assert not (tmp_path / "a.gif").exists() and not (tmp_path / "f").exists()
     p = horizon("frames", str(seed), "--at", "1,2", "--max-frames", "1", "--out", str(tmp_path / "f"))
     _refused(p, "2 instants, more than the limit of 1")
+
+
+# -- sweep -----------------------------------------------------------------------------------
+RAMPS = '[grid]\nkind = "ramp"\nbank_deg = [20, 25]\nduration_s = {d}\n'
+
+
+def test_sweep_config_that_is_no_file_or_too_big_is_refused(tmp_path):
+    fifo = tmp_path / "fifo.toml"
+    os.mkfifo(fifo)
+    big = tmp_path / "big.toml"
+    big.write_text("# " + "x" * (1 << 20) + "\n" + RAMPS.format(d=3))
+    out = tmp_path / "out"
+    for cfg in ("/dev/zero", "/dev/urandom", str(fifo)):
+        _refused(horizon("sweep", cfg, "--out", str(out), timeout=60), cfg, "not a regular file")
+    _refused(horizon("sweep", str(big), "--out", str(out)), "more than 1048576 bytes")
+    assert not out.exists()
+
+
+def test_sweep_point_over_the_step_bound_is_refused_before_any_runs(tmp_path):
+    cfg = tmp_path / "long.toml"
+    cfg.write_text(RAMPS.format(d=36000))
+    out = tmp_path / "out"
+    _refused(
+        horizon("sweep", str(cfg), "--out", str(out)), "point 0: 36000 s", "4.32e+06 steps", "--max-steps"
+    )
+    assert not out.exists()
+
+
+def test_sweep_resume_runs_a_damaged_point_again(tmp_path):
+    cfg = tmp_path / "s.toml"
+    cfg.write_text(RAMPS.format(d=3))
+    out = tmp_path / "out"
+    assert horizon("sweep", str(cfg), "--out", str(out), "-j", "1").returncode == 0
+    table = (out / "results.csv").read_bytes()
+    cut, bad = sorted((out / "points").glob("*.json"))
+    cut.write_bytes(cut.read_bytes()[:30])  # a point file cut mid-write
+    obj = json.loads(bad.read_text())
+    obj["result"]["max_tilt_rad"] = "evil"  # one damaged value
+    bad.write_text(json.dumps(obj))
+    p = horizon("sweep", str(cfg), "--out", str(out), "-j", "1")
+    assert p.returncode == 0 and "Traceback" not in p.stderr, p.stderr
+    assert f"{cut}: not valid JSON (cut or damaged); point" in p.stderr
+    assert f"{bad}: max_tilt_rad = 'evil', expected a number or null; point" in p.stderr
+    assert (out / "results.csv").read_bytes() == table  # both run again, the same table
+    p = horizon("sweep", str(cfg), "--out", str(out), "-j", "1")
+    assert p.returncode == 0 and "run again" not in p.stderr, p.stderr
+
+
+# -- signals to a sweep ----------------------------------------------------------------------
+def _alive(sid: int) -> list[int]:
+    """The session's processes that still run (a zombie waiting for its reaping is not)."""
+    pids = []
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit():
+            try:
+                if os.getsid(int(d.name)) == sid and "Z" not in (d / "stat").read_text().split(")")[1][:3]:
+                    pids.append(int(d.name))
+            except (OSError, IndexError):
+                pass
+    return pids
+
+
+def _wait(cond, timeout_s: float) -> float:
+    """Poll ``cond`` until it holds; the seconds it took."""
+    t0 = time.monotonic()
+    while not cond():
+        assert time.monotonic() - t0 < timeout_s, "timed out"
+        time.sleep(0.01)
+    return time.monotonic() - t0
+
+
+def _sweep_analysing(tmp_path: Path) -> subprocess.Popen[str]:
+    """A one-point sweep whose worker has just finished its run and is analysing its log."""
+    cfg = tmp_path / "s.toml"
+    cfg.write_text('[grid]\nkind = "ramp"\nbank_deg = [25]\nduration_s = 1500\n')
+    out = tmp_path / "out"
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "horizon_plugin",
+            "sweep",
+            str(cfg),
+            "--out",
+            str(out),
+            "-j",
+            "1",
+            "--keep-logs",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    # the kept log is renamed from its .partial when the run ends: the analysis starts then
+    _wait(lambda: proc.poll() is not None or bool(list(out.glob("logs/*.mcap"))), 120)
+    assert proc.poll() is None, proc.communicate()
+    return proc
+
+
+def test_sigterm_to_a_sweep_analysing_ends_it_within_a_second(tmp_path):
+    proc = _sweep_analysing(tmp_path)
+    proc.send_signal(signal.SIGTERM)
+    took_s = _wait(lambda: proc.poll() is not None, 30)
+    _out, err = proc.communicate()
+    assert proc.returncode == 143 and "resume" in err and "Traceback" not in err, err
+    assert took_s < 1.5, f"{took_s:.2f} s to end"  # measured 0.5-0.6 s (main: 11.4 s)
+    _wait(lambda: not _alive(proc.pid), 3)
+    assert not list((tmp_path / "out" / "points").glob("*.json"))  # the interrupted point: not stored
+
+
+def test_workers_end_with_a_killed_sweep(tmp_path):
+    proc = _sweep_analysing(tmp_path)
+    proc.kill()
+    took_s = _wait(lambda: not _alive(proc.pid), 10)
+    proc.communicate()
+    assert took_s < 3, f"workers lived {took_s:.2f} s after the sweep"  # measured 0.4 s (main: 10 s)
