@@ -76,6 +76,7 @@ LAYERS: tuple[frozenset[str], ...] = (
             "study_rebuild",
             "browser",
             "sweep",
+            "sweep_files",
             "bench",
             "scheduler",
             "pictures",
