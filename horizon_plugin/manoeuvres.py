@@ -321,6 +321,8 @@ def flight_kind(
     }
     if declared is not None and declared != "turn":
         return FlightKind(_speed_or_pull_up(c, numbers), "declared", None, None, numbers)
+    if roll_in_start_s is not None and (t.size == 0 or roll_in_start_s > t[-1]):
+        declared = roll_in_start_s = None  # the run ended before the stated roll-in: what it flew instead
     roll_in = roll_in_start_s if roll_in_start_s is not None else find_roll_in(t, c.roll_rad)
     roll_out = find_roll_out(t, c.roll_rad, roll_in) if roll_in is not None else None
     if declared is not None:

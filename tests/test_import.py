@@ -439,6 +439,11 @@ def test_a_zero_quaternion_a_corrupt_ulog_and_streams_that_never_overlap_are_ref
     src = tmp_path / "zero_q.ulg"
     px4_flight(src, t_us, _constant(n, W_FRD), _constant(n, F_FRD), q)
     _refused(tmp_path, src, "vehicle_attitude.q sample 7", "expected a unit quaternion")
+    # an infinite one: the same one line, no numpy warning beside it (_refused checks one line)
+    q[7] = [np.inf, 0.0, 0.0, 0.0]
+    inf_q = tmp_path / "inf_q.ulg"
+    px4_flight(inf_q, t_us, _constant(n, W_FRD), _constant(n, F_FRD), q)
+    _refused(tmp_path, inf_q, "vehicle_attitude.q sample 7")
     # a data message for a topic never subscribed: well framed, but pyulog finds the file corrupt
     ok = tmp_path / "ok.ulg"
     px4_flight(

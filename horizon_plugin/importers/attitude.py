@@ -86,11 +86,12 @@ def unit_quaternions(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         had (a zero norm is no rotation: the caller refuses it).
     """
     q = np.asarray(q, dtype=float)
-    norm = np.linalg.norm(q, axis=1)
-    safe = np.where(norm > 0, norm, 1.0)
-    u = q / safe[:, None]
+    with np.errstate(invalid="ignore", over="ignore"):  # an inf or NaN one is the caller's to refuse
+        norm = np.linalg.norm(q, axis=1)
+        safe = np.where(norm > 0, norm, 1.0)
+        u = q / safe[:, None]
+        flip = np.einsum("ij,ij->i", u[1:], u[:-1]) < 0 if len(u) > 1 else np.zeros(0, bool)
     if len(u) > 1:
-        flip = np.einsum("ij,ij->i", u[1:], u[:-1]) < 0
         sign = np.concatenate([[1.0], np.cumprod(np.where(flip, -1.0, 1.0))])
         u = u * sign[:, None]
     return u, norm
