@@ -58,15 +58,23 @@ def _bad(where: str, expected: str, value: Any) -> _BadFieldError:
     return _BadFieldError(f"{where}: expected {expected}, got {type(value).__name__} {shown}")
 
 
+#: The largest magnitude a study's number may have (its angles in rad or deg, times in s, ratios,
+#: step counts: all far below): beyond it a value is damage, and the pages would print it as inf.
+MAX_RESULT_MAGNITUDE = 1e12
+
+
 def _number(v: Any, where: str, none: float | None = math.nan) -> float | None:
     if v is None:
         return none
     if isinstance(v, bool) or not isinstance(v, int | float):
         raise _bad(where, "a number", v)
     try:
-        return float(v)
+        x = float(v)
     except OverflowError:
         raise _bad(where, "a number of a float's range", v) from None
+    if not abs(x) <= MAX_RESULT_MAGNITUDE:  # no result of a study comes near it; a page would say 'inf'
+        raise _bad(where, f"a number within +-{MAX_RESULT_MAGNITUDE:g}", v)
+    return x
 
 
 def _text(v: Any, where: str, none: bool = False) -> str | None:

@@ -282,6 +282,7 @@ TEXTBOOK_ROW = {
     [
         (_set("summary", "abc", 0, "E_1s_real_rad"), "summary[0].E_1s_real_rad: expected a number"),
         (_set("summary", True, 0, "tilt_180_rad"), "summary[0].tilt_180_rad: expected a number"),
+        (_set("summary", 1e308, 0, "E_1s_real_rad"), "summary[0].E_1s_real_rad: expected a number within"),
         (_set("summary", 3, 0, "verdict"), "summary[0].verdict: expected a string"),
         (_set("sensitivity", "fast", 0, "eps_per_s"), "sensitivity[0].eps_per_s"),
         (_set("options", [1], 0, "E_1s_rad"), "options[0].E_1s_rad"),
