@@ -299,4 +299,5 @@ def test_instrument_module_imports_no_io(module):
             mods |= {a.name.split(".")[0] for a in node.names}
         elif isinstance(node, ast.ImportFrom) and node.module:
             mods.add(node.module.split(".")[0])
-    assert mods <= {"__future__", "math", "dataclasses", "typing", "mounting", "params"}, mods
+    # (limits: the one table of the options' ranges, itself importing nothing of those)
+    assert mods <= {"__future__", "math", "dataclasses", "typing", "mounting", "params", "limits"}, mods
