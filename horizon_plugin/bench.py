@@ -183,6 +183,7 @@ def run_bench(
                 say(f"{variant} {r + 1}/{repeats}")
                 path = csv_script if variant == "d_jsbsim_csv" else script
                 with Cosim(path, duration_s=duration_s, native=variant == "g_native_bare") as c:
+                    c.output_dirs.append(work)  # the CSV variant's output, the bench's own file
                     if variant in ("a_bare", "d_jsbsim_csv", "g_native_bare"):
                         # bare JSBSim as a user runs a script: load, initialize, step (the autopilot
                         # engaged at the initial condition's speed and altitude; the project's trim

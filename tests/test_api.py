@@ -129,7 +129,6 @@ def test_readme_snippet_runs(tmp_path):
 
 def test_attached_steps_pair_frames_publish_and_match_the_reference(tmp_path):
     fdm = _c1723()
-    dt = fdm.get_delta_t()
     with attach(fdm, log=tmp_path / "a.mcap") as h:
         outs = [h.step()]
         assert h.step() is outs[0]  # a second call in the same frame does not step again
@@ -138,14 +137,9 @@ def test_attached_steps_pair_frames_publish_and_match_the_reference(tmp_path):
             outs.append(h.step())
             assert fdm[P.OUT_INDICATED_ROLL_RAD] == outs[-1].indicated_roll_rad
             assert fdm[P.OUT_REGIME] == outs[-1].regime
-        fdm.run()
-        fdm.run()  # a frame skipped: the next step spans both
-        outs.append(h.step())
-        assert h.sample.t_s == pytest.approx(602 * dt, abs=1e-12)
-        assert h.sample.roll_rad == fdm["attitude/phi-rad"]
     log = read_log(tmp_path / "a.mcap")
     samples = list(iter_fdm_samples(log))
-    assert len(samples) == len(outs) == 602
+    assert len(samples) == len(outs) == 601
     # the Python reference stepped on the logged samples, over each sample's own interval
     ref = GyroHorizon(HorizonParams())
     prev_t = 0.0
@@ -214,3 +208,26 @@ def test_examples_ship_in_the_package():
     for f in EXAMPLES.iterdir():
         assert any(fnmatch.fnmatch(f.name, g) for g in shipped), f.name
     assert {f.name for f in EXAMPLES.glob("*.py")} >= {"step_the_instrument.py", "attach_to_jsbsim.py"}
+
+
+def test_a_skipped_frame_is_stepped_over_unlogged_and_refused_logged(tmp_path):
+    # without a log the next step spans both frames; a log holds one message a frame, so a
+    # logged attachment refuses the skip in one line and its log is finished incomplete
+    fdm = _c1723()
+    dt = fdm.get_delta_t()
+    with attach(fdm) as h:
+        h.step()
+        fdm.run()
+        fdm.run()  # a frame skipped: the next step spans both
+        h.step()
+        assert h.sample.t_s == pytest.approx(2 * dt, abs=1e-12)
+        assert h.sample.roll_rad == fdm["attitude/phi-rad"]
+    fdm = _c1723()
+    log = tmp_path / "skip.mcap"
+    with pytest.raises(UserInputError, match=re.escape("call step() after every fdm.run() when logging")):
+        with attach(fdm, log=log) as h:
+            h.step()
+            fdm.run()
+            fdm.run()
+            h.step()
+    assert read_log(log).status == "incomplete"

@@ -6,6 +6,7 @@ that set a flight's speed, altitude and roll-in start.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -45,7 +46,7 @@ def load_script(cosim: Any, fdm: Any, script: Path, console: Any) -> None:
             f"{cosim.scenario.path} with aircraft {cosim.aircraft}: JSBSim could not load it"
             + (f": {msg}" if msg else "")
         )
-    cosim.outputs = confine_outputs(fdm)
+    cosim.outputs = confine_outputs(fdm, cosim.output_dirs)
 
 
 def trims_in_flight(script: Path) -> bool:
@@ -131,7 +132,7 @@ def check_flight_options(
         raise UserInputError(f"--altitude-m {altitude_m}: expected an altitude in [{lo:g}, {hi:g}] m")
 
 
-def confine_outputs(fdm: Any) -> list[str]:
+def confine_outputs(fdm: Any, also: Sequence[Path] = ()) -> list[str]:
     """Keep every ``<output>`` file of the loaded script and aircraft inside JSBSim's output path.
 
     JSBSim writes an output's file relative to its output path (the run's work folder), but a name
@@ -142,13 +143,15 @@ def confine_outputs(fdm: Any) -> list[str]:
     ----------
     fdm
         The FDM, its script loaded.
+    also
+        Folders of the caller's own where an output may stay (the speed bench's CSV).
 
     Returns
     -------
     list of str
         The outputs' file names, as JSBSim writes them now.
     """
-    work = Path(fdm.get_output_path()).resolve()
+    allowed = {Path(fdm.get_output_path()).resolve(), *(Path(d).resolve() for d in also)}
     names = []
     for n in range(256):  # JSBSim has no count of its outputs: an index past the last gives ""
         try:
@@ -158,7 +161,7 @@ def confine_outputs(fdm: Any) -> list[str]:
         if not name:
             break
         path = Path(name)
-        if path.resolve().parent != work and not fdm.set_output_filename(n, path.name or f"output{n}"):
+        if path.resolve().parent not in allowed and not fdm.set_output_filename(n, path.name or f"output{n}"):
             raise UserInputError(f"output {name!r}: could not be kept inside the run's folder")
         names.append(Path(fdm.get_output_filename(n)).name)
     return names

@@ -155,7 +155,8 @@ class AttachedHorizon:
         Raises
         ------
         UserInputError
-            After :meth:`close`, or if the FDM's time went back (``run_ic()`` again: attach anew).
+            After :meth:`close`, if the FDM's time went back (``run_ic()`` again: attach anew), or
+            if a frame was skipped while logging (a log holds one message a frame).
         RunFailedError
             If the frame's state is not finite (the flight diverged) or the log cannot be written.
         """
@@ -173,6 +174,12 @@ class AttachedHorizon:
             )
         if k == self._k and self._out is not None:
             return self._out
+        if self._log is not None and self._out is not None and k != self._k + 1:
+            # a log holds one message a frame (its readers, replay and the Foxglove layout step by dt_s)
+            raise UserInputError(
+                f"attach: frame {k} follows frame {self._k} in a logged attachment: call step() after every "
+                "fdm.run() when logging, or attach without a log to step over frames"
+            )
         s = self._nodes.sample(k * self.dt_s)
         try:
             out = self._step(k, (k - self._k) * self.dt_s, s)

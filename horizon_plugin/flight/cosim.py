@@ -143,6 +143,8 @@ class Cosim:
         self.outputs: list[str] = []
         #: what the run must tell its user (``CosimResult.notes``)
         self.notes: list[str] = []
+        #: folders of the caller's own where a script's ``<output>`` may write (else the work folder)
+        self.output_dirs: list[Path] = []
         self.trim: TrimResult | None = None
         self.autopilot = False
         #: how the instrument's parameters were resolved from the aircraft (``flight.run``), if they were
@@ -251,7 +253,7 @@ class Cosim:
             pm.get_node(P.AP_PLUGIN_TRIM.name, True).set_double_value(1.0)
             pm.get_node(P.NATIVE_CAGE, True)
             fdm.load_script(str(script))
-            self.outputs = confine_outputs(fdm)
+            self.outputs = confine_outputs(fdm, self.output_dirs)
             fdm.run_ic()
             fdm[P.MIXTURE_CMD.name] = 1.0
             fdm[P.SET_RUNNING.name] = -1
