@@ -96,9 +96,10 @@ def run_description(cosim: Any) -> dict[str, Any]:
         "script": cosim.scenario.path.name,
         "scenario": cosim.scenario.name,
         "dt_s": float(cosim.fdm.get_delta_t()),
+        # stated, else an acceleration scenario's start, else None (found from the flight, in the metadata)
         "roll_in_start_s": stated_roll_in_s(cosim)
-        if stated_roll_in_s(cosim) is not None or not cosim.scenario.declared
-        else cosim.scenario.roll_in_start_s,
+        if not cosim.scenario.declared
+        else manoeuvre_start_s(cosim, None),
         "scenario_kind": cosim.scenario.kind,
         **(
             {"manoeuvre": "found from the flight (the metadata's flight, roll_in_start_s)"}
