@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from types import ModuleType
 
@@ -81,8 +82,10 @@ def rewrite_log(
     meta_patch: dict | None = None,
     payload: dict[str, bytes] | None = None,
     extra_attachments: list[tuple[str, bytes]] = (),
+    message: Callable[[str, int, bytes], bytes] | None = None,
 ) -> None:
-    """Copy a log through the plain mcap writer with the given changes."""
+    """Copy a log through the plain mcap writer with the given changes (``message(topic, i, data)``:
+    the ``i``-th message of ``topic`` rewritten)."""
     res = hlog.scan_bytes(src) if isinstance(src, bytes) else hlog.scan(src)
     with open(dst, "wb") as fh:
         w = Writer(fh)
@@ -99,11 +102,15 @@ def rewrite_log(
             w.add_attachment(0, 0, a.name, a.media_type, data)
         for name, data in extra_attachments:
             w.add_attachment(0, 0, name, "text/plain", data)
+        index: dict[str, int] = {}
         for m in res.messages:
             topic = res.channels[m.channel_id].topic
             if topic == drop_topic:
                 continue
             data = (payload or {}).get(topic, m.data)
+            if message is not None:
+                i = index[topic] = index.get(topic, -1) + 1
+                data = message(topic, i, data)
             w.add_message(chans[m.channel_id], m.log_time, data, m.publish_time)
         for md in res.metadata:
             w.add_metadata(md.name, {**md.metadata, **(meta_patch or {})})

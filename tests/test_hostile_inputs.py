@@ -13,8 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import SCRIPTS, horizon
-from mcap.writer import Writer
+from helpers import SCRIPTS, horizon, rewrite_log
 
 from horizon_plugin import log as hlog
 from horizon_plugin import ramp
@@ -35,37 +34,18 @@ def seed(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def _rewrite(src: Path, dst: Path, t_s=None, run_patch: dict | None = None) -> Path:
     """``src`` copied with /fdm's and /horizon's ``t_s`` set by ``t_s(i, t)`` and run.json patched
     (a dict value is merged into the field's object)."""
-    res = hlog.scan(src)
-    with open(dst, "wb") as fh:
-        w = Writer(fh)
-        w.start(profile="horizon_plugin", library="test")
-        schemas = {sid: w.register_schema(s.name, s.encoding, s.data) for sid, s in res.schemas.items()}
-        chans = {
-            cid: w.register_channel(c.topic, c.message_encoding, schemas[c.schema_id])
-            for cid, c in res.channels.items()
-        }
-        for a in res.attachments:
-            data = a.data
-            if a.name == "run.json" and run_patch:
-                run = json.loads(data)
-                for k, v in run_patch.items():
-                    run[k] = {**run.get(k, {}), **v} if isinstance(v, dict) else v
-                data = json.dumps(run).encode()
-            w.add_attachment(0, 0, a.name, a.media_type, data)
-        index: dict[str, int] = {}
-        dtypes = {"/fdm": cdr.FDM_DTYPE, "/horizon": cdr.HORIZON_DTYPE}
-        for m in res.messages:
-            topic = res.channels[m.channel_id].topic
-            data = m.data
-            if t_s is not None and topic in dtypes:
-                i = index[topic] = index.get(topic, -1) + 1
-                rec = np.frombuffer(data, dtypes[topic]).copy()
-                rec["t_s"] = t_s(i, float(rec["t_s"][0]))
-                data = rec.tobytes()
-            w.add_message(chans[m.channel_id], m.log_time, data, m.publish_time)
-        for md in res.metadata:
-            w.add_metadata(md.name, md.metadata)
-        w.finish()
+    run = json.loads(next(a.data for a in hlog.scan(src).attachments if a.name == "run.json"))
+    merged = {k: {**run.get(k, {}), **v} if isinstance(v, dict) else v for k, v in (run_patch or {}).items()}
+    dtypes = {"/fdm": cdr.FDM_DTYPE, "/horizon": cdr.HORIZON_DTYPE}
+
+    def message(topic: str, i: int, data: bytes) -> bytes:
+        if t_s is None or topic not in dtypes:
+            return data
+        rec = np.frombuffer(data, dtypes[topic]).copy()
+        rec["t_s"] = t_s(i, float(rec["t_s"][0]))
+        return rec.tobytes()
+
+    rewrite_log(src, dst, run_patch=merged or None, message=message)
     return dst
 
 
