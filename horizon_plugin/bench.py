@@ -150,7 +150,7 @@ def run_bench(
     Returns
     -------
     dict
-        Variants' steps/s, the ratios of DESIGN.md (``coupled_over_bare`` ...), ``batch_replay``,
+        Variants' steps/s, the ratios of the command-line contract (``coupled_over_bare`` ...), ``batch_replay``,
         the targets and the machine.
     """
     from .batch import prepare, replay_batch
@@ -257,7 +257,7 @@ def run_bench(
     res["logged_over_jsbsim_csv"] = d / c
     res["native_over_bare"] = a / v["g_native_bare"]["steps_per_s"]
     res["targets"] = {
-        # issue #15's targets
+        # the speed targets
         "coupled_over_bare<=1.35": a / b <= 1.35,
         "logged_over_bare<=2.2": a / c <= 2.2,
         "logged_faster_than_jsbsim_csv": c > d,

@@ -3,7 +3,7 @@
 :class:`CompiledGyroHorizon` has :class:`~horizon_plugin.instrument.GyroHorizon`'s constructor,
 ``step``, ``reset``, ``spin_axis``, ``tumbled`` and ``params``, and steps on
 :func:`horizon_plugin.kernel.step_state`; :func:`make_instrument` returns it, or the reference
-when numba is not installed or ``HORIZON_PURE_PYTHON=1`` is set, . The options of issue 16
+when numba is not installed or ``HORIZON_PURE_PYTHON=1`` is set, . The instrument's options
 run on the compiled step too: *location* is an input transform
 (:func:`horizon_plugin.mounting.specific_force_at`), applied here before the compiled step exactly
 as the reference applies it before its own; *inertial rotation* corrects the heading rate and

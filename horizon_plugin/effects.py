@@ -1,4 +1,4 @@
-"""How much each of the instrument's options (issue 16) changes a flight: replays of its log.
+"""How much each of the instrument's options changes a flight: replays of its log.
 
 Each flight's log is replayed (its recorded inputs, no flying again) with the paper's idealised
 instrument (a point at the CG, its frame turning with the heading rate) and with each option on
@@ -174,7 +174,7 @@ def _rel(new: float, ref: float) -> str:
 
 
 def options_blocks(rows: list[OptionRow]) -> list[Block]:
-    """The options' table (issue 16): each option beside the paper's idealised instrument.
+    """The options' table: each option beside the paper's idealised instrument.
 
     Parameters
     ----------

@@ -1,4 +1,4 @@
-"""The instrument's command-line options: the paper's parameters and the options of issue 16.
+"""The instrument's command-line options: the paper's parameters and the instrument's options.
 
 One place turns ``--eps-per-s``, ``--alpha-deg``, ``--position``, ``--inertial-rotation``,
 ``--latitude-deg``, ``--rotor``, ``--suction-inhg``, ``--rotor-start-frac``, ``--spin-up-s``,
@@ -92,7 +92,7 @@ class InstrumentChoice:
 
 
 def add_instrument_args(p: argparse.ArgumentParser, options: bool = True) -> None:
-    """The instrument's parameters (and, with ``options``, issue 16's options) on a parser.
+    """The instrument's parameters (and, with ``options``, its options) on a parser.
 
     Parameters
     ----------

@@ -1,6 +1,6 @@
 """Where the instrument sits and what rotation it senses: pure math for the instrument's options.
 
-Two input transforms of :class:`~horizon_plugin.instrument.GyroHorizon` (issue 16), each off by
+Two input transforms of :class:`~horizon_plugin.instrument.GyroHorizon`, each off by
 default (the paper's idealised instrument: a point at the centre of gravity, in a frame turning
 with the heading rate only):
 

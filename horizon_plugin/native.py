@@ -206,7 +206,7 @@ def system_xml(
             f'  <property value="{n0}">{i}/rotor-speed-shown</property>\n'
             f'  <property value="{eps0!r}">{i}/eps-prev</property>\n'
         )
-    # Three channels (issue #15 item 4; each component costs JSBSim a call per frame, about four
+    # Three channels (each component costs JSBSim a call per frame, about four
     # times an element of an expression, so components are few and sub-expressions are shared only
     # where it pays):
     # - "gyro horizon", every frame: the gyro's state and what is read from it each frame (the

@@ -14,7 +14,7 @@ __all__ = ["to_json_obj", "to_text", "write_csv", "write_summary_csv"]
 
 
 def to_json_obj(rep: PaperReproduction) -> dict[str, Any]:
-    """The DESIGN.md ``horizon paper --json`` object.
+    """The ``horizon paper --json`` object of the command-line contract.
 
     Returns
     -------

@@ -140,7 +140,7 @@ def diff_table(pair: Pair) -> str:
 #: of a degree: 2 % of the 4.56 deg fixed point at 25 deg, five times finer than a pilot reads).
 CENTRE_AT_FIXED_POINT_RAD = math.radians(0.1)
 #: The last revolution's tilt range agrees with the analytic limit cycle's within this, rad
-#: (issue #13's acceptance: +-0.15 deg).
+#: (the acceptance bound: +-0.15 deg).
 LIMIT_CYCLE_SPAN_TOL_RAD = math.radians(0.15)
 
 

@@ -11,7 +11,7 @@ __all__ = ["run_summary_text"]
 
 
 def run_summary_text(obj: dict[str, Any]) -> str:
-    """The human text of a run's, ramp's or replay's ``--json`` summary (DESIGN.md's fields)."""
+    """The human text of a run's, ramp's or replay's ``--json`` summary (the command line's fields)."""
     head = f"wrote {obj['log']}" if obj.get("log") else "no log written"
     t0 = obj.get("roll_in_start_s")
     has_start = t0 is not None and math.isfinite(t0)

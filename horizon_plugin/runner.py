@@ -87,7 +87,7 @@ class StepSink(Protocol):
 
 @dataclass(frozen=True)
 class RollInSummary:
-    """The numbers a user asks of a turn entry first (DESIGN.md's --json fields)."""
+    """The numbers a user asks of a turn entry first (the command line's --json fields)."""
 
     steps: int
     dt_s: float

@@ -3,7 +3,7 @@
 Writes under ``out`` (default ``logs/study/``): ``logs/*.mcap`` (the flights; their matched ramps are flown in memory),
 ``*.png`` (figures), the report (:mod:`horizon_plugin.study_report`: ``report.md``, the detail pages,
 ``scenarios/*.md``, ``faces/``, ``report.html``), ``summary.csv``, ``sensitivity.csv``, ``options.csv`` (the
-instrument's options of issue 16 on the 25 deg flights), ``acceleration.csv`` (the acceleration
+instrument's options on the 25 deg flights), ``acceleration.csv`` (the acceleration
 scenarios, which have no roll-in and no matched ramp: :mod:`horizon_plugin.acceleration`) and
 ``study.json``. A scenario that fails is reported and the others go on. Each file is recorded with
 its size and sha256 as it is written (by the worker that wrote it:

@@ -18,7 +18,7 @@ rate after k ``run()`` calls together with the specific force at the CG ``f = F_
 trimmed state before the first ``run()`` (the trim's last ``run()`` left its forces). The test
 ``test_specific_force_is_paired_with_the_state_of_its_own_frame`` holds this against JSBSim's own
 body-velocity derivative of the frame. Pairing the previous frame's state with these forces
-instead (the code before issue #13) misplaces the apparent vertical by ``p * dt`` during the
+instead misplaces the apparent vertical by ``p * dt`` during the
 roll-in.
 
 Which frame the published outputs belong to: the Python instrument steps on frame k right after

@@ -1,4 +1,4 @@
-"""Real flights through the instrument (issue 20): PX4 ULog and ROS 2 MCAP IMU recordings imported
+"""Real flights through the instrument: PX4 ULog and ROS 2 MCAP IMU recordings imported
 as ordinary logs of this project (``horizon import``; ``docs/import.md``).
 
 Modules, one job each: :mod:`.attitude` (axes, quaternions, Euler angles: pure numpy),

@@ -1,4 +1,4 @@
-"""The log format (DESIGN.md, "Log schema"): MCAP files on mcap's public API.
+"""The log format: MCAP files on mcap's public API.
 
 Channels, one message per instrument step on ``/fdm`` and ``/horizon`` and two on ``/tf``
 (``world -> aircraft`` and ``world -> gyro``, Foxglove's own FrameTransform).

@@ -1,4 +1,4 @@
-"""The log's schema (DESIGN.md, "Log schema"): topics, frames, the schema version, the JSON Schemas
+"""The log's schema: topics, frames, the schema version, the JSON Schemas
 of each channel, the field lists and the ``horizon_plugin`` metadata record."""
 
 from __future__ import annotations
