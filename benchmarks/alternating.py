@@ -7,7 +7,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from horizon_plugin import bench, flight
+from horizon_plugin import flight
+from horizon_plugin.study import bench
 
 
 def main(repeats: int = 6, duration_s: float = 120.0) -> None:

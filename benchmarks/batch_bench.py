@@ -1,6 +1,6 @@
 """Speed of the batch replay alone: ns per set-step at N = 100 and 10,000, as ``horizon bench`` (f) measures it.
 
-The inputs are built as :func:`horizon_plugin.bench.run_bench` section (f) builds them: the
+The inputs are built as :func:`horizon_plugin.study.bench.run_bench` section (f) builds them: the
 bench's flight (the 25 deg case-b turn entry, 120 s of simulated time) flown and logged once,
 its first 600 ``/fdm`` samples prepared, and N sets of the bench's parameter sets (``eps`` spread
 over 0.5-1.5 of 1/12 per s, ``alpha`` 3 deg). The first call (the batch loop loaded or compiled)
@@ -23,15 +23,15 @@ import tempfile
 import time
 from pathlib import Path
 
-from horizon_plugin.batch import prepare, replay_batch
-from horizon_plugin.instrument import HorizonParams
+from horizon_plugin.instrument.batch import prepare, replay_batch
+from horizon_plugin.instrument.gyro import HorizonParams
 from horizon_plugin.log import iter_fdm_samples, read_log
 
 
 def _flown_log(work: Path) -> Path:
     """Fly and log the bench's flight (``bench.script_120s``, 120 s) into ``work``."""
-    from horizon_plugin.bench import script_120s
     from horizon_plugin.flight import run_script
+    from horizon_plugin.study.bench import script_120s
 
     path = work / "bench_flight.mcap"
     run_script(script_120s(work), path, duration_s=120.0)

@@ -17,14 +17,14 @@ import math
 import statistics
 import time
 
-from horizon_plugin.batch import prepare, replay_batch
-from horizon_plugin.instrument import GyroHorizon, HorizonParams
+from horizon_plugin.core.samples import FdmSample
+from horizon_plugin.instrument.batch import prepare, replay_batch
+from horizon_plugin.instrument.gyro import GyroHorizon, HorizonParams
 from horizon_plugin.log import iter_fdm_samples, read_log
-from horizon_plugin.ramp import RampSpec, samples
-from horizon_plugin.samples import FdmSample
+from horizon_plugin.paper.ramp import RampSpec, samples
 
 t_import_start_s = time.perf_counter()
-from horizon_plugin import compiled, kernel  # noqa: E402  (numba is imported and the step loaded or compiled here)
+from horizon_plugin.instrument import compiled, kernel  # noqa: E402  (numba is imported and the step loaded or compiled here)
 
 KERNEL_IMPORT_S = time.perf_counter() - t_import_start_s
 

@@ -31,8 +31,10 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Any
 
-from horizon_plugin import bench, flight, native
-from horizon_plugin.instrument import HorizonParams
+from horizon_plugin import flight
+from horizon_plugin.export import native
+from horizon_plugin.instrument.gyro import HorizonParams
+from horizon_plugin.study import bench
 
 TRIG = {"sin", "cos", "tan", "asin", "acos", "atan", "atan2"}
 LEAVES = {"property", "value"}

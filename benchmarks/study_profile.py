@@ -2,7 +2,7 @@
 
     python benchmarks/study_profile.py [--set paper|beyond|all] [--out DIR] [--jobs N] [--cprofile N]
 
-Runs :func:`horizon_plugin.study.run_study` as ``horizon study`` does (the same process pool), with
+Runs :func:`horizon_plugin.study.run.run_study` as ``horizon study`` does (the same process pool), with
 time stamps around each phase (the functions are wrapped, nothing else changes): in each worker the
 package's import, the flight, the comparison with the matched ramps, the figures, the sensitivity
 replays, the options' replays, the textbook replays and the animation; in the main process the
@@ -31,32 +31,32 @@ from typing import Any  # noqa: E402
 
 #: The worker's phases: (name in the table, module, function) of what ``scenario_task`` calls.
 WORKER_PHASES = (
-    ("flight", "horizon_plugin.study_tasks", "fly_series"),
-    ("compare", "horizon_plugin.study_tasks", "compare_series"),
-    ("figures", "horizon_plugin.plots", "scenario_figures"),
-    ("figures", "horizon_plugin.plots", "acceleration_figure"),
-    ("animation", "horizon_plugin.study_tasks", "animate_flight"),  # in scenario_task before the follow-ups
-    ("sensitivity", "horizon_plugin.study_tasks", "sensitivity_of"),
-    ("options", "horizon_plugin.study_tasks", "option_effects_of"),
-    ("textbook", "horizon_plugin.study_tasks", "textbook_pattern"),
-    ("accel", "horizon_plugin.study_tasks", "acceleration_analysis"),
+    ("flight", "horizon_plugin.study.tasks", "fly_series"),
+    ("compare", "horizon_plugin.study.tasks", "compare_series"),
+    ("figures", "horizon_plugin.figures.plots", "scenario_figures"),
+    ("figures", "horizon_plugin.figures.plots", "acceleration_figure"),
+    ("animation", "horizon_plugin.study.tasks", "animate_flight"),  # in scenario_task before the follow-ups
+    ("sensitivity", "horizon_plugin.study.tasks", "sensitivity_of"),
+    ("options", "horizon_plugin.study.tasks", "option_effects_of"),
+    ("textbook", "horizon_plugin.study.tasks", "textbook_pattern"),
+    ("accel", "horizon_plugin.study.tasks", "acceleration_analysis"),
 )
 #: The main process's phases after the pool (a figure drawn in a worker counts only its submission).
 MAIN_PHASES = (
-    ("summary figure (here or a worker)", "horizon_plugin.study", "plots.summary_figure"),
-    ("sensitivity figure (here or a worker)", "horizon_plugin.study", "plots.sensitivity_figure"),
-    ("first seconds figure", "horizon_plugin.study", "plots.first_seconds_figure"),
-    ("wait for the workers' figures", "horizon_plugin.study", "_drawn"),
-    ("csv", "horizon_plugin.study", "_write_csv"),
-    ("long turn (1500 s ramp)", "horizon_plugin.study", "long_turn_of"),
-    ("faces (png)", "horizon_plugin.study_report", "write_frames"),
-    ("study.json", "horizon_plugin.study", "orjson.dumps"),
-    ("animation (gif)", "horizon_plugin.study_report", "_animate"),
-    ("pages (md)", "horizon_plugin.study_report", "study_pages"),
-    ("report.html", "horizon_plugin.study_report", "render_html"),
-    ("write_report", "horizon_plugin.study", "write_report"),
+    ("summary figure (here or a worker)", "horizon_plugin.study.run", "plots.summary_figure"),
+    ("sensitivity figure (here or a worker)", "horizon_plugin.study.run", "plots.sensitivity_figure"),
+    ("first seconds figure", "horizon_plugin.study.run", "plots.first_seconds_figure"),
+    ("wait for the workers' figures", "horizon_plugin.study.run", "_drawn"),
+    ("csv", "horizon_plugin.study.run", "_write_csv"),
+    ("long turn (1500 s ramp)", "horizon_plugin.study.run", "long_turn_of"),
+    ("faces (png)", "horizon_plugin.report.study_files", "write_frames"),
+    ("study.json", "horizon_plugin.study.run", "orjson.dumps"),
+    ("animation (gif)", "horizon_plugin.report.study_files", "_animate"),
+    ("pages (md)", "horizon_plugin.report.study_files", "study_pages"),
+    ("report.html", "horizon_plugin.report.study_files", "render_html"),
+    ("write_report", "horizon_plugin.study.run", "write_report"),
     ("pool shutdown (the workers exit)", "concurrent.futures", "ProcessPoolExecutor.shutdown"),
-    ("manifest", "horizon_plugin.ownership", "OwnedDir.write"),
+    ("manifest", "horizon_plugin.core.ownership", "OwnedDir.write"),
 )
 
 _TIMES: dict[str, float] = {}
@@ -98,7 +98,7 @@ def _run(label: str, side: str, prof: int, call: Any) -> Any:
     """``call(study_tasks)`` with its phases timed; the times go to a JSON file in ``side``."""
     start = time.time()
     t0 = time.perf_counter()
-    import horizon_plugin.study_tasks as st
+    import horizon_plugin.study.tasks as st
 
     imported = time.perf_counter() - t0
     _TIMES.clear()
@@ -170,9 +170,9 @@ def main(argv: list[str] | None = None) -> None:
 
     wall0 = time.perf_counter()
     t0 = time.perf_counter()
-    import horizon_plugin.study as study
+    import horizon_plugin.study.run as study
     from horizon_plugin import flight
-    from horizon_plugin.study_tasks import select_scenarios
+    from horizon_plugin.study.tasks import select_scenarios
 
     t_import = time.perf_counter() - t0
     out = Path(a.out) if a.out else Path(tempfile.mkdtemp(prefix="study-profile-")) / "study"
@@ -254,7 +254,7 @@ def main(argv: list[str] | None = None) -> None:
     after = t_study0 + t_study - pool_end[0] if pool_end else 0.0
     print("\nmain process")
     rows = [
-        ("import horizon_plugin.study", t_import),
+        ("import horizon_plugin.study.run", t_import),
         ("select the scenarios", t_select),
         ("pool: study start -> first worker loaded", first - study_start),
         ("pool: study start -> last result", (pool_end[0] - t_study0) if pool_end else t_study),

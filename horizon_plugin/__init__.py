@@ -4,7 +4,7 @@ The public API, imported lazily (``import horizon_plugin`` loads none of jsbsim,
 or matplotlib):
 
 - :class:`GyroHorizon`, :class:`HorizonParams`, :class:`HorizonOutput`: the instrument, its
-  parameters and one step's indication (:mod:`horizon_plugin.instrument`);
+  parameters and one step's indication (:mod:`horizon_plugin.instrument.gyro`);
 - :func:`attach`: the instrument on a user's own ``jsbsim.FGFDMExec``, one ``step()`` a frame
   (:mod:`horizon_plugin.flight.attach`);
 - :func:`run_script`: any JSBSim script flown with the instrument, its manoeuvre stated or found
@@ -12,10 +12,10 @@ or matplotlib):
 - :func:`read_log`: a log's run description and topics as numpy columns (:mod:`horizon_plugin.log`);
 - :func:`regime_name`: the Roman name of a regime number (1-4) for text.
 
-Beneath them: the founding paper (:mod:`horizon_plugin.paper`), the paper's linear-ramp turn
-entry (:mod:`horizon_plugin.ramp`), the JSBSim co-simulation (:mod:`horizon_plugin.flight`),
+Beneath them: the founding paper (:mod:`horizon_plugin.paper.model`), the paper's linear-ramp turn
+entry (:mod:`horizon_plugin.paper.ramp`), the JSBSim co-simulation (:mod:`horizon_plugin.flight`),
 the MCAP logs (:mod:`horizon_plugin.log`) and the study that compares them
-(:mod:`horizon_plugin.study`).
+(:mod:`horizon_plugin.study.run`).
 """
 
 from __future__ import annotations
@@ -27,12 +27,12 @@ __version__ = "0.1.0"
 
 #: Each public name and the module it is defined in (imported on first use).
 _API = {
-    "GyroHorizon": "horizon_plugin.instrument",
-    "HorizonOutput": "horizon_plugin.instrument",
-    "HorizonParams": "horizon_plugin.params",
+    "GyroHorizon": "horizon_plugin.instrument.gyro",
+    "HorizonOutput": "horizon_plugin.instrument.gyro",
+    "HorizonParams": "horizon_plugin.instrument.params",
     "attach": "horizon_plugin.flight.attach",
     "read_log": "horizon_plugin.log",
-    "regime_name": "horizon_plugin.instrument",
+    "regime_name": "horizon_plugin.instrument.gyro",
     "run_script": "horizon_plugin.flight.run",
 }
 

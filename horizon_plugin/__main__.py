@@ -1,5 +1,5 @@
 """``python -m horizon_plugin``: the ``horizon`` command line."""
 
-from .cli import main
+from horizon_plugin.cli.main import main
 
 raise SystemExit(main())

@@ -20,11 +20,12 @@ import numpy as np
 import pytest
 from helpers import REPO, SCRIPTS, horizon
 
-from horizon_plugin import flight, metrics
+from horizon_plugin import flight
 from horizon_plugin import log as hlog
-from horizon_plugin.acceleration import MARK_TAU_S, AccelerationAnalysis, acceleration_analysis
-from horizon_plugin.errors import UserInputError
-from horizon_plugin.instrument import GyroHorizon, HorizonParams
+from horizon_plugin.analysis import metrics
+from horizon_plugin.analysis.acceleration import MARK_TAU_S, AccelerationAnalysis, acceleration_analysis
+from horizon_plugin.core.errors import UserInputError
+from horizon_plugin.instrument.gyro import GyroHorizon, HorizonParams
 
 ACCELERATION_SCENARIOS = ("accel_level_200_300kmh", "decel_level_300_200kmh", "pullup_2g")
 P = HorizonParams()
@@ -79,7 +80,7 @@ def test_scenario_kind_is_read_from_the_script(tmp_path):
 @pytest.fixture(scope="module")
 def accel_study(tmp_path_factory: pytest.TempPathFactory):
     """The study on the three acceleration scenarios (in this process: about 2 s of flying)."""
-    from horizon_plugin.study import run_study
+    from horizon_plugin.study.run import run_study
 
     out = tmp_path_factory.mktemp("accel") / "study"
     res = run_study(out, scripts=[SCRIPTS / f"{n}.xml" for n in ACCELERATION_SCENARIOS], quiet=True, jobs=1)

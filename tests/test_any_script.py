@@ -21,8 +21,8 @@ import numpy as np
 import pytest
 from helpers import user_script
 
-from horizon_plugin import manoeuvres as M
 from horizon_plugin.log import read_log
+from horizon_plugin.loop import manoeuvres as M
 
 STOCK = Path(jsbsim.get_default_root_dir())
 DT = 1 / 120

@@ -17,10 +17,10 @@ from helpers import REPO
 
 import horizon_plugin
 from horizon_plugin import GyroHorizon, HorizonParams, attach, read_log, regime_name
-from horizon_plugin import properties as P
-from horizon_plugin.errors import UserInputError
+from horizon_plugin.core import properties as P
+from horizon_plugin.core.errors import UserInputError
 from horizon_plugin.log import iter_fdm_samples
-from horizon_plugin.runner import step_instrument
+from horizon_plugin.loop.runner import step_instrument
 
 EXAMPLES = REPO / "examples"
 #: The compiled instrument (what attach steps) against the Python reference (tests/test_kernel.py).
@@ -83,7 +83,7 @@ def test_regime_is_the_logged_number():
 
 
 def test_step_the_instrument_example_against_the_paper_model():
-    from horizon_plugin import paper
+    from horizon_plugin.paper import model as paper
 
     text = _example("step_the_instrument.py")
     e_1s = _number(text, "E at 1 s")

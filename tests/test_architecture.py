@@ -15,84 +15,28 @@ from helpers import REPO
 
 PKG = REPO / "horizon_plugin"
 
-#: The layers, lowest first: a module may import from its own layer or below, never above.
+#: The package's folders are its layers, lowest first: a module may import from its own folder or
+#: below, never above. The package's root holds only its entry points and the public API.
+LAYER_FOLDERS: tuple[str, ...] = (
+    "core",
+    "instrument",
+    "loop",
+    "log",
+    "export",
+    "importers",
+    "flight",
+    "paper",
+    "analysis",
+    "figures",
+    "report",
+    "study",
+    "cli",
+)
+ROOT_MODULES = {"__init__", "__main__"}
 LAYERS: tuple[frozenset[str], ...] = (
-    frozenset(
-        {
-            "__init__",
-            "errors",
-            "samples",
-            "properties",
-            "layout",
-            "interrupts",
-            "limits",
-            "ownership",
-            "outputs",
-            "doc",
-        }
-    ),
-    frozenset({"params", "mounting"}),
-    frozenset({"instrument", "kernel", "paper", "rows"}),
-    frozenset({"compiled", "row_step"}),
-    frozenset(
-        {"runner", "manoeuvres", "native", "batch", "paper_tables", "paper_report", "fmu_slave", "fmu"}
-    ),
-    frozenset({"log"}),
-    frozenset({"ramp", "replay", "flight", "importers"}),
-    frozenset(
-        {
-            "metrics",
-            "matching",
-            "compare",
-            "info",
-            "effects",
-            "compensation",
-            "textbook",
-            "closed_loop",
-            "vacuum_failure",
-            "acceleration",
-            "sensitivity",
-        }
-    ),
-    frozenset(
-        {
-            "report",
-            "run_text",
-            "plots",
-            "flight_plots",
-            "figstyle",
-            "faces",
-            "acceleration_report",
-            "answer",
-            "report_pages",
-            "html_report",
-        }
-    ),
-    frozenset(
-        {
-            "study",
-            "study_tasks",
-            "study_report",
-            "study_rebuild",
-            "browser",
-            "sweep",
-            "sweep_files",
-            "bench",
-            "scheduler",
-            "pictures",
-        }
-    ),
-    frozenset(
-        {
-            "cli",
-            "commands",
-            "commands_logs",
-            "commands_pictures",
-            "commands_report",
-            "instrument_args",
-            "__main__",
-        }
-    ),
+    frozenset(ROOT_MODULES - {"__main__"}),
+    *(frozenset({folder}) for folder in LAYER_FOLDERS),
+    frozenset({"__main__"}),
 )
 LAYER = {name: i for i, names in enumerate(LAYERS) for name in names}
 #: Names with a leading underscore that are public API (NamedTuple's, os._exit).
@@ -119,8 +63,12 @@ def _internal_imports(path: Path) -> set[str]:
                 out.add(".".join([*base, node.module]))
             else:
                 out |= {".".join([*base, a.name]) for a in node.names if a.name != "__version__"}
-        elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith("horizon_plugin"):
-            out.add(node.module.removeprefix("horizon_plugin").lstrip(".") or "__init__")
+        elif isinstance(node, ast.ImportFrom) and (node.module or "").split(".")[0] == "horizon_plugin":
+            base = node.module.removeprefix("horizon_plugin").lstrip(".")
+            for a in node.names:
+                sub = PKG.joinpath(*base.split("."), a.name) if base else PKG / a.name
+                is_module = sub.with_suffix(".py").is_file() or (sub / "__init__.py").is_file()
+                out.add(f"{base}.{a.name}".lstrip(".") if is_module else base or "__init__")
     return {m for m in out if m}
 
 
@@ -129,6 +77,17 @@ def _top(module: str) -> str:
 
 
 FILES = sorted(PKG.rglob("*.py"))
+
+
+def test_the_folders_are_the_layers():
+    folders = {d.name for d in PKG.iterdir() if (d / "__init__.py").is_file()}
+    assert folders == set(LAYER_FOLDERS), (
+        f"packages not in LAYER_FOLDERS, or layers without a folder: {folders ^ set(LAYER_FOLDERS)}"
+    )
+    root = {p.stem for p in PKG.glob("*.py")}
+    assert root == ROOT_MODULES, (
+        f"modules at the package's root beside its entry points: {sorted(root - ROOT_MODULES)}"
+    )
 
 
 def test_every_module_has_a_layer():

@@ -11,7 +11,7 @@ from helpers import INIT_FILE, REPO, SCRIPTS, horizon
 
 from horizon_plugin import __version__
 from horizon_plugin import log as hlog
-from horizon_plugin.cli import build_parser
+from horizon_plugin.cli.main import build_parser
 
 
 def test_version():

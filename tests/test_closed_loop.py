@@ -21,13 +21,13 @@ from __future__ import annotations
 import pytest
 from helpers import SCRIPTS
 
-from horizon_plugin.closed_loop import (
+from horizon_plugin.analysis.closed_loop import (
     closed_loop_markdown,
     closed_loop_rows,
     flies_on_instrument,
     twin_script,
 )
-from horizon_plugin.study_tasks import fly_series
+from horizon_plugin.study.tasks import fly_series
 
 
 def _fly(path, native=False):

@@ -14,9 +14,9 @@ from helpers import INIT_FILE, REPO, SCRIPTS, horizon
 
 from horizon_plugin import flight
 from horizon_plugin import log as hlog
-from horizon_plugin import properties as P
-from horizon_plugin.errors import RunFailedError, UserInputError
-from horizon_plugin.instrument import HorizonParams
+from horizon_plugin.core import properties as P
+from horizon_plugin.core.errors import RunFailedError, UserInputError
+from horizon_plugin.instrument.gyro import HorizonParams
 
 G = 9.80665
 
@@ -124,7 +124,7 @@ def test_steady_turn_physics(flights):
     # bank angle (within 0.2 deg, issue #4) and the heading rate is g tan(phi) / V (within 1 %).
     f = flights["turn_entry_25deg_1s_case_b"]
     sl = slice(f.at(f.t0 + 30.0), None)
-    from horizon_plugin.instrument import apparent_vertical
+    from horizon_plugin.instrument.gyro import apparent_vertical
 
     tilts = []
     for fx, fy, fz, roll, pitch in zip(f.f[sl, 0], f.f[sl, 1], f.f[sl, 2], f.roll[sl], f.pitch[sl]):

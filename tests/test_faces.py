@@ -13,9 +13,11 @@ import numpy as np
 import pytest
 from helpers import SCRIPTS, horizon
 
-from horizon_plugin import faces, interrupts, metrics, pictures
-from horizon_plugin.cli import main
-from horizon_plugin.errors import UserInputError
+from horizon_plugin.analysis import metrics
+from horizon_plugin.cli.main import main
+from horizon_plugin.core import interrupts
+from horizon_plugin.core.errors import UserInputError
+from horizon_plugin.figures import faces, pictures
 from horizon_plugin.log import read_log
 
 SIZE_PX = 400

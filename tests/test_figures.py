@@ -16,11 +16,13 @@ from helpers import SCRIPTS
 from matplotlib.text import Text
 from PIL import Image
 
-from horizon_plugin import compare, flight, plots
+from horizon_plugin import flight
 from horizon_plugin import log as hlog
-from horizon_plugin.compare import Comparison, SensitivityRow, SummaryRow
-from horizon_plugin.figstyle import C_UNIT, ONE_SECOND_GID, pyplot
-from horizon_plugin.metrics import ANALYSIS_TOPICS, series
+from horizon_plugin.analysis import compare
+from horizon_plugin.analysis.compare import Comparison, SensitivityRow, SummaryRow
+from horizon_plugin.analysis.metrics import ANALYSIS_TOPICS, series
+from horizon_plugin.figures import plots
+from horizon_plugin.figures.style import C_UNIT, ONE_SECOND_GID, pyplot
 
 #: The comparison's panels whose sign a mirror image changes.
 LATERAL_PANELS = (
@@ -176,8 +178,8 @@ def _sensitivity_rows() -> list[SensitivityRow]:
 
 
 def _figures(pair) -> dict[str, object]:
-    from horizon_plugin.paper_tables import reproduce
-    from horizon_plugin.report import summary_rows
+    from horizon_plugin.paper.tables import reproduce
+    from horizon_plugin.report.markdown import summary_rows
 
     rows = summary_rows(Comparison([pair], [], []))
     return {
@@ -247,7 +249,7 @@ def test_the_attitude_figure_shows_the_indicated_and_the_true_bank_and_pitch(lef
 
 
 def test_the_first_seconds_of_every_flight_beside_the_paper_linear_ramp(left):
-    from horizon_plugin.paper_tables import reproduce_case
+    from horizon_plugin.paper.tables import reproduce_case
 
     _, pair = left
     other = dataclasses.replace(pair, real=dataclasses.replace(pair.real, name="another_flight"))

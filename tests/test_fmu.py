@@ -32,13 +32,13 @@ from fmpy.fmi2 import FMU2Slave  # noqa: E402
 from fmpy.validation import validate_fmu  # noqa: E402
 
 from horizon_plugin import log as hlog  # noqa: E402
-from horizon_plugin.fmu import export_fmu  # noqa: E402
-from horizon_plugin.fmu_slave import INPUTS, OUTPUTS, PARAMETERS, UNITS  # noqa: E402
-from horizon_plugin.instrument import GyroHorizon  # noqa: E402
-from horizon_plugin.params import HorizonParams  # noqa: E402
-from horizon_plugin.replay import instrument_outputs  # noqa: E402
-from horizon_plugin.runner import step_instrument  # noqa: E402
-from horizon_plugin.samples import FdmSample  # noqa: E402
+from horizon_plugin.analysis.replay import instrument_outputs  # noqa: E402
+from horizon_plugin.core.samples import FdmSample  # noqa: E402
+from horizon_plugin.export.fmu import export_fmu  # noqa: E402
+from horizon_plugin.export.fmu_slave import INPUTS, OUTPUTS, PARAMETERS, UNITS  # noqa: E402
+from horizon_plugin.instrument.gyro import GyroHorizon  # noqa: E402
+from horizon_plugin.instrument.params import HorizonParams  # noqa: E402
+from horizon_plugin.loop.runner import step_instrument  # noqa: E402
 
 #: The Real outputs compared with the log's /horizon fields of the same names.
 REAL_OUTPUTS = [v.name for v in OUTPUTS if v.name not in ("regime", "tumbled")]
@@ -215,7 +215,7 @@ def test_the_fmu_carries_pythonfmus_prebuilt_library_and_no_copy_of_the_instrume
     assert [n for n in names if n.startswith("binaries/")] == ["binaries/linux64/gyro_horizon.so"]
     # the slave is the installed package's: the FMU holds no module of horizon_plugin
     assert not [n for n in names if "horizon_plugin" in n or n.endswith(("instrument.py", "fmu_slave.py"))]
-    assert "from horizon_plugin.fmu_slave import GyroHorizonSlave" in entry
+    assert "from horizon_plugin.export.fmu_slave import GyroHorizonSlave" in entry
     assert HorizonParams.from_dict(params["instrument"]) == HorizonParams()
 
 
@@ -490,7 +490,7 @@ def test_bad_export_fmu_options_exit_2_in_one_line_and_write_nothing(tmp_path, a
 def test_a_failed_build_leaves_nothing(tmp_path, monkeypatch):
     from pythonfmu import FmuBuilder
 
-    from horizon_plugin.errors import HorizonError
+    from horizon_plugin.core.errors import HorizonError
 
     def broken(*args, **kwargs):
         raise RuntimeError("the build broke")

@@ -16,10 +16,10 @@ import pytest
 from helpers import SCRIPTS, horizon, rewrite_log
 
 from horizon_plugin import log as hlog
-from horizon_plugin import ramp
-from horizon_plugin.instrument import HorizonParams
+from horizon_plugin.instrument.gyro import HorizonParams
 from horizon_plugin.log import cdr
 from horizon_plugin.log.checks import DT_TOLERANCE
+from horizon_plugin.paper import ramp
 
 
 @pytest.fixture(scope="module")

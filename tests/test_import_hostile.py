@@ -14,17 +14,11 @@ import time
 
 import numpy as np
 import pytest
-from flight_files import (
-    IMU_MSGDEF,
-    POSE_MSGDEF,
-    px4_flight,
-    truth_to_px4,
-    write_imu_mcap,
-)
+from flight_files import IMU_MSGDEF, POSE_MSGDEF, px4_flight, truth_to_px4, write_imu_mcap
 from helpers import horizon
 from test_import import F_FRD, W_FRD, _constant, _known_ulog, _refused
 
-from horizon_plugin.errors import UserInputError
+from horizon_plugin.core.errors import UserInputError
 from horizon_plugin.importers import flight_import
 from horizon_plugin.importers.common import MAX_BODY_RATE_RAD_S, MAX_SPECIFIC_FORCE_M_S2
 

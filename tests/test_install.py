@@ -66,7 +66,11 @@ def _run(bin_dir: Path, cwd: Path, *args: str, timeout: float = 600) -> subproce
 
 def test_installed_package_is_not_the_checkout(installed, tmp_path):
     p = subprocess.run(
-        [str(installed / "python"), "-c", "import horizon_plugin.layout as l; print(l.DATA_ROOT.resolve())"],
+        [
+            str(installed / "python"),
+            "-c",
+            "import horizon_plugin.core.layout as l; print(l.DATA_ROOT.resolve())",
+        ],
         cwd=tmp_path,
         capture_output=True,
         text=True,
@@ -84,7 +88,7 @@ def test_installed_study_flies_every_scenario(installed, tmp_path):
     from horizon_plugin.flight import parse_script
 
     shipped = sorted(f.stem for f in (REPO / "scripts").glob("*.xml"))
-    from horizon_plugin.closed_loop import flies_on_instrument
+    from horizon_plugin.analysis.closed_loop import flies_on_instrument
 
     # the summary compares open-loop roll-ins with their ramps; the acceleration scenarios and the
     # flights on the instrument have sections of their own (tests/test_acceleration.py,

@@ -11,9 +11,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from horizon_plugin import instrument, paper, ramp
-from horizon_plugin.instrument import GyroHorizon, HorizonParams, indicated_attitude
-from horizon_plugin.runner import Collector, drive, instrument_step
+from horizon_plugin.instrument import gyro as instrument
+from horizon_plugin.instrument.gyro import GyroHorizon, HorizonParams, indicated_attitude
+from horizon_plugin.loop.runner import Collector, drive, instrument_step
+from horizon_plugin.paper import model as paper
+from horizon_plugin.paper import ramp
 
 G = paper.G_PAPER_M_S2
 V = paper.V_PAPER_M_S
@@ -288,7 +290,7 @@ def test_params_round_trip_and_calibration():
         HorizonParams.from_dict({"eps": 1})
 
 
-@pytest.mark.parametrize("module", ["instrument", "params", "mounting"])
+@pytest.mark.parametrize("module", ["gyro", "params", "mounting"])
 def test_instrument_module_imports_no_io(module):
     # The equations live in modules that import nothing of JSBSim, MCAP or plotting: the
     # instrument and its two pure helpers (its parameters; the options' input transforms).
@@ -299,5 +301,5 @@ def test_instrument_module_imports_no_io(module):
             mods |= {a.name.split(".")[0] for a in node.names}
         elif isinstance(node, ast.ImportFrom) and node.module:
             mods.add(node.module.split(".")[0])
-    # (limits: the one table of the options' ranges, itself importing nothing of those)
-    assert mods <= {"__future__", "math", "dataclasses", "typing", "mounting", "params", "limits"}, mods
+    # (horizon_plugin: its core.limits, the one table of the options' ranges, importing nothing of those)
+    assert mods <= {"__future__", "math", "dataclasses", "typing", "horizon_plugin", "mounting", "params"}, mods

@@ -14,8 +14,8 @@ import math
 import pytest
 from helpers import SCRIPTS, horizon
 
+from horizon_plugin.instrument.mounting import A5M4_PANEL_M
 from horizon_plugin.log import read_log
-from horizon_plugin.mounting import A5M4_PANEL_M
 
 SCRIPT = str(SCRIPTS / "turn_entry_25deg_1s_case_b.xml")
 

@@ -13,10 +13,11 @@ import math
 
 import pytest
 
-from horizon_plugin.compiled import CompiledGyroHorizon, make_instrument
-from horizon_plugin.instrument import GyroHorizon, HorizonParams
-from horizon_plugin.kernel import COMPILED
-from horizon_plugin.mounting import (
+from horizon_plugin.analysis.replay import replay
+from horizon_plugin.instrument.compiled import CompiledGyroHorizon, make_instrument
+from horizon_plugin.instrument.gyro import GyroHorizon, HorizonParams
+from horizon_plugin.instrument.kernel import COMPILED
+from horizon_plugin.instrument.mounting import (
     A5M4_PANEL_M,
     EARTH_RATE_RAD_S,
     WGS84_A_M,
@@ -24,9 +25,8 @@ from horizon_plugin.mounting import (
     frame_rate,
     specific_force_at,
 )
-from horizon_plugin.ramp import RampSpec, run_ramp, samples
-from horizon_plugin.replay import replay
-from horizon_plugin.runner import step_instrument
+from horizon_plugin.loop.runner import step_instrument
+from horizon_plugin.paper.ramp import RampSpec, run_ramp, samples
 
 G = 9.80665
 
@@ -157,7 +157,7 @@ def test_compiled_equals_reference_with_inertial_rotation_and_location():
 
 
 def test_batch_replay_refuses_the_options():
-    from horizon_plugin.batch import replay_batch
+    from horizon_plugin.instrument.batch import replay_batch
 
     with pytest.raises(ValueError, match=r"paper.s instrument and its compensating tilt only"):
         replay_batch(None, [HorizonParams(inertial_rotation=True)])  # type: ignore[arg-type]
@@ -201,7 +201,7 @@ def test_rotor_run_down_after_a_pump_failure(cls):
 
 
 def test_rotor_erection_is_jet_torque_over_angular_momentum():
-    from horizon_plugin.mounting import rotor_erection
+    from horizon_plugin.instrument.mounting import rotor_erection
 
     eps = 1.0 / 12.0
     assert rotor_erection(eps, 1.0, 1.0, 0.5) == eps  # normal suction, full speed: the paper's eps
@@ -270,7 +270,7 @@ def test_compensating_tilt_changes_nothing_in_straight_flight_and_is_recorded():
 
 def test_compiled_equals_reference_with_a_compensating_tilt_both_turns():
     # a 25 deg roll-in and two minutes of turn each way, with the analytic tilt: equal to 1e-12 rad
-    from horizon_plugin.compensation import small_angle_tilt
+    from horizon_plugin.analysis.compensation import small_angle_tilt
 
     p = HorizonParams(compensating_tilt_rad=small_angle_tilt(HorizonParams(), 0.0548))
     for left in (False, True):
@@ -292,7 +292,7 @@ def test_optimal_tilt_is_the_small_angle_balance_and_cancels_the_turn_error():
     # within 3 %. With it the largest tilt of the roll-in and 2 minutes of turn falls from the
     # paper instrument's 8.6 deg (PAPER_NOTES: the steady-turn error grows to several degrees)
     # to under a twentieth, and E at 1 s falls too (the roll-in's own error is compensated in part)
-    from horizon_plugin.compensation import optimal_tilt
+    from horizon_plugin.analysis.compensation import optimal_tilt
 
     r = optimal_tilt()
     omega = 9.8 * math.tan(math.radians(25.0)) / (300.0 / 3.6)

@@ -24,10 +24,11 @@ from helpers import SCRIPTS
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from horizon_plugin import batch, compiled, kernel, ramp
 from horizon_plugin import log as hlog
-from horizon_plugin.instrument import GyroHorizon, HorizonOutput, HorizonParams
-from horizon_plugin.runner import step_instrument
+from horizon_plugin.instrument import batch, compiled, kernel
+from horizon_plugin.instrument.gyro import GyroHorizon, HorizonOutput, HorizonParams
+from horizon_plugin.loop.runner import step_instrument
+from horizon_plugin.paper import ramp
 
 TOL_RAD = 1e-12
 FLOAT_FIELDS = [f for f in HorizonOutput._fields if f not in ("regime", "tumbled", "spin_axis")]
@@ -225,7 +226,7 @@ def test_pure_python_switch_and_interpreted_kernel():
     code = (
         "import sys, math\n"
         "from horizon_plugin import compiled, kernel, ramp\n"
-        "from horizon_plugin.instrument import GyroHorizon\n"
+        "from horizon_plugin.instrument.gyro import GyroHorizon\n"
         "spec = ramp.RampSpec(0.05, 'b', 25.0, duration_s=3.0, lead_in_s=0.5)\n"
         "a, b = GyroHorizon(), compiled.CompiledGyroHorizon()\n"
         "d = 0.0\n"
@@ -316,9 +317,9 @@ def test_compiled_flight_loop_equals_the_step_loop(params):
     # the replay's compiled loop over a whole flight (compiled.flight_outputs: each step's row
     # written into a preallocated block) against the instrument stepped as the co-simulation steps
     # it: equal value for value (the same kernel on the same inputs), options included
-    from horizon_plugin.compiled import flight_outputs
-    from horizon_plugin.ramp import RampSpec, samples
-    from horizon_plugin.replay import instrument_outputs
+    from horizon_plugin.analysis.replay import instrument_outputs
+    from horizon_plugin.instrument.compiled import flight_outputs
+    from horizon_plugin.paper.ramp import RampSpec, samples
 
     spec = RampSpec(c_rad_s2=0.05, case="b", bank_deg=25.0, duration_s=40.0)
     flight = list(samples(spec))

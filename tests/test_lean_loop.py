@@ -15,14 +15,14 @@ import pytest
 from helpers import SCRIPTS
 
 from horizon_plugin import flight
-from horizon_plugin.compiled import CompiledGyroHorizon
-from horizon_plugin.instrument import HorizonParams
-from horizon_plugin.kernel import COMPILED
+from horizon_plugin.instrument.compiled import CompiledGyroHorizon
+from horizon_plugin.instrument.gyro import HorizonParams
+from horizon_plugin.instrument.kernel import COMPILED
+from horizon_plugin.instrument.rows import ROW, ROW_SIZE, outputs_from_rows, samples_from_rows, step_row
 from horizon_plugin.log import read_log
 from horizon_plugin.log.writer import LogWriter
-from horizon_plugin.row_step import cosim_row, set_scale
-from horizon_plugin.rows import ROW, ROW_SIZE, outputs_from_rows, samples_from_rows, step_row
-from horizon_plugin.runner import Collector
+from horizon_plugin.loop.row_step import cosim_row, set_scale
+from horizon_plugin.loop.runner import Collector
 
 pytestmark = pytest.mark.skipif(not COMPILED, reason="the lean loop runs on the compiled step")
 
@@ -149,9 +149,9 @@ class _FailsOnSecondBlock:
 
 def test_a_failing_sink_stops_the_run_and_the_others_keep_whole_steps_once() -> None:
     """A sink's failure ends the loop; a sink before it got each block once, none twice."""
-    from horizon_plugin.compiled import make_instrument
     from horizon_plugin.flight.lean import lean_drive
     from horizon_plugin.flight.tree import StateNodes
+    from horizon_plugin.instrument.compiled import make_instrument
 
     with flight.Cosim(SCRIPT, duration_s=5.0) as c:
         c.load()
@@ -206,7 +206,7 @@ def test_a_collector_refuses_steps_and_blocks_mixed(both: dict) -> None:
 def test_a_module_restating_an_old_kernel_layout_is_refused() -> None:
     """numba's cache keys on a module's own file: a kernel layout changed elsewhere must stop the
     modules that compile it in (compiled, batch, row_step) from loading stale machine code."""
-    from horizon_plugin.kernel import LAYOUT, check_layout
+    from horizon_plugin.instrument.kernel import LAYOUT, check_layout
 
     check_layout("m", LAYOUT)
     with pytest.raises(ImportError, match="restate it there"):

@@ -20,12 +20,14 @@ from helpers import REPO, rewrite_log
 from mcap.reader import SeekingReader
 
 from horizon_plugin import log as hlog
-from horizon_plugin import paper, paper_tables, ramp
-from horizon_plugin.errors import UserInputError
-from horizon_plugin.instrument import HorizonParams
+from horizon_plugin.analysis.replay import replay
+from horizon_plugin.core.errors import UserInputError
+from horizon_plugin.instrument.gyro import HorizonParams
 from horizon_plugin.log import NS_PER_S, read_log
-from horizon_plugin.replay import replay
-from horizon_plugin.runner import Collector
+from horizon_plugin.loop.runner import Collector
+from horizon_plugin.paper import model as paper
+from horizon_plugin.paper import ramp
+from horizon_plugin.paper import tables as paper_tables
 
 VALIDATOR = REPO / "tools" / "mcap_validate"
 
@@ -41,8 +43,8 @@ def ramp_log(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Collector,
     spec = ramp.RampSpec(0.05, "a", 25.0, duration_s=12.0)
     path = d / "r.mcap"
     col = Collector(keep_all=True)
-    from horizon_plugin.instrument import GyroHorizon
-    from horizon_plugin.runner import step_instrument
+    from horizon_plugin.instrument.gyro import GyroHorizon
+    from horizon_plugin.loop.runner import step_instrument
 
     params = HorizonParams()
     gh = GyroHorizon(params)
@@ -403,8 +405,8 @@ def test_writer_refuses_a_second_writer_on_the_same_path(tmp_path):
 def test_interrupted_run_is_a_finished_log_marked_incomplete(tmp_path):
     target = tmp_path / "x.mcap"
     spec = ramp.RampSpec(0.05, "a", 25.0, duration_s=10.0)
-    from horizon_plugin.instrument import GyroHorizon
-    from horizon_plugin.runner import step_instrument
+    from horizon_plugin.instrument.gyro import GyroHorizon
+    from horizon_plugin.loop.runner import step_instrument
 
     gh = GyroHorizon()
     with (
@@ -425,8 +427,8 @@ CHILD = textwrap.dedent("""
     import os, sys
     from horizon_plugin import ramp
     from horizon_plugin import log as hlog
-    from horizon_plugin.instrument import GyroHorizon, HorizonParams
-    from horizon_plugin.runner import step_instrument
+    from horizon_plugin.instrument.gyro import GyroHorizon, HorizonParams
+    from horizon_plugin.loop.runner import step_instrument
     target, progress = sys.argv[1], sys.argv[2]
     spec = ramp.RampSpec(0.05, 'a', 25.0, duration_s=3600.0)
     gh = GyroHorizon()
@@ -471,8 +473,8 @@ def test_json_log_is_deterministic_and_decodes_to_the_values_written(tmp_path):
     # shortest round-trip repr: tolerance zero)
     import io
 
-    from horizon_plugin.instrument import GyroHorizon
-    from horizon_plugin.runner import step_instrument
+    from horizon_plugin.instrument.gyro import GyroHorizon
+    from horizon_plugin.loop.runner import step_instrument
 
     spec = ramp.RampSpec(0.05, "a", 25.0, duration_s=3.0)
     samples = list(ramp.samples(spec))
@@ -615,8 +617,8 @@ def test_a_json_log_keeps_an_optional_field_measured_in_its_middle_only(tmp_path
     # JSON messages carry the suction only where it was measured: the reader takes the field from
     # every message, not only the first and last (review finding)
     spec = ramp.RampSpec(0.05, "a", 25.0, duration_s=0.05, lead_in_s=0.0)
-    from horizon_plugin.instrument import GyroHorizon
-    from horizon_plugin.runner import step_instrument
+    from horizon_plugin.instrument.gyro import GyroHorizon
+    from horizon_plugin.loop.runner import step_instrument
 
     gh = GyroHorizon()
     suction = [math.nan, 4.0, 3.0, math.nan, 2.5, math.nan, math.nan]

@@ -13,8 +13,8 @@ from helpers import SCRIPTS
 
 from horizon_plugin import flight
 from horizon_plugin import log as hlog
-from horizon_plugin.closed_loop import flies_on_instrument
-from horizon_plugin.native import DISPLAY_EXECRATE, system_xml
+from horizon_plugin.analysis.closed_loop import flies_on_instrument
+from horizon_plugin.export.native import DISPLAY_EXECRATE, system_xml
 
 #: The agreement bound, rad (issue #13: 2e-5). Measured after issue #15's leaner export over every
 #: scenario: at most 1.7e-6 rad in indicated roll (turn_entry_25deg_1s_pilot, at the roll-in start;
@@ -147,8 +147,8 @@ def test_native_at_the_panel_agrees_with_python_instrument():
     # and tilt, 6.3e-7 in pitch, against a location effect of 1.0e-3 rad. Both difference the body
     # rates over a frame for w_dot; the remainder is the integration schemes' (as above), so the
     # same AGREEMENT_RAD bound applies
-    from horizon_plugin.instrument import HorizonParams
-    from horizon_plugin.mounting import A5M4_PANEL_M
+    from horizon_plugin.instrument.gyro import HorizonParams
+    from horizon_plugin.instrument.mounting import A5M4_PANEL_M
 
     p = HorizonParams(position_m=A5M4_PANEL_M)
     path = SCRIPTS / "turn_entry_25deg_1s_case_b.xml"

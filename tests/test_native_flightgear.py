@@ -17,11 +17,11 @@ from helpers import SCRIPTS
 from test_native import AGREEMENT_RAD
 
 from horizon_plugin import flight
-from horizon_plugin import properties as P
-from horizon_plugin.instrument import HorizonParams
-from horizon_plugin.native import DISPLAY_EXECRATE, write_system
-from horizon_plugin.replay import instrument_outputs
-from horizon_plugin.samples import FdmSample
+from horizon_plugin.analysis.replay import instrument_outputs
+from horizon_plugin.core import properties as P
+from horizon_plugin.core.samples import FdmSample
+from horizon_plugin.export.native import DISPLAY_EXECRATE, write_system
+from horizon_plugin.instrument.gyro import HorizonParams
 
 AI = P.FG_ATTITUDE_INDICATOR
 #: the JSBSim command-line program the jsbsim wheel installs beside this Python

@@ -20,9 +20,10 @@ from pathlib import Path
 import pytest
 from helpers import INIT_FILE, SCRIPTS, horizon, rewrite_log
 
-from horizon_plugin import interrupts, ramp
 from horizon_plugin import log as hlog
-from horizon_plugin.instrument import HorizonParams
+from horizon_plugin.core import interrupts
+from horizon_plugin.instrument.gyro import HorizonParams
+from horizon_plugin.paper import ramp
 
 ENTRY = SCRIPTS / "turn_entry_25deg_1s_case_b.xml"
 RAMP = ["ramp", "--c", "0.05", "--case", "b", "--bank-deg", "25"]

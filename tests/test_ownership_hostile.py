@@ -19,10 +19,10 @@ from pathlib import Path
 import pytest
 from helpers import INIT_FILE, SCRIPTS, horizon, rewrite_log
 
-from horizon_plugin import ramp
-from horizon_plugin.doc import Bullet, Bullets, Image, Link, Links, Page, Paragraph, Table, md_text
-from horizon_plugin.instrument import HorizonParams
-from horizon_plugin.outputs import printable
+from horizon_plugin.core.doc import Bullet, Bullets, Image, Link, Links, Page, Paragraph, Table, md_text
+from horizon_plugin.core.outputs import printable
+from horizon_plugin.instrument.gyro import HorizonParams
+from horizon_plugin.paper import ramp
 
 ENTRY = "turn_entry_25deg_1s_case_b"
 USER = {"notes.txt": b"my notes", "mine/data.csv": b"t,x\n0,1\n", "myflight.mcap": b"my flight"}

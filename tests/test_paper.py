@@ -11,7 +11,8 @@ import math
 import numpy as np
 import pytest
 
-from horizon_plugin import paper, paper_tables
+from horizon_plugin.paper import model as paper
+from horizon_plugin.paper import tables as paper_tables
 
 
 @pytest.fixture(scope="module")

@@ -8,7 +8,7 @@ Which frame a CSV row belongs to: JSBSim writes its output at the end of ``run()
 frame, with ``simulation/frame`` k (0: the initial condition). The state and the forces in row k
 are frame k's; the native horizon's outputs are frame k-1's, since the system runs inside
 ``run()`` before the forces are summed and steps on the previous frame's state and forces (see
-``horizon_plugin/flight/cosim.py`` and ``horizon_plugin/native.py``). :func:`fly_plain` moves them
+``horizon_plugin/flight/cosim.py`` and ``horizon_plugin/export/native.py``). :func:`fly_plain` moves them
 back one row, so every column it returns belongs to the frame of its ``frame`` column.
 """
 
@@ -27,9 +27,9 @@ import numpy as np
 import pytest
 from helpers import INIT_FILE, REPO, SCRIPTS, tool
 
-from horizon_plugin import native
+from horizon_plugin.export import native
 from horizon_plugin.flight import run_script
-from horizon_plugin.instrument import HorizonParams
+from horizon_plugin.instrument.gyro import HorizonParams
 
 JSBSIM_CLI = Path(sys.executable).parent / "jsbsim"
 #: the prefix of the native horizon's outputs, one frame behind the state in JSBSim's output

@@ -25,13 +25,15 @@ def _imports(path: Path) -> set[str]:
 
 
 def test_pure_modules_import_no_io():
-    for name in ("instrument.py", "paper.py", "native.py", "samples.py"):
-        mods = {m.split(".")[0] for m in _imports(PKG / name)}
-        assert not mods & {"jsbsim", "mcap", "matplotlib", "orjson"}, (name, mods)
+    # the instrument's folder whole, the paper's model, the JSBSim system's writer, a step's sample
+    pure = [*(PKG / "instrument").glob("*.py"), PKG / "paper" / "model.py", PKG / "export" / "native.py"]
+    for path in [*pure, PKG / "core" / "samples.py"]:
+        mods = {m.split(".")[0] for m in _imports(path)}
+        assert not mods & {"jsbsim", "mcap", "matplotlib", "orjson"}, (path.name, mods)
 
 
 def test_matplotlib_is_imported_lazily():
-    for p in PKG.glob("*.py"):
+    for p in PKG.rglob("*.py"):
         tree = ast.parse(p.read_text())
         for node in tree.body:  # module level only
             if isinstance(node, (ast.Import, ast.ImportFrom)):
@@ -67,8 +69,12 @@ def test_foxglove_layout_refers_to_logged_fields():
 def test_public_functions_have_docstrings():
     import inspect
 
-    from horizon_plugin import instrument, matching, metrics, native, paper, ramp
+    from horizon_plugin.analysis import matching, metrics
+    from horizon_plugin.export import native
+    from horizon_plugin.instrument import gyro as instrument
     from horizon_plugin.log import frames, reader, recover, schema, writer
+    from horizon_plugin.paper import model as paper
+    from horizon_plugin.paper import ramp
 
     missing = []
     for mod in (instrument, paper, ramp, schema, frames, writer, reader, recover, matching, metrics, native):

@@ -17,11 +17,12 @@ from helpers import INIT_FILE, SCRIPTS, horizon, rewrite_log
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from horizon_plugin import info, ramp
 from horizon_plugin import log as hlog
-from horizon_plugin.errors import HorizonError, RunFailedError
-from horizon_plugin.instrument import GyroHorizon, HorizonParams
-from horizon_plugin.replay import replay
+from horizon_plugin.analysis import info
+from horizon_plugin.analysis.replay import replay
+from horizon_plugin.core.errors import HorizonError, RunFailedError
+from horizon_plugin.instrument.gyro import GyroHorizon, HorizonParams
+from horizon_plugin.paper import ramp
 
 
 @pytest.fixture(scope="module")
@@ -98,8 +99,8 @@ def test_fuzz_damaged_logs_long(small_log, tmp_path, data):
 def test_wrong_schema_messages_are_a_clear_error(small_log, tmp_path):
     # a log whose /fdm messages are not what the schema says: a CDR record of the wrong size or
     # encapsulation; in a JSON log, a JSON array, then a missing field
-    from horizon_plugin.instrument import GyroHorizon, HorizonParams
-    from horizon_plugin.runner import step_instrument
+    from horizon_plugin.instrument.gyro import GyroHorizon, HorizonParams
+    from horizon_plugin.loop.runner import step_instrument
 
     json_log = tmp_path / "json.mcap"
     spec = ramp.RampSpec(0.05, "a", 25.0, duration_s=3.0)
@@ -180,7 +181,7 @@ def test_enospc_from_the_os_is_reported_as_disk_full(tmp_path):
     run = ramp.run_description(ramp.RampSpec(0.05, "b", 25.0, duration_s=30.0), HorizonParams())
     spec = ramp.RampSpec(0.05, "b", 25.0, duration_s=30.0)
     gh = GyroHorizon()
-    from horizon_plugin.runner import step_instrument
+    from horizon_plugin.loop.runner import step_instrument
 
     with pytest.raises(RunFailedError, match="no space left on device"):
         with hlog.LogWriter(None, run, stream=Full()) as w:  # type: ignore[arg-type]
@@ -269,8 +270,8 @@ def test_instrument_over_the_whole_input_space(steps):
 
 @pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
 def test_non_finite_inputs_name_the_step_and_field(tmp_path, bad):
-    from horizon_plugin.runner import step_instrument
-    from horizon_plugin.samples import FdmSample
+    from horizon_plugin.core.samples import FdmSample
+    from horizon_plugin.loop.runner import step_instrument
 
     s = FdmSample(1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, bad, (0.0, 0.0, -9.8), 80.0, 1000.0, 0.0, 0.0, 1.0)
     with pytest.raises(ValueError, match=r"step 7 \(t = 1.000000 s\).*turn_rate_rad_s"):

@@ -24,16 +24,18 @@ import numpy as np
 import pytest
 from helpers import INIT_FILE, SCRIPTS, horizon
 
-from horizon_plugin import answer, compare, faces, metrics
 from horizon_plugin import log as hlog
-from horizon_plugin.browser import find_chromium
-from horizon_plugin.closed_loop import ClosedLoopRow
-from horizon_plugin.compare import SensitivityRow, SummaryRow
-from horizon_plugin.doc import Image, Page, Table
-from horizon_plugin.html_report import render_html
-from horizon_plugin.report import summary_grid
-from horizon_plugin.report_pages import sensitivity_grid
-from horizon_plugin.vacuum_failure import FailureRow
+from horizon_plugin.analysis import compare, metrics
+from horizon_plugin.analysis.closed_loop import ClosedLoopRow
+from horizon_plugin.analysis.compare import SensitivityRow, SummaryRow
+from horizon_plugin.analysis.vacuum_failure import FailureRow
+from horizon_plugin.core.doc import Image, Page, Table
+from horizon_plugin.figures import faces
+from horizon_plugin.report import answer
+from horizon_plugin.report.browser import find_chromium
+from horizon_plugin.report.html import render_html
+from horizon_plugin.report.markdown import summary_grid
+from horizon_plugin.report.pages import sensitivity_grid
 
 ENTRY = "turn_entry_25deg_1s_case_b"
 TURN = "turn_360_25deg"
@@ -236,7 +238,7 @@ def test_the_answers_words_follow_their_numbers():
 
 
 def test_sensitivity_bullet_says_when_the_rate_does_not_order_the_error():
-    from horizon_plugin.answer import _setting  # the bullet alone, on made-up rows
+    from horizon_plugin.report.answer import _setting  # the bullet alone, on made-up rows
 
     def row(name: str, tilt_deg: float) -> SensitivityRow:
         return SensitivityRow("x", name, 0.1, 3.0, 0.003, 0.1, math.radians(tilt_deg), -5.0, 5.0)

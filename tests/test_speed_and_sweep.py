@@ -14,11 +14,12 @@ import numpy as np
 import pytest
 from helpers import SCRIPTS
 
-from horizon_plugin import batch, ramp
 from horizon_plugin import log as hlog
-from horizon_plugin.instrument import HorizonParams
-from horizon_plugin.replay import run_instrument
-from horizon_plugin.sweep import load_config, run_sweep
+from horizon_plugin.analysis.replay import run_instrument
+from horizon_plugin.instrument import batch
+from horizon_plugin.instrument.gyro import HorizonParams
+from horizon_plugin.paper import ramp
+from horizon_plugin.study.sweep import load_config, run_sweep
 
 
 @pytest.fixture(scope="module")
@@ -90,7 +91,7 @@ def test_batch_fast_path_equals_the_recorded_replay(flight_log):
 
 def test_bench_reports_every_variant_and_the_ratios():
     # a tiny bench (1 repeat, 3 s) to check the structure the closing note quotes
-    from horizon_plugin.bench import run_bench
+    from horizon_plugin.study.bench import run_bench
 
     res = run_bench(repeats=1, duration_s=3.0, batch_sizes=(1, 10), batch_steps=50)
     for key in ("a_bare", "b_coupled", "c_logged", "d_jsbsim_csv", "e_ramp", "e_replay"):
@@ -239,7 +240,7 @@ def test_bad_sweep_configs(tmp_path, text, needle):
 
 
 def test_ramp_sweep_point_matches_the_ramp_module(tmp_path):
-    from horizon_plugin.sweep import run_point
+    from horizon_plugin.study.sweep import run_point
 
     params = {
         "kind": "ramp",
@@ -255,7 +256,7 @@ def test_ramp_sweep_point_matches_the_ramp_module(tmp_path):
         "left": False,
     }
     res = run_point(params)
-    from horizon_plugin import paper
+    from horizon_plugin.paper import model as paper
 
     c = paper.c_for_bank(25.0, 1.0, "b")
     s = ramp.run_ramp(ramp.RampSpec(c, "b", 25.0, 5.0), HorizonParams())

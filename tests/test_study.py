@@ -14,10 +14,12 @@ import numpy as np
 import pytest
 from helpers import INIT_FILE, SCRIPTS
 
-from horizon_plugin import compare, matching, metrics, ramp, report
 from horizon_plugin import log as hlog
-from horizon_plugin.instrument import GyroHorizon, HorizonParams
-from horizon_plugin.runner import Collector, drive, instrument_step
+from horizon_plugin.analysis import compare, matching, metrics
+from horizon_plugin.instrument.gyro import GyroHorizon, HorizonParams
+from horizon_plugin.loop.runner import Collector, drive, instrument_step
+from horizon_plugin.paper import ramp
+from horizon_plugin.report import markdown as report
 
 
 def horizon(*args: str, timeout: float = 600) -> subprocess.CompletedProcess[str]:
@@ -232,8 +234,8 @@ def test_sensitivity_on_the_batch_replay_equals_replaying_each_set(short_study):
     from dataclasses import replace
 
     from horizon_plugin import log as hlog
-    from horizon_plugin import study
-    from horizon_plugin.replay import run_instrument
+    from horizon_plugin.analysis.replay import run_instrument
+    from horizon_plugin.study import run as study
 
     log = hlog.read_log(short_study / "logs" / "turn_360_25deg.mcap")
     base = metrics.series(log)
@@ -266,7 +268,7 @@ def test_sensitivity_on_the_batch_replay_equals_replaying_each_set(short_study):
 def test_study_reports_the_instrument_options(short_study):
     # issue 16: each 25 deg flight replayed with each option beside the paper's instrument; the
     # numbers in the table are the rows', and the replay with the panel position is the study's own
-    from horizon_plugin.effects import PAPER_INSTRUMENT, option_effects, option_sets
+    from horizon_plugin.analysis.effects import PAPER_INSTRUMENT, option_effects, option_sets
 
     rows = list(csv.DictReader(open(short_study / "options.csv")))
     assert {r["scenario"] for r in rows} == {"entry", "turn_360_25deg"}
@@ -292,9 +294,9 @@ def test_study_reports_the_instrument_options(short_study):
 def test_scenario_sets_partition_the_project_scenarios():
     # the main job's default set is the founding paper's question: the open-loop turns; the rest
     # (accelerations, flights on the instrument, the pump failure) is "beyond"; "all" is both
-    from horizon_plugin.closed_loop import flies_on_instrument
+    from horizon_plugin.analysis.closed_loop import flies_on_instrument
     from horizon_plugin.flight import parse_script, scenario_scripts
-    from horizon_plugin.study_tasks import select_scenarios
+    from horizon_plugin.study.tasks import select_scenarios
 
     every = scenario_scripts()
     paper = select_scenarios(every, "paper")

@@ -1,6 +1,6 @@
 """The texts' turn-error pattern against the model (issue 17, item 4), on the JSBSim 360 deg turn.
 
-Sources: the statements quoted in :data:`horizon_plugin.textbook.CLAIMS` (flying manuals' account
+Sources: the statements quoted in :data:`horizon_plugin.analysis.textbook.CLAIMS` (flying manuals' account
 of the air-driven horizon: a climb and an under-read bank after 90 deg, the bank right and the
 largest climb after 180 deg, an over-read bank after 270 deg, the errors nearly cancelling after
 360 deg, tilts of the order of 2 deg at 5-8 deg a minute of erection); the issue's figures for the
@@ -13,9 +13,9 @@ from __future__ import annotations
 import pytest
 from helpers import SCRIPTS
 
-from horizon_plugin import metrics
+from horizon_plugin.analysis import metrics
+from horizon_plugin.analysis.textbook import TEXTBOOK_SETS, textbook_markdown, textbook_pattern
 from horizon_plugin.flight import run_script
-from horizon_plugin.textbook import TEXTBOOK_SETS, textbook_markdown, textbook_pattern
 
 
 @pytest.fixture(scope="module")

@@ -27,10 +27,10 @@ import numpy as np
 import pytest
 from helpers import INIT_FILE, SCRIPTS
 
+from horizon_plugin.analysis.replay import instrument_outputs, replay
 from horizon_plugin.flight import run_script
-from horizon_plugin.instrument import HorizonParams
+from horizon_plugin.instrument.gyro import HorizonParams
 from horizon_plugin.log import read_log
-from horizon_plugin.replay import instrument_outputs, replay
 
 FAIL_S = 20.0
 PUMP_FAILURE = f"""    <event name="pump failure">

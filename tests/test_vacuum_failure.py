@@ -5,7 +5,7 @@ flags the gyro as unable to hold a vertical when the analytic run-down says it s
 (test_vacuum: ``tau_d ln(2 tau_d / (tau_d - tau_s))`` = 208.45 s after the failure, to two
 steps). The failed horizon keeps the turn's tilt and does not erect it away. Its error therefore
 differs from the working twin's. The model has no slow-rotor wander (see
-horizon_plugin.vacuum_failure), so the error stays near the tilt the turn had built when the
+horizon_plugin.analysis.vacuum_failure), so the error stays near the tilt the turn had built when the
 pump failed, within the 0.1 deg the Earth-rate option would add.
 """
 
@@ -17,9 +17,14 @@ import numpy as np
 import pytest
 from helpers import SCRIPTS
 
-from horizon_plugin.instrument import HorizonParams
-from horizon_plugin.study_tasks import fly_series
-from horizon_plugin.vacuum_failure import failure_markdown, failure_rows, failure_time_s, twin_without_failure
+from horizon_plugin.analysis.vacuum_failure import (
+    failure_markdown,
+    failure_rows,
+    failure_time_s,
+    twin_without_failure,
+)
+from horizon_plugin.instrument.gyro import HorizonParams
+from horizon_plugin.study.tasks import fly_series
 
 SCRIPT = SCRIPTS / "vacuum_failure_in_turn_on_instrument.xml"
 

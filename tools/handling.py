@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from horizon_plugin import properties as P
+from horizon_plugin.core import properties as P
 from horizon_plugin.flight import PROJECT_SCRIPTS_DIR, Cosim, captured_output
 
 BASE_SCRIPT = PROJECT_SCRIPTS_DIR / "turn_entry_25deg_1s_case_b.xml"

@@ -20,7 +20,7 @@ import re
 import sys
 from pathlib import Path
 
-from horizon_plugin import properties as P
+from horizon_plugin.core import properties as P
 from horizon_plugin.flight import Cosim
 
 REPO = Path(__file__).resolve().parent.parent

@@ -7,7 +7,8 @@ import re
 import shutil
 from typing import Any
 
-from ..errors import UserInputError
+from horizon_plugin.core.errors import UserInputError
+
 from .jsbsim_env import JSBSIM_ROOT
 
 __all__ = ["NATIVE_SYSTEM", "attachments", "prepare_aircraft"]
@@ -49,7 +50,7 @@ def prepare_aircraft(cosim: Any) -> None:
     JSBSim) is flown as a copy without it, so that only the Python instrument publishes.
     """
 
-    from ..native import write_system
+    from horizon_plugin.export.native import write_system
 
     src = cosim.aircraft_source
     xml_text = (src / f"{cosim.aircraft}.xml").read_text()

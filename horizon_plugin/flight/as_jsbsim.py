@@ -10,8 +10,9 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from .. import properties as P
-from ..errors import UserInputError
+from horizon_plugin.core import properties as P
+from horizon_plugin.core.errors import UserInputError
+
 from .console import captured_output, last_jsbsim_message
 from .jsbsim_env import jsbsim
 from .scenario import prepared_script

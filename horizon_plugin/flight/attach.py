@@ -14,12 +14,13 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from .. import properties as P
-from ..errors import RunFailedError, UserInputError
-from ..instrument import HorizonOutput
-from ..params import HorizonParams
-from ..runner import instrument_step
-from ..samples import FdmSample
+from horizon_plugin.core import properties as P
+from horizon_plugin.core.errors import RunFailedError, UserInputError
+from horizon_plugin.core.samples import FdmSample
+from horizon_plugin.instrument.gyro import HorizonOutput
+from horizon_plugin.instrument.params import HorizonParams
+from horizon_plugin.loop.runner import instrument_step
+
 from .jsbsim_env import jsbsim
 from .tree import PropertyTreeSink, StateNodes
 
@@ -89,7 +90,7 @@ class AttachedHorizon:
                 f"attach: aircraft {fdm.get_model_name()} carries the exported gyro-horizon system, which "
                 f"publishes {P.OUT_PREFIX}/ itself (fly it with run_script, or load it without that system)"
             )
-        from ..compiled import make_instrument
+        from horizon_plugin.instrument.compiled import make_instrument
 
         self.params = params if params is not None else HorizonParams()
         self.fdm = fdm
@@ -106,7 +107,7 @@ class AttachedHorizon:
         self._closed = False
         self._log = None
         if log is not None:
-            from ..log import LogWriter
+            from horizon_plugin.log import LogWriter
 
             self._log = LogWriter(log, self.run_description())
 

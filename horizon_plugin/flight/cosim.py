@@ -25,7 +25,7 @@ Which frame the published outputs belong to: the Python instrument steps on fram
 the k-th ``run()`` and publishes into ``instrumentation/gyro-horizon/*`` at once, so after
 ``run()`` the published indication refers to the state JSBSim holds (t_k); JSBSim's scripts and
 systems read it during the next ``run()``, i.e. one frame behind the state they see there (as
-they see the forces). The native system (``--native``, :mod:`horizon_plugin.native`) runs inside
+they see the forces). The native system (``--native``, :mod:`horizon_plugin.export.native`) runs inside
 ``run()`` before the forces are summed, so it can only use frame k-1's forces: it pairs them with
 frame k-1's attitude and, after ``run()``, its outputs refer to t_(k-1). The co-simulation reads
 them after the ``run()`` that follows frame k, so the log pairs every frame's truth with the
@@ -43,11 +43,12 @@ from typing import Any
 
 import numpy as np
 
-from .. import properties as P
-from ..errors import HorizonError, RunFailedError, UserInputError
-from ..instrument import HorizonOutput, HorizonParams
-from ..runner import Collector, drive, instrument_step, roll_in_missing
-from ..samples import FdmSample
+from horizon_plugin.core import properties as P
+from horizon_plugin.core.errors import HorizonError, RunFailedError, UserInputError
+from horizon_plugin.core.samples import FdmSample
+from horizon_plugin.instrument.gyro import HorizonOutput, HorizonParams
+from horizon_plugin.loop.runner import Collector, drive, instrument_step, roll_in_missing
+
 from .aircraft_files import NATIVE_SYSTEM, attachments, prepare_aircraft
 from .as_jsbsim import check_flight_options, confine_outputs, load_as_jsbsim, load_script
 from .console import captured_output, last_jsbsim_message
@@ -88,7 +89,7 @@ class Cosim:
     duration_s
         Stop after this much simulated time (default: the script's end).
     native
-        Fly the exported JSBSim ``<system>`` (:mod:`horizon_plugin.native`) instead of the Python
+        Fly the exported JSBSim ``<system>`` (:mod:`horizon_plugin.export.native`) instead of the Python
         instrument; the log records which.
     root
         A JSBSim root (``aircraft/``, ``engine/``, ``systems/``, ``scripts/``) searched before the
@@ -372,7 +373,7 @@ class Cosim:
         CosimResult
             The summary, the scenario, the trim, the status and (``keep_all``) the collector.
         """
-        from ..log import LogWriter
+        from horizon_plugin.log import LogWriter
 
         wall0 = time.perf_counter()
         if self.fdm is None:
@@ -383,7 +384,7 @@ class Cosim:
         col = Collector(keep_all=keep_all)
         run = self.run_description()
         log = LogWriter(log_path, run, self.attachments()) if log_path is not None else None
-        from ..compiled import CompiledGyroHorizon, make_instrument
+        from horizon_plugin.instrument.compiled import CompiledGyroHorizon, make_instrument
 
         instrument = None if self.native else make_instrument(self.params)
         lean = lean and isinstance(instrument, CompiledGyroHorizon) and not self.params.transforms_inputs

@@ -1,13 +1,21 @@
 """What a co-simulation run states and finds: its run description, the roll-in start it counts
-from, and its flight's analysis (kind, settle, whole-flight figures; :mod:`~horizon_plugin.manoeuvres`).
+from, and its flight's analysis (kind, settle, whole-flight figures; :mod:`~horizon_plugin.loop.manoeuvres`).
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-from ..manoeuvres import FlightFigures, FlightKind, SettleCheck, flight_figures, flight_kind, settle_check
-from ..runner import Collector
+from horizon_plugin.loop.manoeuvres import (
+    FlightFigures,
+    FlightKind,
+    SettleCheck,
+    flight_figures,
+    flight_kind,
+    settle_check,
+)
+from horizon_plugin.loop.runner import Collector
+
 from .jsbsim_env import jsbsim
 
 __all__ = ["analyse", "manoeuvre_start_s", "run_description", "stated_roll_in_s"]
@@ -60,9 +68,9 @@ def analyse(
     Returns
     -------
     tuple
-        The :class:`~horizon_plugin.manoeuvres.FlightKind`, the
-        :class:`~horizon_plugin.manoeuvres.SettleCheck` (``None`` without a manoeuvre) and the
-        :class:`~horizon_plugin.manoeuvres.FlightFigures`.
+        The :class:`~horizon_plugin.loop.manoeuvres.FlightKind`, the
+        :class:`~horizon_plugin.loop.manoeuvres.SettleCheck` (``None`` without a manoeuvre) and the
+        :class:`~horizon_plugin.loop.manoeuvres.FlightFigures`.
     """
     c = col.flight_columns(terrain_m)
     sc = cosim.scenario

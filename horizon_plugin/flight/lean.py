@@ -2,13 +2,13 @@
 instrument step, the indication published through pre-bound setters, and each step's row written
 into a preallocated block that the sinks take a simulated second at a time.
 
-It flies the Python instrument on the compiled step (:class:`~horizon_plugin.compiled.CompiledGyroHorizon`)
+It flies the Python instrument on the compiled step (:class:`~horizon_plugin.instrument.compiled.CompiledGyroHorizon`)
 without an option that transforms the step's inputs, the co-simulation's common case. It does per
 step what :meth:`Cosim.samples <horizon_plugin.flight.cosim.Cosim.samples>`, the instrument step,
 :class:`~horizon_plugin.flight.tree.PropertyTreeSink` and the sinks do in the general loop
-(:func:`horizon_plugin.runner.drive`), in the same order and with the same arithmetic, so the two
+(:func:`horizon_plugin.loop.runner.drive`), in the same order and with the same arithmetic, so the two
 loops log the same numbers bit for bit (``tests/test_lean_loop.py``); only no
-:class:`~horizon_plugin.samples.FdmSample` or :class:`~horizon_plugin.instrument.HorizonOutput`
+:class:`~horizon_plugin.core.samples.FdmSample` or :class:`~horizon_plugin.instrument.gyro.HorizonOutput`
 is built. Interrupts and the progress callback are honoured between blocks (a simulated second,
 about 10 ms of wall time), so every sink still holds whole steps. The log writer closes its chunks
 where it always did (after the first step of each simulated second), each once the block holding
@@ -24,18 +24,19 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from ..compiled import CompiledGyroHorizon
-from ..instrument import bad_input_message
-from ..interrupts import check as check_interrupt
-from ..row_step import cosim_row, cosim_row_lite, set_scale
-from ..rows import ROW_SIZE
+from horizon_plugin.core.interrupts import check as check_interrupt
+from horizon_plugin.instrument.compiled import CompiledGyroHorizon
+from horizon_plugin.instrument.gyro import bad_input_message
+from horizon_plugin.instrument.rows import ROW_SIZE
+from horizon_plugin.loop.row_step import cosim_row, cosim_row_lite, set_scale
+
 from .tree import StateNodes
 
 __all__ = ["BlockSink", "lean_drive"]
 
 
 class BlockSink(Protocol):
-    """A sink that takes a block of consecutive steps' rows (:data:`~horizon_plugin.rows.ROW_COLUMNS`)."""
+    """A sink that takes a block of consecutive steps' rows (:data:`~horizon_plugin.instrument.rows.ROW_COLUMNS`)."""
 
     def write_block(self, first_step: int, rows: np.ndarray) -> None:
         """Take the rows of steps ``first_step``, ``first_step + 1``, ... (copy what is kept).
@@ -73,9 +74,9 @@ def lean_drive(
     progress
         Called with the simulated time after every block.
     full
-        Read and record everything (:func:`~horizon_plugin.row_step.cosim_row`: for a log or a
+        Read and record everything (:func:`~horizon_plugin.loop.row_step.cosim_row`: for a log or a
         kept flight); ``False`` reads only the instrument's inputs and the height
-        (:func:`~horizon_plugin.row_step.cosim_row_lite`: the other columns are NaN).
+        (:func:`~horizon_plugin.loop.row_step.cosim_row_lite`: the other columns are NaN).
 
     Returns
     -------

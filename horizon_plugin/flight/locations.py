@@ -13,8 +13,8 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
-from .. import properties as P
-from ..errors import UserInputError
+from horizon_plugin.core import properties as P
+from horizon_plugin.core.errors import UserInputError
 
 __all__ = ["UNIT_TO_M", "body_position", "named_location"]
 

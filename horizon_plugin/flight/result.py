@@ -5,8 +5,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-from ..manoeuvres import FlightFigures, FlightKind, SettleCheck
-from ..runner import Collector, RollInSummary
+from horizon_plugin.loop.manoeuvres import FlightFigures, FlightKind, SettleCheck
+from horizon_plugin.loop.runner import Collector, RollInSummary
+
 from .scenario import Scenario
 from .trim import TrimResult
 

@@ -9,8 +9,9 @@ from __future__ import annotations
 from dataclasses import replace
 from pathlib import Path
 
-from .. import properties as P
-from ..params import HorizonParams
+from horizon_plugin.core import properties as P
+from horizon_plugin.instrument.params import HorizonParams
+
 from .cosim import Cosim, CosimResult
 from .locations import body_position, named_location
 

@@ -18,9 +18,10 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .. import layout
-from .. import properties as P
-from ..errors import UserInputError
+from horizon_plugin.core import layout
+from horizon_plugin.core import properties as P
+from horizon_plugin.core.errors import UserInputError
+
 from .jsbsim_env import JSBSIM_ROOT
 
 __all__ = [
@@ -63,7 +64,7 @@ SCENARIO_KINDS: dict[float, tuple[str, str]] = {
 #: Properties only the project's scenarios test (the plugin's trim and arming gates).
 PROJECT_GATES = (P.AP_ARMED.name, P.AP_PLUGIN_TRIM.name)
 #: The kind of a script that declares none (any JSBSim script): flown as JSBSim flies it, its
-#: manoeuvre found from the flight (:mod:`~horizon_plugin.manoeuvres`).
+#: manoeuvre found from the flight (:mod:`~horizon_plugin.loop.manoeuvres`).
 UNDECLARED = "undeclared"
 
 
@@ -545,11 +546,11 @@ def check_run_size(
     duration_s
         ``--duration-s``: the run stops after this much simulated time (``None``: the script's end).
     max_steps
-        The bound (default :data:`~horizon_plugin.limits.MAX_STEPS`).
+        The bound (default :data:`~horizon_plugin.core.limits.MAX_STEPS`).
     root
         A user's JSBSim root.
     """
-    from ..limits import check_steps
+    from horizon_plugin.core.limits import check_steps
 
     path = resolve_script(script, check_root(root))
     sc = parse_script(path)
@@ -582,9 +583,9 @@ def check_study_size(scripts: list[Path] | None, max_steps: int | None) -> None:
     scripts
         The study's scripts (``None``: the project's scenarios).
     max_steps
-        The bound (default :data:`~horizon_plugin.limits.MAX_STEPS`).
+        The bound (default :data:`~horizon_plugin.core.limits.MAX_STEPS`).
     """
-    from ..limits import check_steps
+    from horizon_plugin.core.limits import check_steps
 
     for script in scripts if scripts is not None else scenario_scripts():
         try:

@@ -8,11 +8,11 @@ from typing import Any
 
 import numpy as np
 
-from .. import properties as P
-from ..errors import RunFailedError
-from ..instrument import HorizonOutput
-from ..row_step import LITE_INPUTS, RAW_INPUTS
-from ..samples import FdmSample
+from horizon_plugin.core import properties as P
+from horizon_plugin.core.errors import RunFailedError
+from horizon_plugin.core.samples import FdmSample
+from horizon_plugin.instrument.gyro import HorizonOutput
+from horizon_plugin.loop.row_step import LITE_INPUTS, RAW_INPUTS
 
 __all__ = ["NativeOutputs", "PropertyTreeSink", "StateNodes", "create_output_properties"]
 
@@ -20,7 +20,7 @@ __all__ = ["NativeOutputs", "PropertyTreeSink", "StateNodes", "create_output_pro
 class StateNodes:
     """The state, forces and controls the instrument and the log need, read through cached nodes.
 
-    Every read goes through a :class:`~horizon_plugin.properties.Prop` of the one table, and its
+    Every read goes through a :class:`~horizon_plugin.core.properties.Prop` of the one table, and its
     ``to_si`` factor turns it into SI (the factors are bound once, outside the hot loop).
     """
 
@@ -70,9 +70,9 @@ class StateNodes:
         self._vac = (
             node(P.VACUUM_SUCTION.name).get_double_value if pm.hasNode(P.VACUUM_SUCTION.name) else None
         )
-        #: the raw getters in :data:`~horizon_plugin.row_step.RAW_INPUTS` order (JSBSim's units)
+        #: the raw getters in :data:`~horizon_plugin.loop.row_step.RAW_INPUTS` order (JSBSim's units)
         self.raw = (*self._state, *self._forces, self._mass, *self._controls)
-        #: the getters of :data:`~horizon_plugin.row_step.LITE_INPUTS`, in its order
+        #: the getters of :data:`~horizon_plugin.loop.row_step.LITE_INPUTS`, in its order
         self.lite = tuple(dict(zip(RAW_INPUTS, self.raw))[name] for name in LITE_INPUTS)
         #: the suction's getter, ``None`` where the aircraft has no vacuum system
         self.suction = self._vac

@@ -18,8 +18,8 @@ from typing import Any
 
 import numpy as np
 
-from .. import properties as P
-from ..errors import RunFailedError
+from horizon_plugin.core import properties as P
+from horizon_plugin.core.errors import RunFailedError
 
 __all__ = [
     "SETTLE_S",

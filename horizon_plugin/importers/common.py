@@ -26,9 +26,10 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import UserInputError
-from ..limits import MAX_STEPS, check_steps
-from ..samples import FdmSample
+from horizon_plugin.core.errors import UserInputError
+from horizon_plugin.core.limits import MAX_STEPS, check_steps
+from horizon_plugin.core.samples import FdmSample
+
 from .attitude import euler_zyx, heading_rate_from_body_rates, heading_rate_from_heading, slerp
 
 __all__ = [
@@ -428,7 +429,7 @@ def resample(
     Returns
     -------
     Resampled
-        One :class:`~horizon_plugin.samples.FdmSample` per step (t from 0 at the segment's start),
+        One :class:`~horizon_plugin.core.samples.FdmSample` per step (t from 0 at the segment's start),
         and the segments, gaps and streams found.
     """
     p = flight.path

@@ -27,12 +27,13 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-from ..errors import UserInputError
-from ..instrument import HorizonOutput, HorizonParams
-from ..log import RUN_ATTACHMENT, LogWriter
-from ..outputs import written_whole
-from ..runner import drive, instrument_step
-from ..samples import FdmSample
+from horizon_plugin.core.errors import UserInputError
+from horizon_plugin.core.outputs import written_whole
+from horizon_plugin.core.samples import FdmSample
+from horizon_plugin.instrument.gyro import HorizonOutput, HorizonParams
+from horizon_plugin.log import RUN_ATTACHMENT, LogWriter
+from horizon_plugin.loop.runner import drive, instrument_step
+
 from .common import RecordedFlight, Resampled, resample
 from .rosbag import MCAP_MAGIC, read_mcap
 from .ulog import ULOG_MAGIC, read_ulog
@@ -411,7 +412,7 @@ def import_flight(
     name = src.name if src.name != RUN_ATTACHMENT else f"original_{src.name}"
     media = "application/x-ulog" if flight.format == "ulog" else "application/x-mcap"
     atts = [(name, media, src.read_bytes())] if attached else []
-    from ..compiled import make_instrument
+    from horizon_plugin.instrument.compiled import make_instrument
 
     cleared = clear_leftovers(dst)
     peaks = Peaks()

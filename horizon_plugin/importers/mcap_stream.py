@@ -20,7 +20,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from ..errors import UserInputError
+from horizon_plugin.core.errors import UserInputError
 
 __all__ = ["MAX_CHUNK_BYTES", "MAX_EXPANSION", "MCAP_MAGIC", "MIN_MCAP_BYTES", "data_records"]
 

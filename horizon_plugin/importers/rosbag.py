@@ -35,7 +35,8 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import UserInputError
+from horizon_plugin.core.errors import UserInputError
+
 from .attitude import enu_flu_to_ned_frd, flu_to_frd, unit_quaternions
 from .common import MAX_TIME_NS, RecordedFlight, Stream, max_samples
 from .mcap_stream import MCAP_MAGIC, data_records

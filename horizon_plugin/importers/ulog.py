@@ -31,7 +31,8 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import UserInputError
+from horizon_plugin.core.errors import UserInputError
+
 from .attitude import unit_quaternions
 from .common import Dropout, RecordedFlight, Stream, max_samples, ns_from_us
 from .ulog_framing import ULOG_MAGIC, check_framing

@@ -21,7 +21,7 @@ from __future__ import annotations
 import struct
 from pathlib import Path
 
-from ..errors import UserInputError
+from horizon_plugin.core.errors import UserInputError
 
 __all__ = ["BLOCK_BYTES", "MAX_DEPTH", "MAX_FIELDS", "MAX_OTHER_MESSAGES", "ULOG_MAGIC", "check_framing"]
 

@@ -12,9 +12,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..instrument import REGIME_NAMES, REGIME_OF_INDEX
-from ..rows import ROW
-from ..samples import CONTROL_FIELDS, FDM_SCALAR_FIELDS
+from horizon_plugin.core.samples import CONTROL_FIELDS, FDM_SCALAR_FIELDS
+from horizon_plugin.instrument.gyro import REGIME_NAMES, REGIME_OF_INDEX
+from horizon_plugin.instrument.rows import ROW
+
 from .frames import tf_rotations
 from .mcapfile import MESSAGE_HEADER_BYTES
 from .schema import FRAME_AIRCRAFT, FRAME_GYRO, FRAME_WORLD, HORIZON_FLOAT_FIELDS
@@ -212,7 +213,7 @@ class StepBlock:
         steps
             The steps' indices, growing.
         rows
-            Their rows (:data:`~horizon_plugin.rows.ROW_COLUMNS`), ``(n, ROW_SIZE)``.
+            Their rows (:data:`~horizon_plugin.instrument.rows.ROW_COLUMNS`), ``(n, ROW_SIZE)``.
 
         Returns
         -------

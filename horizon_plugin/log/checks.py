@@ -11,10 +11,11 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import UserInputError
-from ..limits import RANGES
-from ..params import HorizonParams
-from ..samples import FDM_SCALAR_FIELDS
+from horizon_plugin.core.errors import UserInputError
+from horizon_plugin.core.limits import RANGES
+from horizon_plugin.core.samples import FDM_SCALAR_FIELDS
+from horizon_plugin.instrument.params import HorizonParams
+
 from .schema import HORIZON_FLOAT_FIELDS, RUN_ATTACHMENT, TOPIC_FDM, TOPIC_HORIZON
 
 __all__ = ["DT_TOLERANCE", "LogError", "TruncatedLogError", "check_columns", "check_run", "check_times"]
@@ -42,7 +43,7 @@ def _is_number(v: object) -> bool:
 
 def check_run(p: Path, run: dict[str, Any]) -> None:
     """Check a run description: ``dt_s`` a step in (0, 1] s, ``roll_in_start_s`` finite (or None),
-    and the ``instrument`` parameters within :class:`~horizon_plugin.params.HorizonParams`' ranges.
+    and the ``instrument`` parameters within :class:`~horizon_plugin.instrument.params.HorizonParams`' ranges.
 
     Parameters
     ----------

@@ -8,7 +8,8 @@ from typing import Any
 
 import numpy as np
 
-from ..kernel import jit
+from horizon_plugin.instrument.kernel import jit
+
 from .schema import FRAME_WORLD
 
 __all__ = [

@@ -22,7 +22,8 @@ from mcap.exceptions import McapError
 from mcap.records import Attachment, Channel, Chunk, Footer, Message, Metadata, Schema, Statistics
 from mcap.stream_reader import CRCValidationError, StreamReader, breakup_chunk
 
-from ..samples import CONTROL_FIELDS, FDM_REQUIRED, FDM_SCALAR_FIELDS, FdmSample
+from horizon_plugin.core.samples import CONTROL_FIELDS, FDM_REQUIRED, FDM_SCALAR_FIELDS, FdmSample
+
 from . import cdr
 from .checks import LogError, TruncatedLogError, check_columns, check_run, check_times
 from .schema import (

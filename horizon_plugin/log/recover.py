@@ -6,7 +6,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ..errors import UserInputError
+from horizon_plugin.core.errors import UserInputError
+
 from .reader import LogError, check_run, meta_value, run_description, scan
 from .schema import NS_PER_S, RUN_ATTACHMENT, TOPIC_FDM, TOPIC_HORIZON, TOPIC_TF
 from .writer import LogWriter, partial_path

@@ -7,8 +7,8 @@ from typing import Any
 
 import orjson
 
-from .. import __version__
-from ..samples import CONTROL_FIELDS, FDM_REQUIRED
+from horizon_plugin import __version__
+from horizon_plugin.core.samples import CONTROL_FIELDS, FDM_REQUIRED
 
 __all__ = [
     "CHUNK_SIZE_BYTES",

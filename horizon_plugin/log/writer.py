@@ -24,11 +24,12 @@ import numpy as np
 import orjson
 from mcap.writer import CompressionType, IndexType, Writer
 
-from .. import __version__
-from ..errors import RunFailedError, UserInputError
-from ..instrument import HorizonOutput, regime_name
-from ..rows import outputs_from_rows, samples_from_rows, step_row
-from ..samples import FdmSample
+from horizon_plugin import __version__
+from horizon_plugin.core.errors import RunFailedError, UserInputError
+from horizon_plugin.core.samples import FdmSample
+from horizon_plugin.instrument.gyro import HorizonOutput, regime_name
+from horizon_plugin.instrument.rows import outputs_from_rows, samples_from_rows, step_row
+
 from . import cdr
 from .frames import aircraft_quaternion, frame_transform, gyro_quaternion
 from .mcapfile import COMPRESSIONS, ChunkFileWriter
@@ -266,7 +267,7 @@ class LogWriter:
         first_step
             The index of the block's first step; it must follow the last step written.
         rows
-            ``(n, ROW_SIZE)`` rows (:data:`~horizon_plugin.rows.ROW_COLUMNS`); copied.
+            ``(n, ROW_SIZE)`` rows (:data:`~horizon_plugin.instrument.rows.ROW_COLUMNS`); copied.
         """
         n = len(rows)
         if not n:

@@ -1,0 +1,3 @@
+"""The bottom layer: errors, owned and checked outputs, bounds, signals, shipped data, JSBSim's property names."""
+
+__all__: list[str] = []
