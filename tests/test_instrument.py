@@ -302,4 +302,6 @@ def test_instrument_module_imports_no_io(module):
         elif isinstance(node, ast.ImportFrom) and node.module:
             mods.add(node.module.split(".")[0])
     # (horizon_plugin: its core.limits, the one table of the options' ranges, importing nothing of those)
-    assert mods <= {"__future__", "math", "dataclasses", "typing", "horizon_plugin", "mounting", "params"}, mods
+    assert mods <= {"__future__", "math", "dataclasses", "typing", "horizon_plugin", "mounting", "params"}, (
+        mods
+    )
