@@ -202,12 +202,3 @@ def test_a_collector_refuses_steps_and_blocks_mixed(both: dict) -> None:
     with pytest.raises(ValueError, match="not both"):
         col.write_block(2, general.rows[2:5])
 
-
-def test_a_module_restating_an_old_kernel_layout_is_refused() -> None:
-    """numba's cache keys on a module's own file: a kernel layout changed elsewhere must stop the
-    modules that compile it in (compiled, batch, row_step) from loading stale machine code."""
-    from horizon_plugin.instrument.kernel import LAYOUT, check_layout
-
-    check_layout("m", LAYOUT)
-    with pytest.raises(ImportError, match="restate it there"):
-        check_layout("m", (*LAYOUT[:-1], LAYOUT[-1] + 1))

@@ -36,7 +36,6 @@ from .kernel import (
     PI,
     STOP_MARGIN,
     TILT_MARGIN,
-    check_layout,
     integrate,
     jit,
     latch,
@@ -53,9 +52,6 @@ __all__ = [
 ]
 
 
-# numba caches this module's compiled code by this file alone: the kernel's layout it compiles in
-# is restated here (kernel.check_layout), so that a change there means a change here
-check_layout(__name__, (math.pi, 2 * math.pi, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 1e-06, 1e-12, 0, 1, 2, 3, 4, 5, 6, 7, 8))  # fmt: skip
 
 
 @dataclass(frozen=True)

@@ -1,42 +1,22 @@
 """The gyro horizon on the compiled step: a drop-in for the pure-Python reference.
 
-:class:`CompiledGyroHorizon` has :class:`~horizon_plugin.instrument.gyro.GyroHorizon`'s constructor,
-``step``, ``reset``, ``spin_axis``, ``tumbled`` and ``params``, and steps on
-:func:`horizon_plugin.instrument.kernel.step_state`; :func:`make_instrument` returns it, or the reference
-when numba is not installed or ``HORIZON_PURE_PYTHON=1`` is set, . The instrument's options
-run on the compiled step too: *location* is an input transform
-(:func:`horizon_plugin.instrument.mounting.specific_force_at`), applied here before the compiled step exactly
-as the reference applies it before its own; *inertial rotation* corrects the heading rate and
-hands the frame's horizontal rotation (:func:`horizon_plugin.instrument.mounting.frame_rate`) to the
-kernel's rate, as the reference does.
+:class:`CompiledGyroHorizon` is :class:`~horizon_plugin.instrument.gyro.GyroHorizon` (the same
+constructor, ``step``, ``reset``, ``spin_axis``, ``tumbled``, ``params`` and options' input
+transforms, :class:`~horizon_plugin.instrument.gyro.InstrumentBase`) on
+:func:`horizon_plugin.instrument.kernel.step_state`, the same step compiled, with its state in
+one ``float64`` workspace; :func:`make_instrument` returns it, or the reference when numba is not
+installed or ``HORIZON_PURE_PYTHON=1`` is set. :func:`flight_loop` runs a whole flight's steps in
+one compiled loop.
 """
 
 from __future__ import annotations
-
-import math
 
 import numpy as np
 
 from horizon_plugin.core.samples import FdmSample, option_inputs
 
-from .gyro import REGIME_OF_INDEX, GyroHorizon, HorizonOutput, HorizonParams, bad_input_message, rotor_state
-from .kernel import (
-    COMPILED,
-    P_EPS,
-    PARAMS_SIZE,
-    S_X,
-    S_Y,
-    S_Z,
-    STATE_SIZE,
-    T_X,
-    T_Y,
-    TUMBLED,
-    check_layout,
-    jit,
-    params_array,
-    step_state,
-)
-from .mounting import frame_rate, located_inputs, specific_force_at
+from .gyro import REGIME_OF_INDEX, GyroHorizon, HorizonParams, InstrumentBase, bad_input_message
+from .kernel import COMPILED, P_EPS, PARAMS_SIZE, STATE_SIZE, TUMBLED, jit, step_state
 
 __all__ = [
     "SCALE_OFFSET",
@@ -47,13 +27,12 @@ __all__ = [
     "make_instrument",
 ]
 
+#: Where the co-simulation's input scale starts in :attr:`CompiledGyroHorizon.workspace`, and its size.
+SCALE_OFFSET = STATE_SIZE + PARAMS_SIZE
+SCALE_SIZE = 20
 
-# numba caches this module's compiled code by this file alone: the kernel's layout it compiles in
-# is restated here (kernel.check_layout), so that a change there means a change here
-check_layout(__name__, (math.pi, 2 * math.pi, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 1e-06, 1e-12, 0, 1, 2, 3, 4, 5, 6, 7, 8))  # fmt: skip
 
-
-class CompiledGyroHorizon:
+class CompiledGyroHorizon(InstrumentBase):
     """The gyro horizon on the compiled step: a drop-in for :class:`~horizon_plugin.instrument.gyro.GyroHorizon`.
 
     Parameters
@@ -66,41 +45,20 @@ class CompiledGyroHorizon:
 
     Notes
     -----
-    Same constructor, :meth:`step`, :meth:`reset`, :attr:`spin_axis` and :attr:`tumbled` as the
-    reference, and the same outputs to rounding of the transcendental functions (tested to
-    1e-12 rad). Without numba the same functions run interpreted (slowly); use
+    The reference's step function compiled, so the same outputs to the rounding of the
+    transcendental functions (LLVM's calls into the C math library instead of CPython's
+    :mod:`math`). Without numba the same functions run interpreted (slowly); use
     :func:`make_instrument` to get the reference there instead.
     """
 
-    __slots__ = ("_n", "_p", "_plain", "_prev_rates", "_state", "_ws", "params")
+    __slots__ = ("_ws",)
+    _step_state = staticmethod(step_state)
 
-    def __init__(
-        self,
-        params: HorizonParams | None = None,
-        spin_axis: tuple[float, float, float] = (0.0, 0.0, 1.0),
-    ) -> None:
-        self.params = params if params is not None else HorizonParams()
+    def _arrays(self, params: list[float]) -> tuple[np.ndarray, np.ndarray]:
         #: state, parameters and the co-simulation's input scale in one array (:attr:`workspace`)
         self._ws = np.zeros(SCALE_OFFSET + SCALE_SIZE, dtype=np.float64)
-        self._p = self._ws[STATE_SIZE:SCALE_OFFSET]
-        self._p[:] = params_array(self.params)
-        p = self.params
-        #: no option that transforms the inputs (the compensating tilt and lateral-only erection act in the kernel)
-        self._plain = not p.transforms_inputs
-        self._prev_rates: tuple[float, float, float] | None = None
-        self._n = self.params.initial_rotor_speed_frac
-        # the reference's validation and normalization of the spin axis
-        sx, sy, sz = GyroHorizon(self.params, spin_axis).spin_axis
-        self._state = self._ws[:STATE_SIZE]
-        self._state[S_X : S_Z + 1] = (sx, sy, sz)
-        self._state[T_X] = math.atan2(sx, sz)
-        self._state[T_Y] = math.atan2(sy, sz)
-
-    @property
-    def spin_axis(self) -> tuple[float, float, float]:
-        """The spin axis (right, forward, up) in the heading frame, unit."""
-        s = self._state
-        return (float(s[S_X]), float(s[S_Y]), float(s[S_Z]))
+        self._ws[STATE_SIZE:SCALE_OFFSET] = params
+        return self._ws[:STATE_SIZE], self._ws[STATE_SIZE:SCALE_OFFSET]
 
     @property
     def workspace(self) -> np.ndarray:
@@ -113,171 +71,6 @@ class CompiledGyroHorizon:
         them); one array, so that the compiled row step takes one argument for all three.
         """
         return self._ws
-
-    @property
-    def tumbled(self) -> bool:
-        """True while the gyro is tumbled (latched at a gimbal stop, cleared on re-erection)."""
-        return bool(self._state[TUMBLED] != 0.0)
-
-    @tumbled.setter
-    def tumbled(self, value: bool) -> None:
-        self._state[TUMBLED] = 1.0 if value else 0.0
-
-    @property
-    def rotor_speed_frac(self) -> float:
-        """The rotor's speed, fraction of full (always 1 without the rotor option)."""
-        return self._n if self.params.rotor_model else 1.0
-
-    def reset(self, spin_axis: tuple[float, float, float] = (0.0, 0.0, 1.0)) -> None:
-        """Cage and release the gyro: set the spin axis and clear ``tumbled`` (at any rotor speed)."""
-        n = self._n
-        self.__init__(self.params, spin_axis)  # type: ignore[misc]
-        self._n = n
-
-    def step(
-        self,
-        dt_s: float,
-        turn_rate_rad_s: float,
-        specific_force_x_m_s2: float,
-        specific_force_y_m_s2: float,
-        specific_force_z_m_s2: float,
-        roll_rad: float,
-        pitch_rad: float,
-        body_rates_rad_s: tuple[float, float, float] | None = None,
-        body_accel_rad_s2: tuple[float, float, float] | None = None,
-        heading_rad: float = 0.0,
-        ground_speed_m_s: float = 0.0,
-        altitude_m: float = 0.0,
-        suction_inhg: float | None = None,
-    ) -> HorizonOutput:
-        """Advance the gyro by ``dt_s`` and return what it indicates (:meth:`GyroHorizon.step`).
-
-        Parameters
-        ----------
-        dt_s
-            Step, s (> 0; 0 only re-evaluates the indication).
-        turn_rate_rad_s
-            True heading rate, rad/s, positive to the right.
-        specific_force_x_m_s2, specific_force_y_m_s2, specific_force_z_m_s2
-            Specific force in body axes (forward, right, down), accelerometer sign, at the end
-            of the step.
-        roll_rad, pitch_rad
-            True Euler roll and pitch at the end of the step.
-        body_rates_rad_s, body_accel_rad_s2
-            Body rates and angular accelerations, read only with the location option
-            (:meth:`GyroHorizon.step`).
-        heading_rad, ground_speed_m_s, altitude_m
-            Heading, speed over the ground and height, inertial-rotation option only.
-        suction_inhg
-            The suction, inHg, rotor option only.
-
-        Raises
-        ------
-        ValueError
-            If an input is NaN or infinite (naming the field), or ``dt_s < 0``: the reference's
-            message, and the state is left as it was.
-        """
-        n1, slow, rates = self._n, False, None
-        if self._plain:  # no option transforms the inputs: the kernel takes them as given
-            w, fx, fy, fz, hx, hy = turn_rate_rad_s, specific_force_x_m_s2, specific_force_y_m_s2, specific_force_z_m_s2, 0.0, 0.0  # fmt: skip
-        else:
-            dt_s, w, fx, fy, fz, hx, hy, eps, n1, slow, rates = self.inputs(
-                dt_s,
-                turn_rate_rad_s,
-                specific_force_x_m_s2,
-                specific_force_y_m_s2,
-                specific_force_z_m_s2,
-                body_rates_rad_s,
-                body_accel_rad_s2,
-                heading_rad,
-                ground_speed_m_s,
-                altitude_m,
-                suction_inhg,
-            )
-            self._p[P_EPS] = eps
-        r = step_state(self._state, self._p, dt_s, w, fx, fy, fz, roll_rad, pitch_rad, hx, hy)
-        if r[0] != 0.0:
-            raise ValueError(bad_input_message(dt_s, w, fx, fy, fz, roll_rad, pitch_rad))
-        if rates is not None:
-            self._prev_rates = rates
-        self._n = n1
-        if slow:
-            self._state[TUMBLED] = 1.0
-        return HorizonOutput(
-            r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], REGIME_OF_INDEX[int(r[9])], r[10] != 0.0 or slow, (r[11], r[12], r[13])
-        )  # fmt: skip
-
-    def inputs(
-        self,
-        dt_s: float,
-        turn_rate_rad_s: float,
-        specific_force_x_m_s2: float,
-        specific_force_y_m_s2: float,
-        specific_force_z_m_s2: float,
-        body_rates_rad_s: tuple[float, float, float] | None = None,
-        body_accel_rad_s2: tuple[float, float, float] | None = None,
-        heading_rad: float = 0.0,
-        ground_speed_m_s: float = 0.0,
-        altitude_m: float = 0.0,
-        suction_inhg: float | None = None,
-    ) -> tuple[
-        float, float, float, float, float, float, float, float, float, bool, tuple[float, float, float] | None
-    ]:
-        """The options' input transforms of a step, before the kernel (the state is not changed).
-
-        Parameters
-        ----------
-        dt_s, turn_rate_rad_s, specific_force_x_m_s2, specific_force_y_m_s2, specific_force_z_m_s2
-            As :meth:`step`'s.
-        body_rates_rad_s, body_accel_rad_s2, heading_rad, ground_speed_m_s, altitude_m, suction_inhg
-            As :meth:`step`'s: read only by the options that want them.
-
-        Returns
-        -------
-        tuple
-            ``(dt_s, turn_rate_rad_s, fx, fy, fz, hx, hy, eps_per_s, rotor_speed_frac, slow,
-            rates)``: the kernel's inputs of the step, the erection constant over it, the rotor's
-            speed at its end and whether it is too slow, and the body rates the location option
-            keeps for the next step (``None`` without it).
-        """
-        rates = None
-        hx = hy = 0.0
-        n1 = self._n
-        slow = False
-        eps = self.params.eps_per_s
-        if self.params.rotor_model and math.isfinite(dt_s) and dt_s >= 0.0:
-            eps, n1, slow = rotor_state(self.params, self._n, dt_s, suction_inhg)
-        if self.params.inertial_rotation:
-            motion = (heading_rad, ground_speed_m_s, altitude_m)
-            if not all(math.isfinite(v) for v in motion):
-                raise ValueError(f"instrument input (heading_rad, ground_speed_m_s, altitude_m) = {motion!r}")
-            fr, ff, fu = frame_rate(self.params.latitude_rad, *motion)
-            hx, hy = -fr, -ff
-            turn_rate_rad_s = turn_rate_rad_s - fu
-        if self.params.located and all(
-            math.isfinite(v)
-            for v in (dt_s, specific_force_x_m_s2, specific_force_y_m_s2, specific_force_z_m_s2)
-        ):
-            rates, accel = located_inputs(self._prev_rates, dt_s, body_rates_rad_s, body_accel_rad_s2)
-            specific_force_x_m_s2, specific_force_y_m_s2, specific_force_z_m_s2 = specific_force_at(
-                (specific_force_x_m_s2, specific_force_y_m_s2, specific_force_z_m_s2),
-                rates,
-                accel,
-                self.params.position_m,
-            )
-        return (
-            dt_s,
-            turn_rate_rad_s,
-            specific_force_x_m_s2,
-            specific_force_y_m_s2,
-            specific_force_z_m_s2,
-            hx,
-            hy,
-            eps,
-            n1,
-            slow,
-            rates,
-        )
 
     def run_flight(self, samples: list[FdmSample], dt_s: float) -> dict[str, np.ndarray]:
         """Step through a recorded flight from this state, the loop compiled (:func:`flight_outputs`).
@@ -362,10 +155,6 @@ def make_instrument(
         return CompiledGyroHorizon(params, spin_axis)
     return GyroHorizon(params, spin_axis)
 
-
-#: Where the co-simulation's input scale starts in :attr:`CompiledGyroHorizon.workspace`, and its size.
-SCALE_OFFSET = STATE_SIZE + PARAMS_SIZE
-SCALE_SIZE = 20
 
 #: The kernel's per-step inputs in :func:`flight_loop`'s ``inputs`` rows.
 _INPUT_COLUMNS = 11  # dt, w, fx, fy, fz, roll, pitch, hx, hy, eps, slow

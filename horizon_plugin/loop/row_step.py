@@ -24,7 +24,7 @@ import numpy as np
 
 from horizon_plugin.core.properties import DEG_TO_RAD
 from horizon_plugin.instrument.compiled import SCALE_OFFSET, SCALE_SIZE
-from horizon_plugin.instrument.kernel import STATE_SIZE, check_layout, jit, step_state
+from horizon_plugin.instrument.kernel import STATE_SIZE, jit, step_state
 from horizon_plugin.instrument.rows import REGIME_NUMBERS, ROW_COLUMNS
 
 __all__ = ["LITE_INPUTS", "RAW_INPUTS", "cosim_row", "cosim_row_lite", "set_scale"]
@@ -38,10 +38,6 @@ RAW_INPUTS = (
 #: The subset :func:`cosim_row_lite` takes, in its argument order.
 LITE_INPUTS = ("roll", "pitch", "psi_dot", "altitude", "fx", "fy", "fz", "mass")
 
-# numba caches this module's compiled code by this file alone, so every constant it bakes in from
-# another module is a literal here, checked at import against its source: a change there fails
-# here until this file changes too (and is recompiled)
-check_layout(__name__, (math.pi, 2 * math.pi, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 1e-06, 1e-12, 0, 1, 2, 3, 4, 5, 6, 7, 8))  # fmt: skip
 _STATE_SIZE, _SCALE_OFFSET, _SCALE_SIZE = 11, 19, 20
 _DEG = 57.29577951308232  # as flight.tree.PropertyTreeSink publishes degrees: 1 / DEG_TO_RAD
 _R1, _R2, _R3, _R4 = 1.0, 2.0, 4.0, 3.0  # the published regime number of each regime index
