@@ -41,6 +41,8 @@ LAYERS: tuple[frozenset[str], ...] = (
 LAYER = {name: i for i, names in enumerate(LAYERS) for name in names}
 #: Names with a leading underscore that are public API (NamedTuple's, os._exit).
 PUBLIC_UNDERSCORED = {"_fields", "_asdict", "_replace", "_make", "_exit"}
+#: numba's extension point for cache locators (no public one), used by instrument/compiling.py only
+NUMBA_LOCATORS = {"_locator_classes", "_CacheImpl"}
 MAX_LINES = 600
 
 
@@ -159,6 +161,8 @@ def test_no_module_reaches_into_private_names():
                 if isinstance(node.value, ast.Name) and node.value.id in ("self", "cls"):
                     continue
                 if node.attr in PUBLIC_UNDERSCORED:
+                    continue
+                if node.attr in NUMBA_LOCATORS and p.name == "compiling.py":
                     continue
                 found.append(f"{p.relative_to(PKG)}:{node.lineno} {ast.unparse(node)}")
             if isinstance(node, ast.ImportFrom):

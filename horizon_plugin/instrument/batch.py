@@ -52,8 +52,6 @@ __all__ = [
 ]
 
 
-
-
 @dataclass(frozen=True)
 class BatchInputs:
     """The parameter-independent inputs of every step of a flight."""

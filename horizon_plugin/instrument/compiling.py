@@ -21,7 +21,15 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-__all__ = ["COMPILED", "PURE_PYTHON_ENV", "compile_functions", "jit", "source_files", "source_stamp"]
+__all__ = [
+    "COMPILED",
+    "PURE_PYTHON_ENV",
+    "SourceStampedLocator",
+    "compile_functions",
+    "jit",
+    "source_files",
+    "source_stamp",
+]
 
 #: Set this environment variable to ``1`` to force plain Python (numba is then not imported).
 PURE_PYTHON_ENV = "HORIZON_PURE_PYTHON"
@@ -123,49 +131,60 @@ def source_stamp(path: str | Path, root: Path = _PACKAGE_ROOT, cached: bool = Tr
     return h.hexdigest()
 
 
-def _install_cache_locator() -> None:
-    """Put a locator first in numba's list that stamps this package's functions by :func:`source_stamp`."""
+class SourceStampedLocator:
+    """A numba cache locator: numba's own for the function's file, stamped by :func:`source_stamp`.
+
+    Only for the functions of this package (:meth:`from_function` returns None for any other);
+    numba asks its locator classes in turn, and this one comes first.
+    """
+
+    def __init__(self, inner: Any, stamp: str) -> None:
+        self._inner = inner
+        self._stamp = stamp
+
+    def ensure_cache_path(self) -> None:
+        """Make the cache's folder (numba's locator's)."""
+        self._inner.ensure_cache_path()
+
+    def get_cache_path(self) -> str:
+        """The cache's folder (numba's locator's)."""
+        return str(self._inner.get_cache_path())
+
+    def get_source_stamp(self) -> str:
+        """The stamp a cached function is valid for: :func:`source_stamp` of its file."""
+        return self._stamp
+
+    def get_disambiguator(self) -> str:
+        """numba's locator's disambiguator (the function's first line)."""
+        return str(self._inner.get_disambiguator())
+
+    @classmethod
+    def from_function(cls, py_func: Any, py_file: str) -> SourceStampedLocator | None:
+        """The locator of a function of this package, or None (numba then asks its own)."""
+        path = Path(py_file).resolve()
+        if _PACKAGE_ROOT not in path.parents or not path.is_file():
+            return None
+        for other in _locator_classes():
+            if other is not cls:
+                inner = other.from_function(py_func, py_file)
+                if inner is not None:
+                    return cls(inner, source_stamp(path))
+        return None
+
+
+def _locator_classes() -> list[Any]:
+    """numba's list of cache locator classes, asked in turn for each cached function."""
     from numba.core import caching
 
-    impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl  # renamed in numba 0.61
-
-    class SourceStampedLocator(caching._CacheLocator):
-        """numba's own locator for the function's file, with :func:`source_stamp` as the stamp."""
-
-        def __init__(self, inner: Any, stamp: str) -> None:
-            self._inner = inner
-            self._stamp = stamp
-
-        def ensure_cache_path(self) -> None:
-            self._inner.ensure_cache_path()
-
-        def get_cache_path(self) -> str:
-            return str(self._inner.get_cache_path())
-
-        def get_source_stamp(self) -> str:
-            return self._stamp
-
-        def get_disambiguator(self) -> str:
-            return str(self._inner.get_disambiguator())
-
-        @classmethod
-        def from_function(cls, py_func: Any, py_file: str) -> Any:
-            path = Path(py_file).resolve()
-            if _PACKAGE_ROOT not in path.parents or not path.is_file():
-                return None
-            for other in impl._locator_classes:
-                if other is not cls:
-                    inner = other.from_function(py_func, py_file)
-                    if inner is not None:
-                        return cls(inner, source_stamp(path))
-            return None
-
-    if not any(c.__name__ == SourceStampedLocator.__name__ for c in impl._locator_classes):
-        impl._locator_classes.insert(0, SourceStampedLocator)
+    try:
+        impl = caching.CacheImpl
+    except AttributeError:  # pragma: no cover - numba before 0.66 names it _CacheImpl
+        impl = caching._CacheImpl
+    return impl._locator_classes  # type: ignore[no-any-return]
 
 
-if COMPILED:
-    _install_cache_locator()
+if COMPILED and SourceStampedLocator not in _locator_classes():
+    _locator_classes().insert(0, SourceStampedLocator)
 
 
 def jit(*sig: str, error_model: str = "python") -> Callable[[Callable[..., Any]], Callable[..., Any]]:

@@ -40,13 +40,35 @@ def rate(
     comp_sin: float,
     fore_aft: float,
 ) -> tuple[float, float, float]:
-    """``ds/dt = Omega x s``; ``tx_rad, ty_rad`` are ``atan2(sx, sz)``, ``atan2(sy, sz)``.
+    """The spin axis's rate ``ds/dt = Omega x s``.
 
-    ``(ax_rad, ay_rad)`` are the apparent vertical's angles, ``erect`` False with no specific force
-    (no erection), ``comp_cos, comp_sin`` the compensating tilt's cosine and sine (the case, vanes
-    and bar follow the heading and the rotor is tilted forward in it by delta, so the case's axis
-    sees the frame's rotation ``(h_x, h_y, w)`` turned about the right axis by delta),
-    ``fore_aft`` 1.0, or 0.0 for lateral erection only.
+    Parameters
+    ----------
+    sx, sy, sz
+        The spin axis (right, forward, up), unit.
+    tx_rad, ty_rad
+        Its angles ``atan2(sx, sz)``, ``atan2(sy, sz)``.
+    w_rad_s
+        The heading rate.
+    ax_rad, ay_rad
+        The apparent vertical's angles (as ``tx_rad, ty_rad``).
+    erect
+        False with no specific force (no erection).
+    eps_per_s, alpha_rad
+        The erection constant and the angle at which a vane port saturates.
+    hx_rad_s, hy_rad_s
+        The frame's horizontal rotation (the inertial-rotation option, else 0).
+    comp_cos, comp_sin
+        The compensating tilt's cosine and sine: the case, vanes and bar follow the heading and
+        the rotor is tilted forward in it by delta, so the case's axis sees the frame's rotation
+        ``(h_x, h_y, w)`` turned about the right axis by delta.
+    fore_aft
+        1.0, or 0.0 for lateral erection only.
+
+    Returns
+    -------
+    tuple of float
+        ``ds/dt``, 1/s.
     """
     if erect:
         ex = ax_rad - tx_rad

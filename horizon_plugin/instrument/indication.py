@@ -30,8 +30,14 @@ def body_to_heading(
 ) -> tuple[float, float, float]:
     """A body-axes vector (forward, right, down) in the heading frame (right, forward, up).
 
-    ``cphi, sphi, cth, sth`` are the cosines and sines of the true roll and pitch: the vector is
-    turned to the level frame by ``R2(theta)^T R1(phi)^T``.
+    The vector is turned to the level frame by ``R2(theta)^T R1(phi)^T``.
+
+    Parameters
+    ----------
+    x, y, z
+        The vector in body axes.
+    cphi, sphi, cth, sth
+        The cosines and sines of the true roll and pitch.
     """
     v1 = cphi * y - sphi * z
     v2 = sphi * y + cphi * z
@@ -77,7 +83,15 @@ def apparent_vertical(
 def indicated(
     sx: float, sy: float, sz: float, cphi: float, sphi: float, cth: float, sth: float
 ) -> tuple[float, float]:
-    """:func:`indicated_attitude` from the cosines and sines of the true roll and pitch."""
+    """:func:`indicated_attitude` from the cosines and sines of the true roll and pitch.
+
+    Parameters
+    ----------
+    sx, sy, sz
+        The spin axis (right, forward, up) in the heading frame, unit.
+    cphi, sphi, cth, sth
+        The cosines and sines of the true roll and pitch.
+    """
     # up in level FRD: (forward, right, down) = (sy, sx, -sz), then R1(phi) R2(theta)
     w_x = cth * sy + sth * sz
     w_z = sth * sy - cth * sz
@@ -119,8 +133,14 @@ def spin_axis_from_gimbals(
 ) -> tuple[float, float, float]:
     """The spin axis (heading frame) for given gimbal angles, the inverse of :func:`indicated`.
 
-    Builds the body-axes up vector from the gimbal angles and turns it to the heading frame
-    (``cphi, sphi, cth, sth``: the true roll's and pitch's cosines and sines).
+    Builds the body-axes up vector from the gimbal angles and turns it to the heading frame.
+
+    Parameters
+    ----------
+    roll_g_rad, pitch_g_rad
+        The gimbal angles (the indicated roll and pitch).
+    cphi, sphi, cth, sth
+        The cosines and sines of the true roll and pitch.
     """
     cg = math.cos(pitch_g_rad)
     return body_to_heading(
@@ -143,8 +163,21 @@ def stops(
 ) -> tuple[float, float, float, float, float, bool, float, float]:
     """The indicated attitude and the gimbal stops.
 
-    At a stop the indication is clamped to it and the spin axis dragged with the case. Returns
-    the spin axis, its angles, whether a stop was hit, and the indicated roll and pitch.
+    At a stop the indication is clamped to it and the spin axis dragged with the case.
+
+    Parameters
+    ----------
+    sx, sy, sz, tx_rad, ty_rad
+        The spin axis and its angles ``atan2(sx, sz)``, ``atan2(sy, sz)``.
+    cphi, sphi, cth, sth
+        The cosines and sines of the true roll and pitch.
+    pitch_limit_rad, roll_limit_rad
+        The gimbal stops.
+
+    Returns
+    -------
+    tuple
+        The spin axis, its angles, whether a stop was hit, and the indicated roll and pitch.
     """
     ind_roll, ind_pitch = indicated(sx, sy, sz, cphi, sphi, cth, sth)
     hit_stop = abs(ind_pitch) > pitch_limit_rad or abs(ind_roll) > roll_limit_rad
@@ -167,7 +200,28 @@ def latch(
     ay1_rad: float,
     alpha_rad: float,
 ) -> tuple[bool, bool, bool]:
-    """The saturation flags and the tumble latch: set at a stop, cleared once re-erected within alpha."""
+    """The saturation flags and the tumble latch: set at a stop, cleared once re-erected within alpha.
+
+    Parameters
+    ----------
+    tumbled
+        The latch before the step.
+    hit_stop
+        Whether the step hit a gimbal stop.
+    erect
+        False with no specific force (no erection, no saturation).
+    tx_rad, ty_rad
+        The spin axis's angles after the step.
+    ax1_rad, ay1_rad
+        The apparent vertical's angles.
+    alpha_rad
+        The angle at which a vane port saturates.
+
+    Returns
+    -------
+    tumbled, x_saturated, y_saturated
+        The latch after the step and the two vane ports' saturation.
+    """
     if hit_stop:
         tumbled = True
     if erect:

@@ -39,7 +39,21 @@ def rk4(
     comp_sin: float,
     fore_aft: float,
 ) -> tuple[float, float, float]:
-    """One RK4 step of ``h_s`` from ``s`` (whose angles ``tx_rad, ty_rad`` are given), inputs linear."""
+    """One RK4 step of ``h_s`` from ``s``, inputs linear; returns the new spin axis (normalised).
+
+    Parameters
+    ----------
+    sx, sy, sz, tx_rad, ty_rad
+        The spin axis and its angles, as :func:`~.erection.rate`'s.
+    h_s
+        The step, s.
+    w0_rad_s, ax0_rad, ay0_rad
+        The inputs at the start: heading rate, apparent vertical's angles.
+    w1_rad_s, ax1_rad, ay1_rad
+        The inputs at the end (in between: linear, angles through the wrap).
+    erect, eps_per_s, alpha_rad, hx_rad_s, hy_rad_s, comp_cos, comp_sin, fore_aft
+        As :func:`~.erection.rate`'s.
+    """
     wm = 0.5 * (w0_rad_s + w1_rad_s)
     axm = ax0_rad + 0.5 * wrap(ax1_rad - ax0_rad)
     aym = ay0_rad + 0.5 * wrap(ay1_rad - ay0_rad)
@@ -103,9 +117,23 @@ def integrate(
 ) -> tuple[float, float, float, float, float]:
     """RK4 over the step (``h_s > 0``), split where a vane port's saturation switches.
 
-    ``(w0, ax0, ay0)`` are the previous step's inputs (already reset by the caller when the
-    erection switched on or off), ``(w1, ax1, ay1)`` this step's. Returns the new spin axis and
-    its angles ``atan2(sx, sz)``, ``atan2(sy, sz)``.
+    Parameters
+    ----------
+    sx, sy, sz, tx_rad, ty_rad
+        The spin axis and its angles, as :func:`~.erection.rate`'s.
+    h_s
+        The step, s.
+    w0_rad_s, ax0_rad, ay0_rad
+        The previous step's inputs (reset by the caller when the erection switched on or off): heading rate, apparent vertical's angles.
+    w1_rad_s, ax1_rad, ay1_rad
+        This step's inputs.
+    erect, eps_per_s, alpha_rad, hx_rad_s, hy_rad_s, comp_cos, comp_sin, fore_aft
+        As :func:`~.erection.rate`'s.
+
+    Returns
+    -------
+    tuple of float
+        The new spin axis and its angles ``atan2(sx, sz)``, ``atan2(sy, sz)``.
     """
     opt = (erect, eps_per_s, alpha_rad, hx_rad_s, hy_rad_s, comp_cos, comp_sin, fore_aft)
     nx, ny, nz = rk4(

@@ -73,11 +73,28 @@ def advance(
     comp_sin: float,
     fore_aft: float,
 ) -> tuple[float, float, float, float, float, bool, float, float, bool, bool]:
-    """The whole step after its inputs: :func:`~.integration.integrate`, :func:`~.indication.stops`,
-    :func:`~.indication.latch`.
+    """The whole step after its inputs: the integration, the gimbal stops and the latch.
 
-    Returns the new spin axis, its angles ``atan2(sx, sz)`` and ``atan2(sy, sz)``, the tumble
-    flag, the indicated roll and pitch, and the two saturation flags.
+    Parameters
+    ----------
+    sx, sy, sz, tx_rad, ty_rad
+        The spin axis and its angles ``atan2(sx, sz)``, ``atan2(sy, sz)``.
+    tumbled
+        The latch before the step.
+    h_s, w0_rad_s, ax0_rad, ay0_rad, w1_rad_s, ax1_rad, ay1_rad, erect
+        As :func:`~.integration.integrate`'s.
+    cphi, sphi, cth, sth
+        The cosines and sines of the true roll and pitch.
+    eps_per_s, alpha_rad, pitch_limit_rad, roll_limit_rad
+        The erection constant, the saturation angle, the gimbal stops.
+    hx_rad_s, hy_rad_s, comp_cos, comp_sin, fore_aft
+        As :func:`~.erection.rate`'s.
+
+    Returns
+    -------
+    tuple
+        The new spin axis, its angles, the tumble flag, the indicated roll and pitch, and the two
+        saturation flags.
     """
     if h_s > 0.0:
         sx, sy, sz, tx_rad, ty_rad = integrate(
@@ -106,9 +123,20 @@ def step_state(
 ) -> tuple[float, ...]:
     """One step of the instrument on ``state`` (updated in place) with ``params``.
 
-    ``hx_rad_s, hy_rad_s`` are the frame's horizontal rotation of the inertial-rotation option
-    (``-w_f`` right and forward, held over the step; 0 for the paper's frame), the heading rate
-    already corrected by the caller for the frame's vertical rotation.
+    Parameters
+    ----------
+    state
+        The state (:data:`~.layout.STATE_SIZE` values, :mod:`.layout`'s order).
+    params
+        The parameters (:func:`~.layout.params_values`).
+    dt_s, turn_rate_rad_s, specific_force_x_m_s2, specific_force_y_m_s2, specific_force_z_m_s2
+        As :meth:`~horizon_plugin.instrument.gyro.GyroHorizon.step`'s; the heading rate already
+        corrected by the caller for the frame's vertical rotation.
+    roll_rad, pitch_rad
+        The true roll and pitch at the end of the step.
+    hx_rad_s, hy_rad_s
+        The frame's horizontal rotation of the inertial-rotation option (``-w_f`` right and
+        forward, held over the step; 0 for the paper's frame).
 
     Returns
     -------
