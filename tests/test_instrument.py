@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 
 from horizon_plugin.instrument import gyro as instrument
 from horizon_plugin.instrument.gyro import GyroHorizon, HorizonParams, indicated_attitude
+from horizon_plugin.instrument.indication import spin_axis_from_gimbals
 from horizon_plugin.loop.runner import Collector, drive, instrument_step
 from horizon_plugin.paper import model as paper
 from horizon_plugin.paper import ramp
@@ -206,7 +207,7 @@ def test_level_unaccelerated_flight_keeps_indication_true(roll, pitch):
 @given(st.floats(-0.6, 0.6), st.floats(-0.6, 0.6), angles, pitches)
 def test_indicated_attitude_inverts_gimbal_construction(gr, gp, roll, pitch):
     # The gimbal angles read from a spin axis built from gimbal angles are those angles.
-    s = instrument._spin_axis_from_gimbals(gr, gp, roll, pitch)
+    s = spin_axis_from_gimbals(gr, gp, math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch))
     r2, p2 = indicated_attitude(*s, roll, pitch)
     assert r2 == pytest.approx(gr, abs=1e-9)
     assert p2 == pytest.approx(gp, abs=1e-9)
@@ -290,10 +291,12 @@ def test_params_round_trip_and_calibration():
         HorizonParams.from_dict({"eps": 1})
 
 
-@pytest.mark.parametrize("module", ["gyro", "params", "mounting"])
+@pytest.mark.parametrize(
+    "module", ["gyro", "params", "mounting", "layout", "erection", "integration", "indication", "step"]
+)
 def test_instrument_module_imports_no_io(module):
-    # The equations live in modules that import nothing of JSBSim, MCAP or plotting: the
-    # instrument and its two pure helpers (its parameters; the options' input transforms).
+    # The equations live in modules that import nothing but math (not even numba or numpy): the
+    # plain-Python step, the reference around it and its pure helpers.
     src = (Path(instrument.__file__).parent / f"{module}.py").read_text()
     mods = set()
     for node in ast.walk(ast.parse(src)):
@@ -302,6 +305,7 @@ def test_instrument_module_imports_no_io(module):
         elif isinstance(node, ast.ImportFrom) and node.module:
             mods.add(node.module.split(".")[0])
     # (horizon_plugin: its core.limits, the one table of the options' ranges, importing nothing of those)
-    assert mods <= {"__future__", "math", "dataclasses", "typing", "horizon_plugin", "mounting", "params"}, (
+    plain = {"layout", "erection", "integration", "indication", "step", "mounting", "params"}
+    assert mods <= {"__future__", "math", "dataclasses", "typing", "collections", "horizon_plugin", *plain}, (
         mods
     )

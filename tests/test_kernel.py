@@ -1,13 +1,14 @@
-"""The compiled instrument step (``kernel.py``) against the pure-Python reference (``instrument.py``).
+"""The step's one source compiled (``kernel``) against the same source run as plain Python (``GyroHorizon``).
 
-Reference: ``instrument.GyroHorizon.step``, the project's definition of the instrument. Tolerance
-1e-12 rad on every output: the kernel performs the same IEEE-754 double operations in the same
-order (no ``fastmath``, so no reassociation or fused multiply-adds); only the transcendental
-functions (``atan2``, ``asin``, ``sin``, ``cos``, ``sqrt``) come from a different call path
-(LLVM's calls into the C math library instead of CPython's ``math`` module), each within an ulp,
-about 2e-16 rad at angles of order 1. 1e-12 rad leaves room for such differences to accumulate
-over a whole flight (8,400 steps), while any real difference in the equations (a stage, a sign,
-a switch, a wrap) shows at 1e-6 rad or more. Discrete outputs (regime, tumbled) must be equal.
+The equations exist once (``instrument/step.py`` and the modules it imports); ``kernel`` compiles
+those functions with numba and ``GyroHorizon`` runs them uncompiled. Tolerance 1e-12 rad on every
+output: both perform the same IEEE-754 double operations in the same order (no ``fastmath``, so no
+reassociation or fused multiply-adds); only the transcendental functions (``atan2``, ``asin``,
+``sin``, ``cos``, ``sqrt``) come from a different call path (LLVM's calls into the C math library
+instead of CPython's ``math`` module), each within an ulp, about 2e-16 rad at angles of order 1.
+1e-12 rad leaves room for such differences to accumulate over a whole flight (8,400 steps).
+Discrete outputs (regime, tumbled) must be equal. The physics is checked against an independent
+oracle in ``test_oracle.py``.
 """
 
 from __future__ import annotations
@@ -225,7 +226,8 @@ def test_pure_python_switch_and_interpreted_kernel():
     # kernel's functions run interpreted with the same results
     code = (
         "import sys, math\n"
-        "from horizon_plugin import compiled, kernel, ramp\n"
+        "from horizon_plugin.instrument import compiled, kernel\n"
+        "from horizon_plugin.paper import ramp\n"
         "from horizon_plugin.instrument.gyro import GyroHorizon\n"
         "spec = ramp.RampSpec(0.05, 'b', 25.0, duration_s=3.0, lead_in_s=0.5)\n"
         "a, b = GyroHorizon(), compiled.CompiledGyroHorizon()\n"
@@ -328,3 +330,60 @@ def test_compiled_flight_loop_equals_the_step_loop(params):
     for f in HorizonOutput._fields:
         want = np.array([getattr(o, f) for o in ref])
         assert np.array_equal(cols[f], want), f
+
+
+# -- one source, and the cache stamped by it --------------------------------------------------
+
+
+def test_the_reference_runs_the_kernels_own_functions_uncompiled():
+    from horizon_plugin.instrument import step
+
+    assert GyroHorizon._step_state is step.step_state
+    assert kernel.step_state.py_func.__code__ is step.step_state.__code__
+    assert kernel.integrate.py_func.__code__ is step.integrate.__code__
+    # the plain functions call plain functions, the compiled ones compiled ones
+    assert step.step_state.__globals__["advance"] is step.advance
+    assert kernel.step_state.py_func.__globals__["advance"] is not step.advance
+
+
+def test_the_cache_stamp_follows_every_imported_source(tmp_path):
+    # numba keys a cached function on its own file; the package's locator stamps it with the
+    # contents of every module of the package its file imports, so a constant changed in the
+    # layout recompiles the modules that bake it in (compiled, batch, row_step), and nothing else
+    import shutil
+
+    from horizon_plugin.instrument import compiling
+
+    root = tmp_path / "horizon_plugin"
+    shutil.copytree(Path(compiling.__file__).parents[1], root, ignore=shutil.ignore_patterns("__pycache__"))
+    files = ["instrument/compiled.py", "instrument/batch.py", "loop/row_step.py", "instrument/step.py"]
+    before = {f: compiling.source_stamp(root / f, root, cached=False) for f in files}
+    assert root / "instrument/layout.py" in compiling.source_files(root / "loop/row_step.py", root)
+    layout = root / "instrument/layout.py"
+    layout.write_text(layout.read_text().replace("TILT_MARGIN = 1e-12", "TILT_MARGIN = 2e-12"))
+    after = {f: compiling.source_stamp(root / f, root, cached=False) for f in files}
+    assert all(before[f] != after[f] for f in files)
+    erection = root / "instrument/erection.py"
+    unrelated = compiling.source_stamp(root / "instrument/mounting.py", root, cached=False)
+    erection.write_text(erection.read_text() + "\n")
+    assert compiling.source_stamp(root / "instrument/mounting.py", root, cached=False) == unrelated
+    assert compiling.source_stamp(root / "instrument/compiled.py", root, cached=False) != after[files[0]]
+
+
+def test_the_package_locator_is_numbas_first():
+    from numba.core import caching
+
+    from horizon_plugin.instrument.compiling import SourceStampedLocator, source_stamp
+
+    assert caching.CacheImpl._locator_classes[0] is SourceStampedLocator
+    loc = SourceStampedLocator.from_function(
+        kernel.step_state.py_func, kernel.step_state.py_func.__code__.co_filename
+    )
+    assert loc is not None and loc.get_source_stamp() == source_stamp(step_state_file())
+    assert SourceStampedLocator.from_function(np.add, np.__file__) is None  # not the package's
+
+
+def step_state_file() -> str:
+    from horizon_plugin.instrument import step
+
+    return step.__file__
