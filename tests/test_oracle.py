@@ -1,4 +1,4 @@
-"""The step against oracles independent of its code: scipy's 3-D integration, the paper's tables, fixed points.
+"""The step against oracles independent of its code: scipy in 3-D, the paper's tables, a fixed point.
 
 None of these reads the step's equations (``instrument/step.py`` and below): the 3-D oracle is
 written here from the paper's description (the spin axis carried round by the frame turning at

@@ -33,7 +33,7 @@ SCALE_SIZE = 20
 
 
 class CompiledGyroHorizon(InstrumentBase):
-    """The gyro horizon on the compiled step: a drop-in for :class:`~horizon_plugin.instrument.gyro.GyroHorizon`.
+    """The gyro horizon on the compiled step: a drop-in for :class:`~.gyro.GyroHorizon`.
 
     Parameters
     ----------
@@ -177,10 +177,8 @@ def flight_loop(state: np.ndarray, params: np.ndarray, inputs: np.ndarray, out: 
     n = inputs.shape[0]
     for k in range(n):
         params[P_EPS] = inputs[k, 9]
-        r = step_state(
-            state, params, inputs[k, 0], inputs[k, 1], inputs[k, 2], inputs[k, 3], inputs[k, 4],
-            inputs[k, 5], inputs[k, 6], inputs[k, 7], inputs[k, 8],
-        )  # fmt: skip
+        row = inputs[k]
+        r = step_state(state, params, row[0], row[1], row[2], row[3], row[4], row[5], row[6], row[7], row[8])
         for j in range(14):
             out[k, j] = r[j]
         if r[0] != 0.0:

@@ -31,14 +31,7 @@ def rate(
     w_rad_s: float,
     ax_rad: float,
     ay_rad: float,
-    erect: bool,
-    eps_per_s: float,
-    alpha_rad: float,
-    hx_rad_s: float,
-    hy_rad_s: float,
-    comp_cos: float,
-    comp_sin: float,
-    fore_aft: float,
+    options: tuple[bool, float, float, float, float, float, float, float],
 ) -> tuple[float, float, float]:
     """The spin axis's rate ``ds/dt = Omega x s``.
 
@@ -52,17 +45,13 @@ def rate(
         The heading rate.
     ax_rad, ay_rad
         The apparent vertical's angles (as ``tx_rad, ty_rad``).
-    erect
-        False with no specific force (no erection).
-    eps_per_s, alpha_rad
-        The erection constant and the angle at which a vane port saturates.
-    hx_rad_s, hy_rad_s
-        The frame's horizontal rotation (the inertial-rotation option, else 0).
-    comp_cos, comp_sin
-        The compensating tilt's cosine and sine: the case, vanes and bar follow the heading and
-        the rotor is tilted forward in it by delta, so the case's axis sees the frame's rotation
-        ``(h_x, h_y, w)`` turned about the right axis by delta.
-    fore_aft
+    options
+        ``(erect, eps_per_s, alpha_rad, hx_rad_s, hy_rad_s, comp_cos, comp_sin, fore_aft)``:
+        ``erect`` False with no specific force (no erection); the erection constant and the angle
+        at which a vane port saturates; the frame's horizontal rotation (the inertial-rotation
+        option, else 0); the compensating tilt's cosine and sine (the case, vanes and bar follow
+        the heading and the rotor is tilted forward in it by delta, so the case's axis sees the
+        frame's rotation ``(h_x, h_y, w)`` turned about the right axis by delta); ``fore_aft``
         1.0, or 0.0 for lateral erection only.
 
     Returns
@@ -70,6 +59,7 @@ def rate(
     tuple of float
         ``ds/dt``, 1/s.
     """
+    erect, eps_per_s, alpha_rad, hx_rad_s, hy_rad_s, comp_cos, comp_sin, fore_aft = options
     if erect:
         ex = ax_rad - tx_rad
         ey = ay_rad - ty_rad

@@ -1,4 +1,4 @@
-"""The Sperry air-driven gyro horizon in plain Python: :class:`GyroHorizon`, the step's equations run uncompiled.
+"""The Sperry air-driven gyro horizon in plain Python: :class:`GyroHorizon`, the step run uncompiled.
 
 The state is the gyro's spin axis as a unit vector ``(sx, sy, sz)`` in the paper's frame: a level
 frame that turns with the aircraft's heading, ``x`` to the right, ``y`` forward, ``z`` up. Each step
@@ -93,8 +93,15 @@ class HorizonOutput(NamedTuple):
     spin_axis: tuple[float, float, float]
 
 
-_INPUT_FIELDS = ("dt_s", "turn_rate_rad_s", "specific_force_x_m_s2", "specific_force_y_m_s2",
-                 "specific_force_z_m_s2", "roll_rad", "pitch_rad")  # fmt: skip
+_INPUT_FIELDS = (
+    "dt_s",
+    "turn_rate_rad_s",
+    "specific_force_x_m_s2",
+    "specific_force_y_m_s2",
+    "specific_force_z_m_s2",
+    "roll_rad",
+    "pitch_rad",
+)
 
 
 def rotor_state(
@@ -164,7 +171,7 @@ class InstrumentBase:
         self.params = params if params is not None else HorizonParams()
         sx, sy, sz = _unit(spin_axis)
         self._state, self._p = self._arrays(params_values(self.params))
-        #: no option that transforms the inputs (the compensating tilt and lateral-only erection act in the step)
+        #: no option transforms the inputs (the compensating tilt and lateral-only erection act in the step)
         self._plain = not self.params.transforms_inputs
         self._prev_rates: tuple[float, float, float] | None = None
         self._n = self.params.initial_rotor_speed_frac  # the rotor's speed, fraction of full (rotor option)
@@ -281,10 +288,11 @@ class InstrumentBase:
         self._n = n1
         if slow:  # the rotor too slow to hold a vertical: the indication is not to be trusted
             self._state[TUMBLED] = 1.0
+        regime = REGIME_OF_INDEX[int(r[9])]
+        tumbled = r[10] != 0.0 or slow
         return HorizonOutput(
-            r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8],
-            REGIME_OF_INDEX[int(r[9])], r[10] != 0.0 or slow, (r[11], r[12], r[13]),
-        )  # fmt: skip
+            r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], regime, tumbled, (r[11], r[12], r[13])
+        )
 
     def inputs(
         self,

@@ -30,14 +30,7 @@ def rk4(
     w1_rad_s: float,
     ax1_rad: float,
     ay1_rad: float,
-    erect: bool,
-    eps_per_s: float,
-    alpha_rad: float,
-    hx_rad_s: float,
-    hy_rad_s: float,
-    comp_cos: float,
-    comp_sin: float,
-    fore_aft: float,
+    options: tuple[bool, float, float, float, float, float, float, float],
 ) -> tuple[float, float, float]:
     """One RK4 step of ``h_s`` from ``s``, inputs linear; returns the new spin axis (normalised).
 
@@ -51,16 +44,16 @@ def rk4(
         The inputs at the start: heading rate, apparent vertical's angles.
     w1_rad_s, ax1_rad, ay1_rad
         The inputs at the end (in between: linear, angles through the wrap).
-    erect, eps_per_s, alpha_rad, hx_rad_s, hy_rad_s, comp_cos, comp_sin, fore_aft
+    options
         As :func:`~.erection.rate`'s.
     """
+    erect = options[0]
     wm = 0.5 * (w0_rad_s + w1_rad_s)
     axm = ax0_rad + 0.5 * wrap(ax1_rad - ax0_rad)
     aym = ay0_rad + 0.5 * wrap(ay1_rad - ay0_rad)
     axe = ax0_rad + wrap(ax1_rad - ax0_rad)
     aye = ay0_rad + wrap(ay1_rad - ay0_rad)
-    opt = (erect, eps_per_s, alpha_rad, hx_rad_s, hy_rad_s, comp_cos, comp_sin, fore_aft)
-    k1x, k1y, k1z = rate(sx, sy, sz, tx_rad, ty_rad, w0_rad_s, ax0_rad, ay0_rad, *opt)
+    k1x, k1y, k1z = rate(sx, sy, sz, tx_rad, ty_rad, w0_rad_s, ax0_rad, ay0_rad, options)
     hh = 0.5 * h_s
     x = sx + hh * k1x
     y = sy + hh * k1y
@@ -70,21 +63,21 @@ def rk4(
         ty = math.atan2(y, z)
     else:
         tx = ty = 0.0
-    k2x, k2y, k2z = rate(x, y, z, tx, ty, wm, axm, aym, *opt)
+    k2x, k2y, k2z = rate(x, y, z, tx, ty, wm, axm, aym, options)
     x = sx + hh * k2x
     y = sy + hh * k2y
     z = sz + hh * k2z
     if erect:
         tx = math.atan2(x, z)
         ty = math.atan2(y, z)
-    k3x, k3y, k3z = rate(x, y, z, tx, ty, wm, axm, aym, *opt)
+    k3x, k3y, k3z = rate(x, y, z, tx, ty, wm, axm, aym, options)
     x = sx + h_s * k3x
     y = sy + h_s * k3y
     z = sz + h_s * k3z
     if erect:
         tx = math.atan2(x, z)
         ty = math.atan2(y, z)
-    k4x, k4y, k4z = rate(x, y, z, tx, ty, w1_rad_s, axe, aye, *opt)
+    k4x, k4y, k4z = rate(x, y, z, tx, ty, w1_rad_s, axe, aye, options)
     h6 = h_s / 6.0
     nx = sx + h6 * (k1x + 2.0 * (k2x + k3x) + k4x)
     ny = sy + h6 * (k1y + 2.0 * (k2y + k3y) + k4y)
@@ -137,7 +130,7 @@ def integrate(
     """
     opt = (erect, eps_per_s, alpha_rad, hx_rad_s, hy_rad_s, comp_cos, comp_sin, fore_aft)
     nx, ny, nz = rk4(
-        sx, sy, sz, tx_rad, ty_rad, h_s, w0_rad_s, ax0_rad, ay0_rad, w1_rad_s, ax1_rad, ay1_rad, *opt
+        sx, sy, sz, tx_rad, ty_rad, h_s, w0_rad_s, ax0_rad, ay0_rad, w1_rad_s, ax1_rad, ay1_rad, opt
     )
     ntx = math.atan2(nx, nz)
     nty = math.atan2(ny, nz)
@@ -156,12 +149,12 @@ def integrate(
             axf = ax0_rad + frac * wrap(ax1_rad - ax0_rad)
             ayf = ay0_rad + frac * wrap(ay1_rad - ay0_rad)
             mx, my, mz = rk4(
-                sx, sy, sz, tx_rad, ty_rad, frac * h_s, w0_rad_s, ax0_rad, ay0_rad, wf, axf, ayf, *opt
+                sx, sy, sz, tx_rad, ty_rad, frac * h_s, w0_rad_s, ax0_rad, ay0_rad, wf, axf, ayf, opt
             )
             mtx = math.atan2(mx, mz)
             mty = math.atan2(my, mz)
             nx, ny, nz = rk4(
-                mx, my, mz, mtx, mty, (1.0 - frac) * h_s, wf, axf, ayf, w1_rad_s, ax1_rad, ay1_rad, *opt
+                mx, my, mz, mtx, mty, (1.0 - frac) * h_s, wf, axf, ayf, w1_rad_s, ax1_rad, ay1_rad, opt
             )
             ntx = math.atan2(nx, nz)
             nty = math.atan2(ny, nz)
