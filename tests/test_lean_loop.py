@@ -201,4 +201,3 @@ def test_a_collector_refuses_steps_and_blocks_mixed(both: dict) -> None:
     assert len(col.rows) == 2  # not a stale copy
     with pytest.raises(ValueError, match="not both"):
         col.write_block(2, general.rows[2:5])
-
