@@ -10,66 +10,16 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass
 
-from horizon_plugin.core.limits import RANGES
+from .table import PARAM_OF, PARAMS, Param, param_docs
 
 __all__ = ["HorizonParams"]
-
-#: The largest erection constant, 1/s: the command line's bound (``--eps-per-s``).
-_EPS_MAX_PER_S = RANGES["eps_per_s"][1]
 
 
 @dataclass(frozen=True)
 class HorizonParams:
-    """Parameters of the gyro horizon.
+    """Parameters of the gyro horizon (units, ranges, defaults: :data:`~horizon_plugin.instrument.table.PARAMS`).
 
-    Parameters
-    ----------
-    eps_per_s
-        Erection constant epsilon, 1/s. The paper's 1/12 s^-1 (erection from
-        30 deg of tilt in about 2 minutes).
-    alpha_rad
-        Tilt at which a vane port is fully open, rad; the erection rate
-        saturates at ``eps_per_s * alpha_rad``. The paper's 3 deg.
-    pitch_limit_rad, roll_limit_rad
-        Gimbal stops (inner pitch gimbal, outer roll gimbal), rad.
-    min_specific_force_m_s2
-        Below this specific force the vanes feel no vertical (no erection).
-    position_m
-        Option *location*: the instrument's position from the CG, body axes (forward, right,
-        down), m; the vanes feel ``f_cg + w_dot x r + w x (w x r)``. ``(0, 0, 0)``, the CG (the
-        paper's point instrument), by default. :data:`horizon_plugin.instrument.mounting.A5M4_PANEL_M` is
-        the A5M4's panel.
-    inertial_rotation
-        Option *inertial rotation*: the frame turns relative to inertial space with the Earth's
-        rate and the transport rate besides the heading rate (the rotor holds its axis in
-        inertial space). False, the paper's heading-rate-only frame, by default.
-    latitude_rad
-        Geodetic latitude of the flight, rad (used with ``inertial_rotation``).
-    rotor_model
-        Option *rotor and air supply*: the suction sets the rotor's speed (first order, time
-        constants ``spin_up_time_s`` and ``run_down_time_s``) and the erection constant, ``eps``
-        times the suction's ratio to normal over the rotor's speed ratio; below
-        ``min_rotor_speed_frac`` the gyro holds no vertical (no erection, ``tumbled``). False
-        (the rotor always at speed) by default.
-    suction_inhg, normal_suction_inhg
-        The suction when the step is given none, and the normal suction at which the rotor runs
-        at full speed with erection ``eps_per_s``, inHg.
-    spin_up_time_s, run_down_time_s
-        The rotor speed's time constants when it rises and when it falls, s.
-    min_rotor_speed_frac
-        The rotor speed (fraction of full) below which the gyro holds no vertical.
-    initial_rotor_speed_frac
-        The rotor's speed at the start (fraction of full; 0: a cold start).
-    compensating_tilt_rad
-        Option *compensating tilt*: the rotor's spin axis tilted forward in its case (whose
-        vanes and horizon bar follow the heading) by this angle, rad; the case then erects to
-        the apparent vertical while the rotor, tilted in it, sees the frame's rotation about an
-        axis tilted by it, which offsets the steady-turn error.
-        :func:`horizon_plugin.analysis.compensation.optimal_tilt` computes the angle that minimises the
-        error for a given turn. 0 (no pre-tilt, the paper's instrument) by default.
-    fore_aft_erection
-        The fore-aft vane ports erect (the paper's instrument). False: lateral erection only, the
-        arrangement the textbooks' turn-error pattern assumes (:mod:`horizon_plugin.analysis.textbook`).
+    {parameters}
 
     Notes
     -----
@@ -79,95 +29,27 @@ class HorizonParams:
     out their physics.
     """
 
-    eps_per_s: float = 1.0 / 12.0
-    alpha_rad: float = math.radians(3.0)
-    pitch_limit_rad: float = math.radians(60.0)
-    roll_limit_rad: float = math.radians(100.0)
-    min_specific_force_m_s2: float = 0.5
-    position_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    inertial_rotation: bool = False
-    latitude_rad: float = 0.0
-    rotor_model: bool = False
-    suction_inhg: float = 4.0
-    normal_suction_inhg: float = 4.0
-    spin_up_time_s: float = 60.0
-    run_down_time_s: float = 300.0
-    min_rotor_speed_frac: float = 0.5
-    initial_rotor_speed_frac: float = 1.0
-    compensating_tilt_rad: float = 0.0
-    fore_aft_erection: bool = True
+    eps_per_s: float = PARAM_OF["eps_per_s"].default
+    alpha_rad: float = PARAM_OF["alpha_rad"].default
+    pitch_limit_rad: float = PARAM_OF["pitch_limit_rad"].default
+    roll_limit_rad: float = PARAM_OF["roll_limit_rad"].default
+    min_specific_force_m_s2: float = PARAM_OF["min_specific_force_m_s2"].default
+    position_m: tuple[float, float, float] = PARAM_OF["position_m"].default
+    inertial_rotation: bool = PARAM_OF["inertial_rotation"].default
+    latitude_rad: float = PARAM_OF["latitude_rad"].default
+    rotor_model: bool = PARAM_OF["rotor_model"].default
+    suction_inhg: float = PARAM_OF["suction_inhg"].default
+    normal_suction_inhg: float = PARAM_OF["normal_suction_inhg"].default
+    spin_up_time_s: float = PARAM_OF["spin_up_time_s"].default
+    run_down_time_s: float = PARAM_OF["run_down_time_s"].default
+    min_rotor_speed_frac: float = PARAM_OF["min_rotor_speed_frac"].default
+    initial_rotor_speed_frac: float = PARAM_OF["initial_rotor_speed_frac"].default
+    compensating_tilt_rad: float = PARAM_OF["compensating_tilt_rad"].default
+    fore_aft_erection: bool = PARAM_OF["fore_aft_erection"].default
 
     def __post_init__(self) -> None:
-        checks = (
-            (
-                "eps_per_s",
-                self.eps_per_s,
-                0.0,
-                _EPS_MAX_PER_S,
-                f"an erection constant in [0, {_EPS_MAX_PER_S:g}] 1/s",
-            ),
-            ("alpha_rad", self.alpha_rad, 1e-12, math.pi, "a finite angle in (0, pi] rad"),
-            (
-                "pitch_limit_rad",
-                self.pitch_limit_rad,
-                1e-12,
-                math.pi / 2,
-                "a finite angle in (0, pi/2] rad",
-            ),
-            ("roll_limit_rad", self.roll_limit_rad, 1e-12, math.pi, "a finite angle in (0, pi] rad"),
-            (
-                "min_specific_force_m_s2",
-                self.min_specific_force_m_s2,
-                0.0,
-                math.inf,
-                "a finite number >= 0 (m/s^2)",
-            ),
-            ("latitude_rad", self.latitude_rad, -math.pi / 2, math.pi / 2, "a latitude in [-pi/2, pi/2] rad"),
-            ("suction_inhg", self.suction_inhg, 0.0, 30.0, "a suction in [0, 30] inHg"),
-            ("normal_suction_inhg", self.normal_suction_inhg, 1e-3, 30.0, "a suction in (0, 30] inHg"),
-            ("spin_up_time_s", self.spin_up_time_s, 1e-3, 1e5, "a time constant in (0, 1e5] s"),
-            ("run_down_time_s", self.run_down_time_s, 1e-3, 1e5, "a time constant in (0, 1e5] s"),
-            ("min_rotor_speed_frac", self.min_rotor_speed_frac, 1e-3, 1.0, "a fraction in (0, 1]"),
-            ("initial_rotor_speed_frac", self.initial_rotor_speed_frac, 0.0, 2.0, "a fraction in [0, 2]"),
-            (
-                "compensating_tilt_rad",
-                self.compensating_tilt_rad,
-                -math.pi / 6,
-                math.pi / 6,
-                "an angle in [-pi/6, pi/6] rad (30 deg)",
-            ),
-        )
-        for name, value, lo, hi, expected in checks:
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ValueError(f"HorizonParams.{name}: got {value!r}, expected {expected}")
-            if not (math.isfinite(value) and lo <= value <= hi):
-                raise ValueError(f"HorizonParams.{name}: got {value!r}, expected {expected}")
-        pos = self.position_m
-        if not (
-            isinstance(pos, tuple)
-            and len(pos) == 3
-            and all(
-                isinstance(v, (int, float))
-                and not isinstance(v, bool)
-                and math.isfinite(v)
-                and abs(v) <= 100.0
-                for v in pos
-            )
-        ):
-            raise ValueError(
-                f"HorizonParams.position_m: got {pos!r}, expected 3 finite numbers within 100 m "
-                "(forward, right, down from the CG)"
-            )
-        if not isinstance(self.rotor_model, bool):
-            raise ValueError(f"HorizonParams.rotor_model: got {self.rotor_model!r}, expected true or false")
-        if not isinstance(self.fore_aft_erection, bool):
-            raise ValueError(
-                f"HorizonParams.fore_aft_erection: got {self.fore_aft_erection!r}, expected true or false"
-            )
-        if not isinstance(self.inertial_rotation, bool):
-            raise ValueError(
-                f"HorizonParams.inertial_rotation: got {self.inertial_rotation!r}, expected true or false"
-            )
+        for p in _CHECK_ORDER:
+            _check(p, getattr(self, p.name))
 
     @property
     def located(self) -> bool:
@@ -216,18 +98,34 @@ class HorizonParams:
         return cls(**data)  # type: ignore[arg-type]
 
 
+HorizonParams.__doc__ = (HorizonParams.__doc__ or "").replace("{parameters}", param_docs().replace("\n", "\n    "))
+
 #: The options' defaults (all off): left out of :meth:`HorizonParams.to_dict`.
-_OPTION_DEFAULTS: dict[str, object] = {
-    "position_m": (0.0, 0.0, 0.0),
-    "inertial_rotation": False,
-    "latitude_rad": 0.0,
-    "rotor_model": False,
-    "suction_inhg": 4.0,
-    "normal_suction_inhg": 4.0,
-    "spin_up_time_s": 60.0,
-    "run_down_time_s": 300.0,
-    "min_rotor_speed_frac": 0.5,
-    "initial_rotor_speed_frac": 1.0,
-    "compensating_tilt_rad": 0.0,
-    "fore_aft_erection": True,
-}
+_OPTION_DEFAULTS: dict[str, object] = {p.name: p.default for p in PARAMS if p.option is not None}
+
+
+#: The numbers are checked first, then the position, then the switches.
+_CHECK_ORDER = sorted(PARAMS, key=lambda p: ("real", "position", "bool").index(p.kind))
+
+
+def _check(p: Param, value: object) -> None:
+    """Refuse a field's value outside the table's range, naming the field, the value and the range."""
+    if p.kind == "bool":
+        ok = isinstance(value, bool)
+    elif p.kind == "position":
+        ok = isinstance(value, tuple) and len(value) == 3 and all(_within(v, p) for v in value)
+    else:
+        ok = _within(value, p)
+    if not ok:
+        raise ValueError(f"HorizonParams.{p.name}: got {value!r}, expected {p.expectation}")
+
+
+def _within(value: object, p: Param) -> bool:
+    """A finite number (not a bool) within ``p``'s bounds."""
+    b = p.bounds
+    return b is not None and (
+        isinstance(value, (int, float))
+        and not isinstance(value, bool)
+        and math.isfinite(value)
+        and b.lo <= value <= b.hi
+    )
