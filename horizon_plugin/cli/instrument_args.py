@@ -1,9 +1,9 @@
-"""The instrument's command-line options: the paper's parameters and the instrument's options.
+"""The instrument's command-line options, from the parameters' table: flags, help, units at the edge.
 
-One place turns ``--eps-per-s``, ``--alpha-deg``, ``--position``, ``--inertial-rotation``,
-``--latitude-deg``, ``--rotor``, ``--suction-inhg``, ``--rotor-start-frac``, ``--spin-up-s``,
-``--run-down-s`` and ``--compensating-tilt-deg`` into :class:`~horizon_plugin.instrument.params.HorizonParams`
-field changes (SI, radians), with the one-line errors that name the option. A named
+Each :class:`~horizon_plugin.instrument.table.Param` with a flag becomes one option (in its
+``order``); :func:`instrument_choice` turns the options given into
+:class:`~horizon_plugin.instrument.params.HorizonParams` field changes (SI, radians: ``--alpha-deg``
+converted to ``alpha_rad``), with the one-line errors that name the option. A named
 ``--position`` (a ``<location name=...>`` of the aircraft's file) and a latitude taken from the
 flight are resolved by the flight layer when an aircraft is flown (``horizon run``).
 """
@@ -13,24 +13,23 @@ from __future__ import annotations
 import argparse
 import math
 from dataclasses import dataclass, field, replace
+from typing import Any
 
 from horizon_plugin.core.errors import UserInputError
 from horizon_plugin.instrument.params import HorizonParams
+from horizon_plugin.instrument.table import CLI_TO_SI, PARAMS, Param
 
-__all__ = ["InstrumentChoice", "add_instrument_args", "instrument_choice"]
+__all__ = ["EDGE_RANGES", "InstrumentChoice", "add_instrument_args", "instrument_choice"]
 
-#: The ``HorizonParams`` field each option sets, for the error messages.
-_FLAG_OF = {
-    "eps_per_s": "--eps-per-s",
-    "alpha_rad": "--alpha-deg (as alpha_rad)",
-    "position_m": "--position (as position_m)",
-    "latitude_rad": "--latitude-deg (as latitude_rad)",
-    "suction_inhg": "--suction-inhg",
-    "initial_rotor_speed_frac": "--rotor-start-frac",
-    "spin_up_time_s": "--spin-up-s",
-    "run_down_time_s": "--run-down-s",
-    "compensating_tilt_rad": "--compensating-tilt-deg (as compensating_tilt_rad)",
-}
+#: The parameters with a flag, in the order of ``--help``.
+_FLAGGED = sorted((p for p in PARAMS if p.cli is not None), key=lambda p: p.cli.order if p.cli else 0)
+#: The paper's parameters on every command that runs the instrument; the options after them.
+_PAPER = [p for p in _FLAGGED if p.option is None]
+_OPTIONS = [p for p in _FLAGGED if p.option is not None]
+#: The ``HorizonParams`` field each option sets, as the error messages name the option.
+_FLAG_OF = {p.name: p.cli_label for p in _FLAGGED}
+#: The flags' ranges checked before a command starts (``core.limits.check_args``), by argparse dest.
+EDGE_RANGES = {p.cli.dest: p.cli.edge for p in _FLAGGED if p.cli is not None and p.cli.edge is not None}
 
 
 @dataclass(frozen=True)
@@ -101,51 +100,26 @@ def add_instrument_args(p: argparse.ArgumentParser, options: bool = True) -> Non
     options
         Add the options (location, inertial rotation, rotor and air supply, compensating tilt).
     """
-    p.add_argument("--eps-per-s", type=float, metavar="E", help="erection constant, 1/s (default 1/12)")
-    p.add_argument("--alpha-deg", type=float, metavar="A", help="full-open tilt alpha, deg (default 3)")
+    for par in _PAPER:
+        _add(p, par)
     if not options:
         return
     g = p.add_argument_group("instrument options (docs/instrument_options.md; all off by default)")
-    g.add_argument(
-        "--position",
-        metavar="WHERE",
-        help="where the instrument sits: cg (the paper's point instrument), X,Y,Z (m forward, right, "
-        "down from the CG; write --position=-X,Y,Z when it starts with a minus) or, for run, a "
-        "<location name=...> of the aircraft's file (the A5M4's HORIZON: its panel)",
-    )
-    g.add_argument(
-        "--inertial-rotation",
-        action="store_true",
-        help="the frame turns relative to inertial space (Earth rate and transport rate)",
-    )
-    g.add_argument(
-        "--latitude-deg",
-        type=float,
-        metavar="L",
-        help="latitude for --inertial-rotation, deg (run: the flight's)",
-    )
-    g.add_argument("--rotor", action="store_true", help="model the rotor's speed and the suction")
-    g.add_argument(
-        "--suction-inhg", type=float, metavar="S", help="the suction with --rotor, inHg (default 4)"
-    )
-    g.add_argument(
-        "--rotor-start-frac",
-        type=float,
-        metavar="F",
-        help="the rotor's speed at the start with --rotor, fraction of full (default 1; 0: a cold start)",
-    )
-    g.add_argument(
-        "--spin-up-s", type=float, metavar="T", help="spin-up time constant with --rotor, s (default 60)"
-    )
-    g.add_argument(
-        "--run-down-s", type=float, metavar="T", help="run-down time constant with --rotor, s (default 300)"
-    )
-    g.add_argument(
-        "--compensating-tilt-deg",
-        type=float,
-        metavar="D",
-        help="the rotor pre-tilted forward in its case, deg (horizon compensate finds the best for a turn)",
-    )
+    for par in _OPTIONS:
+        _add(g, par)
+
+
+def _add(p: Any, par: Param) -> None:
+    """One parameter's flag on parser or group ``p``, as its table row says."""
+    flag = par.cli
+    assert flag is not None
+    text = flag.help.format(default=par.shown_default(flag.unit))
+    if flag.metavar is None:
+        p.add_argument(flag.flag, action="store_true", help=text)
+    elif flag.parsed:
+        p.add_argument(flag.flag, metavar=flag.metavar, help=text)
+    else:
+        p.add_argument(flag.flag, type=float, metavar=flag.metavar, help=text)
 
 
 def _position(text: str) -> tuple[tuple[float, float, float] | None, str | None]:
@@ -190,40 +164,24 @@ def instrument_choice(args: argparse.Namespace) -> InstrumentChoice:
         return getattr(args, name, None)
 
     ch: dict[str, object] = {}
-    if get("eps_per_s") is not None:
-        ch["eps_per_s"] = get("eps_per_s")
-    if get("alpha_deg") is not None:
-        ch["alpha_rad"] = math.radians(float(get("alpha_deg")))  # type: ignore[arg-type]
     name = None
-    if get("position") is not None:
-        xyz, name = _position(str(get("position")))
-        if xyz is not None:
-            ch["position_m"] = xyz
-    from_flight = False
-    if get("inertial_rotation"):
-        ch["inertial_rotation"] = True
-        if get("latitude_deg") is None:
-            from_flight = True
-    if get("latitude_deg") is not None:
-        if not get("inertial_rotation"):
-            raise UserInputError("--latitude-deg: given without --inertial-rotation, which is what reads it")
-        ch["latitude_rad"] = math.radians(float(get("latitude_deg")))  # type: ignore[arg-type]
-    rotor_flags = {
-        "suction_inhg": "suction_inhg",
-        "rotor_start_frac": "initial_rotor_speed_frac",
-        "spin_up_s": "spin_up_time_s",
-        "run_down_s": "run_down_time_s",
-    }
-    given = [f for f in rotor_flags if get(f) is not None]
-    if given and not get("rotor"):
-        raise UserInputError(f"--{given[0].replace('_', '-')}: given without --rotor, which is what reads it")
-    if get("rotor"):
-        ch["rotor_model"] = True
-        for flag, fld in rotor_flags.items():
-            if get(flag) is not None:
-                ch[fld] = get(flag)
-    if get("compensating_tilt_deg") is not None:
-        ch["compensating_tilt_rad"] = math.radians(float(get("compensating_tilt_deg")))  # type: ignore[arg-type]
+    for par in _FLAGGED:
+        flag = par.cli
+        assert flag is not None
+        value = get(flag.dest)
+        if value is None or value is False:
+            continue
+        if flag.needs is not None and not get(flag.needs.lstrip("-").replace("-", "_")):
+            raise UserInputError(f"{flag.flag}: given without {flag.needs}, which is what reads it")
+        if flag.parsed:
+            xyz, name = _position(str(value))
+            if xyz is not None:
+                ch[par.name] = xyz
+        elif flag.unit in CLI_TO_SI:
+            ch[par.name] = CLI_TO_SI[flag.unit](float(value))  # type: ignore[arg-type]
+        else:
+            ch[par.name] = value
+    from_flight = bool(get("inertial_rotation")) and get("latitude_deg") is None
     choice = InstrumentChoice(ch, name, from_flight)
     choice.params()  # every value checked now, before anything is flown or written
     return choice

@@ -370,7 +370,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         from horizon_plugin.core.limits import check_args
 
-        check_args(args)
+        from .instrument_args import EDGE_RANGES
+
+        check_args(args, EDGE_RANGES)
         return int(args.func(args))
     except HorizonError as exc:
         sys.stderr.write(f"horizon {args.command}: {exc}\n")

@@ -32,7 +32,8 @@ LOG_BYTES_PER_STEP = 350
 #: Largest local worker count accepted for ``-j``.
 MAX_JOBS = 256
 
-#: Ranges of the numeric options: attribute -> (low, high, low inclusive, what it is).
+#: Ranges of the numeric options: attribute -> (low, high, low inclusive, what it is). The
+#: instrument's flags' ranges are its parameters' table's (``check_args``' ``more``).
 RANGES: dict[str, tuple[float, float, bool, str]] = {
     # (no upper bound on a time, no lower bound on a step: the step count is bounded, --max-steps)
     "duration_s": (0.0, math.inf, False, "a simulated time in seconds"),
@@ -41,8 +42,6 @@ RANGES: dict[str, tuple[float, float, bool, str]] = {
     "speed_kmh": (50.0, 1500.0, True, "a speed in km/h"),
     "c": (0.0, 100.0, False, "a ramp rate in rad/s^2"),
     "bank_deg": (0.0, 89.0, False, "a bank in degrees"),
-    "eps_per_s": (0.0, 10.0, True, "an erection constant in 1/s"),
-    "alpha_deg": (0.01, 45.0, True, "a full-open tilt in degrees"),
     "speed": (0.0, 1000.0, False, "a playback speed (1 = real time)"),
 }
 #: Integer options: attribute -> (low, high, what it is).
@@ -61,9 +60,19 @@ def _flag(attr: str) -> str:
     return "-j/--jobs" if attr == "jobs" else "--" + attr.replace("_", "-")
 
 
-def check_args(args: argparse.Namespace) -> None:
-    """Refuse a numeric option outside its range (one line naming the option, value and range)."""
-    for attr, (lo, hi, lo_incl, what) in RANGES.items():
+def check_args(
+    args: argparse.Namespace, more: dict[str, tuple[float, float, bool, str]] | None = None
+) -> None:
+    """Refuse a numeric option outside its range (one line naming the option, value and range).
+
+    Parameters
+    ----------
+    args
+        The parsed command line.
+    more
+        Ranges of further options, checked after :data:`RANGES` (attribute -> as there).
+    """
+    for attr, (lo, hi, lo_incl, what) in {**RANGES, **(more or {})}.items():
         v = getattr(args, attr, None)
         if v is None:
             continue
