@@ -11,12 +11,14 @@ build those objects (the ramp, replay, imports) turn them into the same rows wit
 from __future__ import annotations
 
 import math
+from operator import itemgetter
 
 import numpy as np
 
 from horizon_plugin.core.samples import CONTROL_FIELDS, FdmSample
 
 from .gyro import REGIME_OF_INDEX, HorizonOutput
+from .table import RECORD
 
 __all__ = [
     "FDM_COLUMNS",
@@ -30,36 +32,49 @@ __all__ = [
     "step_row",
 ]
 
+#: The columns of a row, the step's record's (:data:`horizon_plugin.instrument.table.RECORD`).
+ROW_COLUMNS = tuple(c.name for c in RECORD)
 #: The sample's columns: FdmSample's fields, the vectors flattened, ``has_controls`` 1.0 where
 #: the controls are known (their columns are 0.0 otherwise), the suction NaN where none is measured.
-_F = FdmSample._fields
-FDM_COLUMNS = (
-    *_F[: _F.index("specific_force_body_m_s2")],
-    *(f"specific_force_{a}_m_s2" for a in "xyz"),
-    *_F[_F.index("specific_force_body_m_s2") + 1 : _F.index("controls")],
-    *(f"controls.{c}" for c in CONTROL_FIELDS),
-    "has_controls",
-    "suction_inhg",
-)
+FDM_COLUMNS = tuple(c.name for c in RECORD if c.topic == "/fdm")
 #: The output's columns: HorizonOutput's fields, the regime as its index into
 #: :data:`~horizon_plugin.instrument.gyro.REGIME_OF_INDEX` (the kernel's), ``tumbled`` 0.0/1.0, the spin axis flattened.
-OUTPUT_COLUMNS = (
-    *HorizonOutput._fields[: HorizonOutput._fields.index("regime")],
-    "regime_index",
-    "tumbled",
-    "spin_x",
-    "spin_y",
-    "spin_z",
-)
-ROW_COLUMNS = FDM_COLUMNS + OUTPUT_COLUMNS
+OUTPUT_COLUMNS = tuple(c.name for c in RECORD if c.topic == "/horizon")
 #: Column name to its index in a row.
 ROW = {name: i for i, name in enumerate(ROW_COLUMNS)}
 ROW_SIZE = len(ROW_COLUMNS)
-assert FDM_COLUMNS[-1] == _F[-1] and len(FDM_COLUMNS) == 22 and len(OUTPUT_COLUMNS) == 13
 #: The regime number (1 = I ... 4 = IV, as published and logged) of each regime index, as floats.
 REGIME_NUMBERS = tuple(float(n) for n in REGIME_OF_INDEX)
 _REGIME_INDEX = {n: float(i) for i, n in enumerate(REGIME_OF_INDEX)}
 _NO_CONTROLS = (0.0, 0.0, 0.0, 0.0, 0.0)
+
+
+def _getter(*names: str, start: int = 0) -> itemgetter:
+    """The columns ``names`` of a row (of its columns from ``start`` on), as a tuple."""
+    return itemgetter(*(ROW[n] - start for n in names))
+
+
+_F = FdmSample._fields
+_O = HorizonOutput._fields
+_NF, _NC, _NR = _F.index("specific_force_body_m_s2"), _F.index("controls"), _O.index("regime")
+# step_row writes the sample's and the output's fields in their own order, so the record must
+# list them so (the vectors flattened, the controls' presence after them, the regime as its index)
+if ROW_COLUMNS != (
+    *_F[:_NF], *(f"specific_force_{a}_m_s2" for a in "xyz"), *_F[_NF + 1 : _NC],
+    *(f"controls.{c}" for c in CONTROL_FIELDS), "has_controls", *_F[_NC + 1 :],
+    *_O[:_NR], "regime_index", "tumbled", "spin_x", "spin_y", "spin_z",
+):  # fmt: skip
+    raise ImportError(f"{__name__}: the step's record does not follow FdmSample and HorizonOutput")
+_FORCE = _getter(*(f"specific_force_{a}_m_s2" for a in "xyz"))
+_BEFORE_FORCE = _getter(*_F[:_NF])
+_AFTER_FORCE = _getter(*_F[_NF + 1 : _NC])
+_CONTROLS = _getter(*(f"controls.{c}" for c in CONTROL_FIELDS))
+_HAS_CONTROLS, _SUCTION = ROW["has_controls"], ROW["suction_inhg"]
+#: the output's columns counted from the first (outputs_from_rows reads only those)
+_OUT0 = len(FDM_COLUMNS)
+_OUT_FLOATS = _getter(*_O[:_NR], start=_OUT0)
+_REGIME, _TUMBLED = ROW["regime_index"] - _OUT0, ROW["tumbled"] - _OUT0
+_SPIN = _getter("spin_x", "spin_y", "spin_z", start=_OUT0)
 
 
 def step_row(s: FdmSample, out: HorizonOutput) -> tuple[float, ...]:
@@ -77,19 +92,18 @@ def step_row(s: FdmSample, out: HorizonOutput) -> tuple[float, ...]:
     tuple of float
         The row, :data:`ROW_SIZE` values.
     """
-    f = s.specific_force_body_m_s2
     c = s.controls
-    a = out.spin_axis
     return (
-        s.t_s, s.roll_rad, s.pitch_rad, s.heading_rad, s.p_rad_s, s.q_rad_s, s.r_rad_s,
-        s.turn_rate_rad_s, f[0], f[1], f[2], s.tas_m_s, s.altitude_m, s.alpha_rad, s.beta_rad,
-        s.load_factor,
-        *(_NO_CONTROLS if c is None else (c[0], c[1], c[2], c[3], 1.0)),
+        *s[:_NF],
+        *s.specific_force_body_m_s2,
+        *s[_NF + 1 : _NC],
+        *(_NO_CONTROLS if c is None else (*c, 1.0)),
         s.suction_inhg,
-        out.indicated_roll_rad, out.indicated_pitch_rad, out.roll_error_rad, out.pitch_error_rad,
-        out.tilt_rad, out.tilt_x_rad, out.tilt_y_rad, out.apparent_vertical_tilt_rad,
-        _REGIME_INDEX[out.regime], 1.0 if out.tumbled else 0.0, a[0], a[1], a[2],
-    )  # fmt: skip
+        *out[:_NR],
+        _REGIME_INDEX[out.regime],
+        1.0 if out.tumbled else 0.0,
+        *out.spin_axis,
+    )
 
 
 def samples_from_rows(rows: np.ndarray) -> list[FdmSample]:
@@ -109,10 +123,8 @@ def samples_from_rows(rows: np.ndarray) -> list[FdmSample]:
 
 
 def _sample(r: list[float]) -> FdmSample:
-    c = (r[16], r[17], r[18], r[19]) if r[20] != 0.0 else None
-    return FdmSample(
-        r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], (r[8], r[9], r[10]), r[11], r[12], r[13], r[14], r[15], c, r[21]
-    )  # fmt: skip
+    c = _CONTROLS(r) if r[_HAS_CONTROLS] != 0.0 else None
+    return FdmSample(*_BEFORE_FORCE(r), _FORCE(r), *_AFTER_FORCE(r), c, r[_SUCTION])
 
 
 def outputs_from_rows(rows: np.ndarray) -> list[HorizonOutput]:
@@ -128,13 +140,9 @@ def outputs_from_rows(rows: np.ndarray) -> list[HorizonOutput]:
     list of HorizonOutput
         One per row.
     """
-    o = ROW["indicated_roll_rad"]
     out = []
-    for r in rows[:, o:].tolist():
-        regime = REGIME_OF_INDEX[int(r[8])] if math.isfinite(r[8]) else REGIME_OF_INDEX[0]
-        out.append(
-            HorizonOutput(
-                r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], regime, r[9] != 0.0, (r[10], r[11], r[12])
-            )
-        )
+    for r in rows[:, _OUT0:].tolist():
+        i = r[_REGIME]
+        regime = REGIME_OF_INDEX[int(i)] if math.isfinite(i) else REGIME_OF_INDEX[0]
+        out.append(HorizonOutput(*_OUT_FLOATS(r), regime, r[_TUMBLED] != 0.0, _SPIN(r)))
     return out

@@ -9,7 +9,7 @@ flag's own unit at the edge, e.g. degrees for ``--alpha-deg``) and its FMU varia
 (:func:`markdown_table`).
 
 The step's record (:data:`RECORD`) names each column of a row (:mod:`horizon_plugin.instrument.rows`):
-its unit and the log topic and field it feeds. Plain Python: this module imports nothing.
+its unit and the log topic and field it feeds. Plain Python: no I/O, no numpy.
 """
 
 from __future__ import annotations
@@ -17,6 +17,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from typing import Any
+
+from horizon_plugin.core.samples import CONTROL_FIELDS
 
 __all__ = [
     "CLI_TO_SI",
@@ -412,7 +414,7 @@ RECORD: tuple[Column, ...] = _columns(
     ("alpha_rad", "rad", ""),
     ("beta_rad", "rad", ""),
     ("load_factor", "g", ""),
-    *((f"controls.{c}", "1", "") for c in ("aileron", "elevator", "rudder", "throttle")),
+    *((f"controls.{c}", "1", "") for c in CONTROL_FIELDS),
     ("has_controls", "1", "controls (present where 1.0)"),
     ("suction_inhg", "inHg", ""),
 ) + _columns(
