@@ -29,6 +29,7 @@ from horizon_plugin import __version__
 from horizon_plugin.core.errors import HorizonError, UserInputError
 from horizon_plugin.core.outputs import file_out
 from horizon_plugin.instrument.params import HorizonParams
+from horizon_plugin.instrument.table import PARAM_OF, PARAMS
 
 __all__ = [
     "ENTRY_MODULE",
@@ -109,7 +110,7 @@ INPUTS: tuple[FmuVariable, ...] = (
     FmuVariable("heading_rad", "rad", "true heading (read with the inertial-rotation option)"),
     FmuVariable("ground_speed_m_s", "m/s", "speed over the ground (read with the inertial-rotation option)"),
     FmuVariable("altitude_m", "m", "height above the ellipsoid (read with the inertial-rotation option)"),
-    FmuVariable("suction_inhg", "inHg", "the air supply's suction (read with the rotor option)"),
+    *(FmuVariable(v.name, v.unit, v.description) for v in PARAM_OF["suction_inhg"].fmu),
 )
 
 #: Outputs: the :class:`~horizon_plugin.instrument.gyro.HorizonOutput` fields, regime as 1-4.
@@ -126,49 +127,11 @@ OUTPUTS: tuple[FmuVariable, ...] = (
     FmuVariable("tumbled", "", "a gimbal stop was hit (latched until re-erected), or the rotor is too slow"),
 )
 
-#: Parameters (fixed: set before initialization): the :class:`~horizon_plugin.instrument.params.HorizonParams`
-#: fields, ``position_m`` as three, ``suction_inhg`` being the suction input's start value instead.
-PARAMETERS: tuple[FmuVariable, ...] = (
-    FmuVariable("eps_per_s", "1/s", "erection constant epsilon (the paper's 1/12)"),
-    FmuVariable("alpha_rad", "rad", "tilt at which a vane port is fully open (the paper's 3 deg)"),
-    FmuVariable("pitch_limit_rad", "rad", "gimbal stop of the inner (pitch) gimbal"),
-    FmuVariable("roll_limit_rad", "rad", "gimbal stop of the outer (roll) gimbal"),
-    FmuVariable("min_specific_force_m_s2", "m/s2", "below this specific force the vanes feel no vertical"),
-    FmuVariable("position_x_m", "m", "option location: the instrument's position forward of the CG"),
-    FmuVariable("position_y_m", "m", "option location: the instrument's position right of the CG"),
-    FmuVariable("position_z_m", "m", "option location: the instrument's position below the CG"),
-    FmuVariable(
-        "inertial_rotation",
-        "",
-        "option inertial rotation: Earth rate and transport rate besides the heading rate",
-    ),
-    FmuVariable("latitude_rad", "rad", "geodetic latitude of the flight (inertial-rotation option)"),
-    FmuVariable(
-        "rotor_model", "", "option rotor and air supply: the suction sets the rotor's speed and erection"
-    ),
-    FmuVariable(
-        "normal_suction_inhg", "inHg", "the suction at which the rotor runs at full speed (rotor option)"
-    ),
-    FmuVariable("spin_up_time_s", "s", "the rotor speed's time constant when it rises (rotor option)"),
-    FmuVariable("run_down_time_s", "s", "the rotor speed's time constant when it falls (rotor option)"),
-    FmuVariable(
-        "min_rotor_speed_frac",
-        "1",
-        "rotor speed, fraction of full, below which no vertical is held (rotor option)",
-    ),
-    FmuVariable(
-        "initial_rotor_speed_frac",
-        "1",
-        "the rotor's speed at the start, fraction of full (rotor option; 0: cold)",
-    ),
-    FmuVariable(
-        "compensating_tilt_rad", "rad", "option compensating tilt: the rotor pre-tilted forward in its case"
-    ),
-    FmuVariable(
-        "fore_aft_erection",
-        "",
-        "the fore-aft vane ports erect (false: lateral erection only, the textbooks' pattern)",
-    ),
+#: Parameters (fixed: set before initialization): the FMU variables of the parameters' table
+#: (:data:`~horizon_plugin.instrument.table.PARAMS`), ``position_m`` as three; ``suction_inhg`` is
+#: the suction input's start value instead.
+PARAMETERS: tuple[FmuVariable, ...] = tuple(
+    FmuVariable(v.name, v.unit, v.description) for p in PARAMS for v in p.fmu if v.causality == "parameter"
 )
 
 
@@ -221,7 +184,7 @@ The slave is horizon_plugin's own class: this FMU runs the installed package's i
 globals().setdefault("_NAMESPACE_REFS", []).append(globals())
 
 try:
-    from .fmu_slave import GyroHorizonSlave
+    from horizon_plugin.export.fmu_slave import GyroHorizonSlave
 except ImportError as exc:
     raise ImportError(
         "this FMU runs horizon_plugin's gyro horizon: install horizon_plugin in the Python that "

@@ -68,6 +68,7 @@ from pythonfmu.enums import Fmi2Status
 from horizon_plugin import __version__
 from horizon_plugin.instrument.gyro import GyroHorizon, HorizonOutput
 from horizon_plugin.instrument.params import HorizonParams
+from horizon_plugin.instrument.table import PARAM_OF, PARAMS
 
 from .fmu import (
     G0_M_S2,
@@ -103,8 +104,9 @@ MAX_EPS_STEP = 0.1
 #: The largest erection constant that sets the bound, 1/s at least the paper's (eps = 0 erects nothing,
 #: but the turn's rotation and the inputs' interpolation are no better over a longer step).
 _PAPER_EPS_PER_S = 1.0 / 12.0
-_BOOLEAN_PARAMETERS = frozenset({"inertial_rotation", "rotor_model", "fore_aft_erection"})
-_POSITION = ("position_x_m", "position_y_m", "position_z_m")
+_BOOLEAN_PARAMETERS = frozenset(p.name for p in PARAMS if p.kind == "bool")
+#: The FMU's three parameters of ``position_m``, forward, right, down.
+_POSITION = tuple(v.name for v in PARAM_OF["position_m"].fmu)
 #: Relative tolerance on communication points (a step must start where the last one ended).
 _TIME_TOLERANCE = 1e-9
 #: The FMI 2.0 co-simulation states (FMI's error state is ``_failed`` set).
