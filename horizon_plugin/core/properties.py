@@ -73,15 +73,20 @@ __all__ = [
     "MOMENT_AERO",
     "MOMENT_PROP",
     "NATIVE_CAGE",
+    "NATIVE_OUTPUTS",
+    "NATIVE_SPIN",
     "OUT_INDICATED_PITCH_DEG",
     "OUT_INDICATED_PITCH_RAD",
     "OUT_INDICATED_ROLL_DEG",
     "OUT_INDICATED_ROLL_RAD",
+    "OUT_APPARENT_VERTICAL_TILT_RAD",
     "OUT_PITCH_ERROR_DEG",
+    "OUT_PITCH_ERROR_RAD",
     "OUT_PREFIX",
     "OUT_PROPERTIES",
     "OUT_REGIME",
     "OUT_ROLL_ERROR_DEG",
+    "OUT_ROLL_ERROR_RAD",
     "OUT_SERVICEABLE",
     "OUT_TILT_DEG",
     "OUT_TILT_RAD",
@@ -277,10 +282,13 @@ OUT_INDICATED_ROLL_RAD = f"{OUT_PREFIX}/indicated-roll-rad"
 OUT_INDICATED_PITCH_RAD = f"{OUT_PREFIX}/indicated-pitch-rad"
 OUT_ROLL_ERROR_DEG = f"{OUT_PREFIX}/roll-error-deg"
 OUT_PITCH_ERROR_DEG = f"{OUT_PREFIX}/pitch-error-deg"
+OUT_ROLL_ERROR_RAD = f"{OUT_PREFIX}/roll-error-rad"
+OUT_PITCH_ERROR_RAD = f"{OUT_PREFIX}/pitch-error-rad"
 OUT_TILT_RAD = f"{OUT_PREFIX}/tilt-rad"
 OUT_TILT_DEG = f"{OUT_PREFIX}/tilt-deg"
 OUT_TILT_X_RAD = f"{OUT_PREFIX}/tilt-x-rad"
 OUT_TILT_Y_RAD = f"{OUT_PREFIX}/tilt-y-rad"
+OUT_APPARENT_VERTICAL_TILT_RAD = f"{OUT_PREFIX}/apparent-vertical-tilt-rad"
 #: regime as a number: 1 = I, 2 = II, 3 = III, 4 = IV
 OUT_REGIME = f"{OUT_PREFIX}/regime"
 OUT_TUMBLED = f"{OUT_PREFIX}/tumbled"
@@ -305,6 +313,23 @@ OUT_PROPERTIES = (
 
 #: the exported native system's caging input (1 holds it erect)
 NATIVE_CAGE = f"{OUT_PREFIX}/cage"
+#: the exported native system's spin-axis state (its integrators: x, y and z - 1, unnormalized)
+NATIVE_SPIN = tuple(f"{OUT_PREFIX}/internal/int-s{a}" for a in "xyz")
+#: what the exported native system publishes that reads back as the instrument's output, in the
+#: output's field order (radians, the regime as 1-4, tumbled, the spin axis's state)
+NATIVE_OUTPUTS = (
+    OUT_INDICATED_ROLL_RAD,
+    OUT_INDICATED_PITCH_RAD,
+    OUT_ROLL_ERROR_RAD,
+    OUT_PITCH_ERROR_RAD,
+    OUT_TILT_RAD,
+    OUT_TILT_X_RAD,
+    OUT_TILT_Y_RAD,
+    OUT_APPARENT_VERTICAL_TILT_RAD,
+    OUT_REGIME,
+    OUT_TUMBLED,
+    *NATIVE_SPIN,
+)
 
 # -- FlightGear's attitude indicator (src/Instrumentation/attitude_indicator.cxx) ------------
 #: The node of FlightGear's attitude indicator (its default name, number 0). The exported native

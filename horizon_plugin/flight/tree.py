@@ -11,7 +11,7 @@ import numpy as np
 from horizon_plugin.core import properties as P
 from horizon_plugin.core.errors import RunFailedError
 from horizon_plugin.core.samples import FdmSample
-from horizon_plugin.instrument.gyro import HorizonOutput
+from horizon_plugin.instrument.gyro import REGIME_NAMES, HorizonOutput
 from horizon_plugin.loop.row_step import LITE_INPUTS, RAW_INPUTS
 
 __all__ = ["NativeOutputs", "PropertyTreeSink", "StateNodes", "create_output_properties"]
@@ -198,27 +198,11 @@ class NativeOutputs:
 
     def __init__(self, fdm: Any) -> None:
         pm = fdm.get_property_manager()
-        pre = P.OUT_PREFIX
-        names = [
-            "indicated-roll-rad",
-            "indicated-pitch-rad",
-            "roll-error-rad",
-            "pitch-error-rad",
-            "tilt-rad",
-            "tilt-x-rad",
-            "tilt-y-rad",
-            "apparent-vertical-tilt-rad",
-            "regime",
-            "tumbled",
-            "internal/int-sx",
-            "internal/int-sy",
-            "internal/int-sz",
-        ]
         self.nodes = []
-        for n in names:
-            node = pm.get_node(f"{pre}/{n}", False)
+        for name in P.NATIVE_OUTPUTS:
+            node = pm.get_node(name, False)
             if node is None:
-                raise RunFailedError(f"the native gyro-horizon system publishes no {pre}/{n}")
+                raise RunFailedError(f"the native gyro-horizon system publishes no {name}")
             self.nodes.append(node)
 
     def read(self) -> HorizonOutput:
@@ -232,19 +216,8 @@ class NativeOutputs:
         v = [n.get_double_value() for n in self.nodes]
         sx, sy, sz = v[10], v[11], 1.0 + v[12]
         norm = math.sqrt(sx * sx + sy * sy + sz * sz) or 1.0
-        return HorizonOutput(
-            v[0],
-            v[1],
-            v[2],
-            v[3],
-            v[4],
-            v[5],
-            v[6],
-            v[7],
-            min(max(int(round(v[8])), 1), 4),
-            v[9] > 0.5,
-            (sx / norm, sy / norm, sz / norm),
-        )
+        regime = min(max(int(round(v[8])), 1), len(REGIME_NAMES))
+        return HorizonOutput(*v[:8], regime, v[9] > 0.5, (sx / norm, sy / norm, sz / norm))
 
 
 def create_output_properties(fdm: Any) -> None:

@@ -383,7 +383,9 @@ class Column:
     topic
         The log topic it feeds (``/fdm`` or ``/horizon``).
     field
-        The topic's field it feeds (``[i]``: a vector's component).
+        The topic's field it feeds, as the binary encoding's payload names it (a vector's
+        components ``.x``, ``.y``, ``.z``; ``has_controls``, whether the controls are known;
+        ``regime`` from the regime's index, ``tumbled`` from 0.0/1.0).
     """
 
     name: str
@@ -408,14 +410,14 @@ RECORD: tuple[Column, ...] = _columns(
     ("q_rad_s", "rad/s", ""),
     ("r_rad_s", "rad/s", ""),
     ("turn_rate_rad_s", "rad/s", ""),
-    *((f"specific_force_{a}_m_s2", "m/s2", f"specific_force_body_m_s2[{i}]") for i, a in enumerate("xyz")),
+    *((f"specific_force_{a}_m_s2", "m/s2", f"specific_force_body_m_s2.{a}") for a in "xyz"),
     ("tas_m_s", "m/s", ""),
     ("altitude_m", "m", ""),
     ("alpha_rad", "rad", ""),
     ("beta_rad", "rad", ""),
     ("load_factor", "g", ""),
     *((f"controls.{c}", "1", "") for c in CONTROL_FIELDS),
-    ("has_controls", "1", "controls (present where 1.0)"),
+    ("has_controls", "1", ""),
     ("suction_inhg", "inHg", ""),
 ) + _columns(
     "/horizon",
@@ -427,9 +429,9 @@ RECORD: tuple[Column, ...] = _columns(
     ("tilt_x_rad", "rad", ""),
     ("tilt_y_rad", "rad", ""),
     ("apparent_vertical_tilt_rad", "rad", ""),
-    ("regime_index", "1", "regime (the regime of this index)"),
-    ("tumbled", "1", "tumbled (true where 1.0)"),
-    *((f"spin_{a}", "1", f"spin_axis[{i}]") for i, a in enumerate("xyz")),
+    ("regime_index", "1", "regime"),
+    ("tumbled", "1", ""),
+    *((f"spin_{a}", "1", f"spin_axis.{a}") for a in "xyz"),
 )
 
 
