@@ -247,7 +247,8 @@ def test_a_communication_step_of_several_log_steps(flight, fmu_path, tmp_path, e
     assert np.array_equal(rows[:, -2:], ref[:, -2:])
     coarse, where = _max_diff(rows, log_rows(log)[::every])
     print(
-        f"every {every}: FMU vs Python stepped alike {worst:.3g} rad; vs the 120 Hz log {coarse:.3g} rad ({where})"
+        f"every {every}: FMU vs Python stepped alike {worst:.3g} rad; "
+        f"vs the 120 Hz log {coarse:.3g} rad ({where})"
     )
     assert 0 < coarse < 1e-4
 
@@ -724,7 +725,8 @@ def test_calls_out_of_their_state_are_refused(fmu_path, tmp_path, capsys, calls,
             "Real",
             "eps_per_s",
             -5.0,
-            "eps_per_s (value reference {vr}) keeps {kept!r}: a fixed parameter, set before fmi2ExitInitializationMode only",
+            "eps_per_s (value reference {vr}) keeps {kept!r}: a fixed parameter, set before "
+            "fmi2ExitInitializationMode only",
         ),
         (
             "Boolean",

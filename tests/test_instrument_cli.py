@@ -30,8 +30,22 @@ def _one_line_error(r, *needles: str) -> None:
 
 def test_ramp_with_a_compensating_tilt_is_recorded_and_replays_exactly(tmp_path):
     log = tmp_path / "comp.mcap"
-    r = horizon("ramp", "--c", "0.05", "--case", "b", "--bank-deg", "25", "--duration-s", "20", "--out", str(log),
-                "--compensating-tilt-deg", "4.6", "--json")  # fmt: skip
+    r = horizon(
+        "ramp",
+        "--c",
+        "0.05",
+        "--case",
+        "b",
+        "--bank-deg",
+        "25",
+        "--duration-s",
+        "20",
+        "--out",
+        str(log),
+        "--compensating-tilt-deg",
+        "4.6",
+        "--json",
+    )
     assert r.returncode == 0, r.stderr
     inst = read_log(log).run["instrument"]
     assert inst["compensating_tilt_rad"] == pytest.approx(math.radians(4.6), rel=1e-15)
@@ -44,8 +58,18 @@ def test_ramp_with_a_compensating_tilt_is_recorded_and_replays_exactly(tmp_path)
 
 def test_run_at_the_aircraft_panel_with_the_flight_latitude(tmp_path):
     log = tmp_path / "panel.mcap"
-    r = horizon("run", SCRIPT, "--duration-s", "4", "--position", "HORIZON", "--inertial-rotation",
-                "--out", str(log), "--json")  # fmt: skip
+    r = horizon(
+        "run",
+        SCRIPT,
+        "--duration-s",
+        "4",
+        "--position",
+        "HORIZON",
+        "--inertial-rotation",
+        "--out",
+        str(log),
+        "--json",
+    )
     assert r.returncode == 0, r.stderr
     run = read_log(log).run
     pos = run["instrument"]["position_m"]

@@ -50,11 +50,25 @@ REFUSALS = {
 }
 #: The FMU's parameters, in their value-reference order, as exported before.
 FMU_PARAMETERS = [
-    "eps_per_s", "alpha_rad", "pitch_limit_rad", "roll_limit_rad", "min_specific_force_m_s2",
-    "position_x_m", "position_y_m", "position_z_m", "inertial_rotation", "latitude_rad", "rotor_model",
-    "normal_suction_inhg", "spin_up_time_s", "run_down_time_s", "min_rotor_speed_frac",
-    "initial_rotor_speed_frac", "compensating_tilt_rad", "fore_aft_erection",
-]  # fmt: skip
+    "eps_per_s",
+    "alpha_rad",
+    "pitch_limit_rad",
+    "roll_limit_rad",
+    "min_specific_force_m_s2",
+    "position_x_m",
+    "position_y_m",
+    "position_z_m",
+    "inertial_rotation",
+    "latitude_rad",
+    "rotor_model",
+    "normal_suction_inhg",
+    "spin_up_time_s",
+    "run_down_time_s",
+    "min_rotor_speed_frac",
+    "initial_rotor_speed_frac",
+    "compensating_tilt_rad",
+    "fore_aft_erection",
+]
 
 
 def _generated_part(text: str) -> str:
@@ -144,9 +158,18 @@ def test_the_command_line_has_the_tables_flags_in_their_order_with_their_help():
     p = _parser()
     flags = [a.option_strings[0] for a in p._actions if a.option_strings and a.dest != "help"]
     assert flags == [
-        "--eps-per-s", "--alpha-deg", "--position", "--inertial-rotation", "--latitude-deg", "--rotor",
-        "--suction-inhg", "--rotor-start-frac", "--spin-up-s", "--run-down-s", "--compensating-tilt-deg",
-    ]  # fmt: skip
+        "--eps-per-s",
+        "--alpha-deg",
+        "--position",
+        "--inertial-rotation",
+        "--latitude-deg",
+        "--rotor",
+        "--suction-inhg",
+        "--rotor-start-frac",
+        "--spin-up-s",
+        "--run-down-s",
+        "--compensating-tilt-deg",
+    ]
     helps = {a.option_strings[0]: a.help for a in p._actions if a.option_strings}
     assert helps["--eps-per-s"] == "erection constant, 1/s (default 1/12)"
     assert helps["--alpha-deg"] == "full-open tilt alpha, deg (default 3)"
@@ -160,10 +183,29 @@ def test_the_command_line_has_the_tables_flags_in_their_order_with_their_help():
 
 def test_the_flags_set_the_fields_in_si():
     args = _parser().parse_args(
-        ["--eps-per-s", "0.2", "--alpha-deg", "5", "--position", "1,0,-0.5", "--inertial-rotation",
-         "--latitude-deg", "30", "--rotor", "--suction-inhg", "3.5", "--rotor-start-frac", "0",
-         "--spin-up-s", "30", "--run-down-s", "200", "--compensating-tilt-deg", "4"]
-    )  # fmt: skip
+        [
+            "--eps-per-s",
+            "0.2",
+            "--alpha-deg",
+            "5",
+            "--position",
+            "1,0,-0.5",
+            "--inertial-rotation",
+            "--latitude-deg",
+            "30",
+            "--rotor",
+            "--suction-inhg",
+            "3.5",
+            "--rotor-start-frac",
+            "0",
+            "--spin-up-s",
+            "30",
+            "--run-down-s",
+            "200",
+            "--compensating-tilt-deg",
+            "4",
+        ]
+    )
     ch = instrument_choice(args).changes
     assert ch == {
         "eps_per_s": 0.2,
@@ -183,10 +225,16 @@ def test_the_flags_set_the_fields_in_si():
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
-        (["--alpha-deg", "200"], "--alpha-deg (as alpha_rad): got 3.490658503988659, expected a finite angle"),
+        (
+            ["--alpha-deg", "200"],
+            "--alpha-deg (as alpha_rad): got 3.490658503988659, expected a finite angle",
+        ),
         (["--rotor", "--spin-up-s", "0"], "--spin-up-s: got 0.0, expected a time constant in (0, 1e5] s"),
         (["--run-down-s", "5"], "--run-down-s: given without --rotor, which is what reads it"),
-        (["--latitude-deg", "5"], "--latitude-deg: given without --inertial-rotation, which is what reads it"),
+        (
+            ["--latitude-deg", "5"],
+            "--latitude-deg: given without --inertial-rotation, which is what reads it",
+        ),
     ],
 )
 def test_a_flag_refused_is_named_with_its_field(argv, message):
@@ -205,12 +253,19 @@ def test_the_fmus_parameters_are_the_tables():
     assert INPUTS[-1].name == "suction_inhg" == PARAM_OF["suction_inhg"].fmu[0].name
 
 
-_UNIT_OF_SUFFIX = {"_rad_s": "rad/s", "_m_s2": "m/s2", "_m_s": "m/s", "_rad": "rad", "_m": "m", "_s": "s",
-                   "_inhg": "inHg"}  # fmt: skip
+_UNIT_OF_SUFFIX = {
+    "_rad_s": "rad/s",
+    "_m_s2": "m/s2",
+    "_m_s": "m/s",
+    "_rad": "rad",
+    "_m": "m",
+    "_s": "s",
+    "_inhg": "inHg",
+}
 
 
 def test_the_record_is_the_rows_layout_and_feeds_the_logs_fields():
-    assert ROW_COLUMNS == tuple(c.name for c in RECORD) and ROW_SIZE == len(RECORD) == 35
+    assert tuple(c.name for c in RECORD) == ROW_COLUMNS and ROW_SIZE == len(RECORD) == 35
     assert ROW_COLUMNS == FDM_COLUMNS + OUTPUT_COLUMNS and ROW["indicated_roll_rad"] == len(FDM_COLUMNS) == 22
     assert FDM_COLUMNS[0] == FdmSample._fields[0] and OUTPUT_COLUMNS[0] == HorizonOutput._fields[0]
     payload = {"/fdm": FDM_DTYPE.names, "/horizon": HORIZON_DTYPE.names}
@@ -229,5 +284,11 @@ def test_the_native_outputs_read_back_in_the_outputs_field_order():
     names = [n.removeprefix(P.OUT_PREFIX + "/").replace("-", "_") for n in P.NATIVE_OUTPUTS]
     assert names[:10] == list(HorizonOutput._fields[:10])
     published = set(P.OUT_PROPERTIES)
-    for n in (P.OUT_INDICATED_ROLL_RAD, P.OUT_INDICATED_PITCH_RAD, P.OUT_TILT_RAD, P.OUT_REGIME, P.OUT_TUMBLED):
+    for n in (
+        P.OUT_INDICATED_ROLL_RAD,
+        P.OUT_INDICATED_PITCH_RAD,
+        P.OUT_TILT_RAD,
+        P.OUT_REGIME,
+        P.OUT_TUMBLED,
+    ):
         assert n in published and n in P.NATIVE_OUTPUTS

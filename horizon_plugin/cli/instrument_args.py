@@ -86,7 +86,8 @@ class InstrumentChoice:
             )
         if self.latitude_from_flight:
             raise UserInputError(
-                f"--inertial-rotation: horizon {command} flies no aircraft to take a latitude from; give --latitude-deg"
+                f"--inertial-rotation: horizon {command} flies no aircraft to take a latitude from; "
+                "give --latitude-deg"
             )
 
 

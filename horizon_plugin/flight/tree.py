@@ -115,7 +115,7 @@ class StateNodes:
         )
 
     def scale(self, terrain_m: float) -> tuple[np.ndarray, float]:
-        """The SI factors of :attr:`raw`'s first 16 values and the ground-check altitude (``row_step.set_scale``).
+        """The SI factors of :attr:`raw`'s first 16 values and the ground-check altitude (for ``set_scale``).
 
         Parameters
         ----------

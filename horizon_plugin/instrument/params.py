@@ -17,7 +17,7 @@ __all__ = ["HorizonParams"]
 
 @dataclass(frozen=True)
 class HorizonParams:
-    """Parameters of the gyro horizon (units, ranges, defaults: :data:`~horizon_plugin.instrument.table.PARAMS`).
+    """Parameters of the gyro horizon (units, ranges, defaults: :data:`.table.PARAMS`).
 
     {parameters}
 
@@ -98,7 +98,9 @@ class HorizonParams:
         return cls(**data)  # type: ignore[arg-type]
 
 
-HorizonParams.__doc__ = (HorizonParams.__doc__ or "").replace("{parameters}", param_docs().replace("\n", "\n    "))
+HorizonParams.__doc__ = (HorizonParams.__doc__ or "").replace(
+    "{parameters}", param_docs().replace("\n", "\n    ")
+)
 
 #: The options' defaults (all off): left out of :meth:`HorizonParams.to_dict`.
 _OPTION_DEFAULTS: dict[str, object] = {p.name: p.default for p in PARAMS if p.option is not None}

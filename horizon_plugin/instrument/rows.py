@@ -38,7 +38,8 @@ ROW_COLUMNS = tuple(c.name for c in RECORD)
 #: the controls are known (their columns are 0.0 otherwise), the suction NaN where none is measured.
 FDM_COLUMNS = tuple(c.name for c in RECORD if c.topic == "/fdm")
 #: The output's columns: HorizonOutput's fields, the regime as its index into
-#: :data:`~horizon_plugin.instrument.gyro.REGIME_OF_INDEX` (the kernel's), ``tumbled`` 0.0/1.0, the spin axis flattened.
+#: :data:`~horizon_plugin.instrument.gyro.REGIME_OF_INDEX` (the kernel's), ``tumbled`` 0.0/1.0,
+#: the spin axis flattened.
 OUTPUT_COLUMNS = tuple(c.name for c in RECORD if c.topic == "/horizon")
 #: Column name to its index in a row.
 ROW = {name: i for i, name in enumerate(ROW_COLUMNS)}
@@ -59,11 +60,20 @@ _O = HorizonOutput._fields
 _NF, _NC, _NR = _F.index("specific_force_body_m_s2"), _F.index("controls"), _O.index("regime")
 # step_row writes the sample's and the output's fields in their own order, so the record must
 # list them so (the vectors flattened, the controls' presence after them, the regime as its index)
-if ROW_COLUMNS != (
-    *_F[:_NF], *(f"specific_force_{a}_m_s2" for a in "xyz"), *_F[_NF + 1 : _NC],
-    *(f"controls.{c}" for c in CONTROL_FIELDS), "has_controls", *_F[_NC + 1 :],
-    *_O[:_NR], "regime_index", "tumbled", "spin_x", "spin_y", "spin_z",
-):  # fmt: skip
+if (
+    *_F[:_NF],
+    *(f"specific_force_{a}_m_s2" for a in "xyz"),
+    *_F[_NF + 1 : _NC],
+    *(f"controls.{c}" for c in CONTROL_FIELDS),
+    "has_controls",
+    *_F[_NC + 1 :],
+    *_O[:_NR],
+    "regime_index",
+    "tumbled",
+    "spin_x",
+    "spin_y",
+    "spin_z",
+) != ROW_COLUMNS:
     raise ImportError(f"{__name__}: the step's record does not follow FdmSample and HorizonOutput")
 _FORCE = _getter(*(f"specific_force_{a}_m_s2" for a in "xyz"))
 _BEFORE_FORCE = _getter(*_F[:_NF])

@@ -239,7 +239,8 @@ PARAMS: tuple[Param, ...] = (
         "min_specific_force_m_s2", "real", "m/s2", 0.5,
         "Below this specific force the vanes feel no vertical (no erection), m/s^2.",
         "a finite number >= 0 (m/s^2)", Bounds(0.0, math.inf, "[0, inf)"),
-        fmu=(FmuVar("min_specific_force_m_s2", "m/s2", "below this specific force the vanes feel no vertical"),),
+        fmu=(FmuVar("min_specific_force_m_s2", "m/s2",
+                    "below this specific force the vanes feel no vertical"),),
     ),
     Param(
         "position_m", "position", "m", (0.0, 0.0, 0.0),
@@ -299,7 +300,8 @@ PARAMS: tuple[Param, ...] = (
         _SUCTION, _SUCTION_RANGE, option="rotor and air supply",
         cli=Flag("--suction-inhg", "the suction with --rotor, inHg (default {default})", "inHg", 6, "S",
                  needs="--rotor"),
-        fmu=(FmuVar("suction_inhg", "inHg", "the air supply's suction (read with the rotor option)", "input"),),
+        fmu=(FmuVar("suction_inhg", "inHg", "the air supply's suction (read with the rotor option)",
+                    "input"),),
     ),
     Param(
         "normal_suction_inhg", "real", "inHg", 4.0,
@@ -352,7 +354,8 @@ PARAMS: tuple[Param, ...] = (
         "an angle in {range} rad (30 deg)", Bounds(-math.pi / 6, math.pi / 6, "[-pi/6, pi/6]"),
         option="compensating tilt",
         cli=Flag("--compensating-tilt-deg",
-                 "the rotor pre-tilted forward in its case, deg (horizon compensate finds the best for a turn)",
+                 "the rotor pre-tilted forward in its case, deg (horizon compensate finds the best for a "
+                 "turn)",
                  "deg", 10, "D"),
         fmu=(FmuVar("compensating_tilt_rad", "rad",
                     "option compensating tilt: the rotor pre-tilted forward in its case"),),

@@ -102,7 +102,8 @@ def check_columns(p: Path, cols: dict[str, dict[str, np.ndarray]], complete: boo
             bad = np.flatnonzero(~np.isfinite(v.reshape(v.shape[0], -1)).all(axis=1))
             if bad.size:
                 raise LogError(
-                    f"{p}: {topic} field {k} is null or not finite in message {int(bad[0])}, expected a number"
+                    f"{p}: {topic} field {k} is null or not finite in message {int(bad[0])}, "
+                    "expected a number"
                 )
     if cols.get(TOPIC_FDM) and cols.get(TOPIC_HORIZON):
         n_fdm, n_hor = len(cols[TOPIC_FDM]["t_s"]), len(cols[TOPIC_HORIZON]["t_s"])
