@@ -35,7 +35,7 @@ from horizon_plugin import log as hlog  # noqa: E402
 from horizon_plugin.analysis.replay import instrument_outputs  # noqa: E402
 from horizon_plugin.core.samples import FdmSample  # noqa: E402
 from horizon_plugin.export.fmu import export_fmu  # noqa: E402
-from horizon_plugin.export.fmu_slave import INPUTS, OUTPUTS, PARAMETERS, UNITS  # noqa: E402
+from horizon_plugin.export.fmu_interface import INPUTS, OUTPUTS, PARAMETERS, UNITS  # noqa: E402
 from horizon_plugin.instrument.gyro import GyroHorizon  # noqa: E402
 from horizon_plugin.instrument.params import HorizonParams  # noqa: E402
 from horizon_plugin.loop.runner import step_instrument  # noqa: E402

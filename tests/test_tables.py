@@ -244,7 +244,7 @@ def test_a_flag_refused_is_named_with_its_field(argv, message):
 
 
 def test_the_fmus_parameters_are_the_tables():
-    from horizon_plugin.export.fmu import INPUTS, PARAMETERS
+    from horizon_plugin.export.fmu_interface import INPUTS, PARAMETERS
 
     assert [v.name for v in PARAMETERS] == FMU_PARAMETERS
     by_name = {v.name: v for p in PARAMS for v in p.fmu}

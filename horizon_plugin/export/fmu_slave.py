@@ -42,11 +42,7 @@ build, or the copy each pythonfmu FMU carries in its ``resources/``, which the F
 
 from __future__ import annotations
 
-import atexit
-import contextlib
-import ctypes
 import math
-import sys
 from dataclasses import asdict, fields
 from pathlib import Path
 from typing import Any
@@ -70,32 +66,11 @@ from horizon_plugin.instrument.gyro import GyroHorizon, HorizonOutput
 from horizon_plugin.instrument.params import HorizonParams
 from horizon_plugin.instrument.table import PARAM_OF, PARAMS
 
-from .fmu import (
-    G0_M_S2,
-    INPUTS,
-    MODEL_NAME,
-    OUTPUTS,
-    PARAMETERS,
-    PARAMS_FILE,
-    UNITS,
-    FmuVariable,
-    params_from_file,
-    params_to_json,
-)
+from .fmu_interface import G0_M_S2, INPUTS, MODEL_NAME, OUTPUTS, PARAMETERS, PARAMS_FILE, params_from_file
+from .fmu_release import release_at_exit
+from .fmu_variables import UnitReal, unit_definitions
 
-__all__ = [
-    "INPUTS",
-    "MAX_EPS_STEP",
-    "MODEL_NAME",
-    "OUTPUTS",
-    "PARAMETERS",
-    "PARAMS_FILE",
-    "UNITS",
-    "FmuVariable",
-    "GyroHorizonSlave",
-    "params_from_file",
-    "params_to_json",
-]
+__all__ = ["MAX_EPS_STEP", "GyroHorizonSlave"]
 
 #: The longest communication step, as a multiple of the erection's time constant ``1 / eps``: RK4's
 #: one-step error on the erection's decay ``exp(-eps h)`` is then 9e-8 relative (stable to
@@ -116,35 +91,6 @@ _INSTANTIATED, _INITIALIZATION, _STEP, _TERMINATED = (
     "step mode",
     "terminated",
 )
-
-#: The FMU libraries whose pythonfmu state is released when the Python process exits.
-_RELEASED_AT_EXIT: set[str] = set()
-
-
-def _release_at_exit(resources: str) -> None:
-    """Have the FMU's library drop its interpreter state when this Python process exits.
-
-    pythonfmu 0.7.0's library (which stays loaded once used) frees its static interpreter state at
-    process exit and then, in its unload hook, frees it again through the destroyed pointer: a
-    double free that corrupts the heap of the master's process (an intermittent abort at exit,
-    "corrupted double-linked list"). Calling its exported ``finalizePythonInterpreter`` from an
-    ``atexit`` handler empties that state first, so both of those find nothing to free. Done only
-    where the host program is a Python interpreter: where pythonfmu started Python itself (a
-    master that is not a Python program), that function finalizes Python, which must not happen
-    from inside Python's own exit.
-    """
-    lib = Path(resources).parent / "binaries" / "linux64" / f"{MODEL_NAME}.so"
-    if not sys.platform.startswith("linux") or not getattr(sys, "orig_argv", None) or not lib.is_file():
-        return
-    if str(lib) not in _RELEASED_AT_EXIT:
-        _RELEASED_AT_EXIT.add(str(lib))
-        atexit.register(_release, str(lib))
-
-
-def _release(lib: str) -> None:
-    """Call the library's ``finalizePythonInterpreter`` (it then holds no state to free twice)."""
-    with contextlib.suppress(OSError, AttributeError):  # not loadable, or not pythonfmu's: nothing to do
-        ctypes.CDLL(lib).finalizePythonInterpreter()
 
 
 def _max_step_s(params: HorizonParams) -> float:
@@ -192,41 +138,6 @@ def _getter(call: str, kind: type, missing: Any, base: Any) -> Any:
     return get_values
 
 
-class _UnitReal(Real):
-    """pythonfmu's Real with a unit and display unit, its start written to round-trip exactly."""
-
-    def __init__(self, name: str, unit: str, **kwargs: Any) -> None:
-        super().__init__(name, **kwargs)
-        self.unit = unit
-
-    def to_xml(self) -> Element:
-        node = super().to_xml()
-        real = node.find("Real")
-        if real is None:  # pragma: no cover - pythonfmu's Real always writes one
-            return node
-        real.set("unit", self.unit)
-        display = UNITS[self.unit][2]
-        if display is not None:
-            real.set("displayUnit", display[0])
-        if self.start is not None:
-            real.set("start", repr(float(self.start)))
-        return node
-
-
-def _unit_definitions() -> Element:
-    """The ``UnitDefinitions`` element for :data:`UNITS`."""
-    defs = Element("UnitDefinitions")
-    for name, (base, factor, display) in UNITS.items():
-        unit = SubElement(defs, "Unit", {"name": name})
-        attrs = {k: str(v) for k, v in base.items()}
-        if factor != 1.0:
-            attrs["factor"] = repr(factor)
-        SubElement(unit, "BaseUnit", attrs)
-        if display is not None:
-            SubElement(unit, "DisplayUnit", {"name": display[0], "factor": repr(display[1])})
-    return defs
-
-
 class GyroHorizonSlave(Fmi2Slave):
     """The Sperry air-driven gyro horizon as an FMI 2.0 co-simulation slave.
 
@@ -251,7 +162,7 @@ class GyroHorizonSlave(Fmi2Slave):
         self.modelName = MODEL_NAME
         resources = kwargs.get("resources")
         if resources:
-            _release_at_exit(resources)
+            release_at_exit(resources)
         file = Path(resources) / PARAMS_FILE if resources else None
         params, self._built_by = (
             params_from_file(file) if file is not None and file.is_file() else (HorizonParams(), None)
@@ -276,7 +187,7 @@ class GyroHorizonSlave(Fmi2Slave):
                 )
             else:
                 self.register_variable(
-                    _UnitReal(
+                    UnitReal(
                         var.name,
                         var.unit,
                         causality=Fmi2Causality.parameter,
@@ -291,7 +202,7 @@ class GyroHorizonSlave(Fmi2Slave):
         for var in INPUTS:
             setattr(self, var.name, starts[var.name])
             self.register_variable(
-                _UnitReal(
+                UnitReal(
                     var.name,
                     var.unit,
                     causality=Fmi2Causality.input,
@@ -310,7 +221,7 @@ class GyroHorizonSlave(Fmi2Slave):
                 self.register_variable(Boolean(var.name, variability=Fmi2Variability.discrete, **kw))
             else:
                 self.register_variable(
-                    _UnitReal(var.name, var.unit, variability=Fmi2Variability.continuous, **kw)
+                    UnitReal(var.name, var.unit, variability=Fmi2Variability.continuous, **kw)
                 )
         self._t_s = 0.0
         self._stop_s: float | None = None
@@ -336,7 +247,7 @@ class GyroHorizonSlave(Fmi2Slave):
             The ``fmiModelDescription`` element.
         """
         root = super().to_xml(model_options or {})
-        root.insert(1, _unit_definitions())  # after CoSimulation, before LogCategories (the schema's order)
+        root.insert(1, unit_definitions())  # after CoSimulation, before LogCategories (the schema's order)
         structure = root.find("ModelStructure")
         outputs = structure.find("Outputs") if structure is not None else None
         if structure is not None and outputs is not None:

@@ -5,7 +5,7 @@ field, its unit, the values it accepts, its default, what it is, its command-lin
 flag's own unit at the edge, e.g. degrees for ``--alpha-deg``) and its FMU variables. From it come
 ``HorizonParams``' docstring and range checks, the command line's instrument options
 (:mod:`horizon_plugin.cli.instrument_args`), the FMU's parameter variables
-(:mod:`horizon_plugin.export.fmu`) and the parameters' table of ``docs/instrument_options.md``
+(:mod:`horizon_plugin.export.fmu_interface`) and the parameters' table of ``docs/instrument_options.md``
 (:func:`markdown_table`).
 
 The step's record (:data:`RECORD`) names each column of a row (:mod:`horizon_plugin.instrument.rows`):
