@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass
 
-from .table import PARAM_OF, PARAMS, Param, param_docs
+from horizon_plugin.instrument.table import PARAM_OF, PARAMS, Param, param_docs
 
 __all__ = ["HorizonParams"]
 
