@@ -233,7 +233,8 @@ def cmd_compare(args: argparse.Namespace) -> int:
     """
     from horizon_plugin.analysis.compare import compare, output_files
     from horizon_plugin.figures import plots
-    from horizon_plugin.report.markdown import comparison_markdown, summary_rows, summary_text
+    from horizon_plugin.report.comparison import comparison_markdown
+    from horizon_plugin.report.summary import summary_rows, summary_text
 
     out = out_dir(args.out)
     refuse_existing(output_files(out, args.logs), args.force)
@@ -276,7 +277,7 @@ def cmd_study(args: argparse.Namespace) -> int:
 
     from horizon_plugin.flight import check_root, scenario_scripts
     from horizon_plugin.loop.manoeuvres import SPEED_CHANGES
-    from horizon_plugin.report.markdown import summary_text
+    from horizon_plugin.report.summary import summary_text
     from horizon_plugin.study.run import run_study
 
     # the flights in memory, numba, scipy and matplotlib are not scanned by the interpreter's last

@@ -147,7 +147,7 @@ def draw_summary(rows: list[SummaryRow]) -> Any:
     Parameters
     ----------
     rows
-        The study's summary rows (:func:`horizon_plugin.report.markdown.summary_rows`).
+        The study's summary rows (:func:`horizon_plugin.report.summary.summary_rows`).
 
     Returns
     -------
@@ -207,7 +207,7 @@ def summary_figure(rows: list[SummaryRow], path: Path) -> Path:
     Parameters
     ----------
     rows
-        The study's summary rows (:func:`horizon_plugin.report.markdown.summary_rows`).
+        The study's summary rows (:func:`horizon_plugin.report.summary.summary_rows`).
     path
         The PNG file to write.
 

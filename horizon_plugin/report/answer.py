@@ -21,7 +21,7 @@ from horizon_plugin.core.doc import Bullet
 from horizon_plugin.instrument.gyro import HorizonParams
 
 from .acceleration import acceleration_answer
-from .markdown import VISIBLE_DEG
+from .summary import VISIBLE_DEG
 
 __all__ = [
     "FAST_SET",

@@ -35,7 +35,9 @@ from horizon_plugin.loop.manoeuvres import SPEED_CHANGES
 
 from .acceleration import acceleration_blocks
 from .answer import answer_bullets, summary_paragraph
-from .markdown import ERRORS_EXPLAINED, long_turn_blocks, pair_blocks, summary_grid
+from .comparison import ERRORS_EXPLAINED, pair_blocks
+from .steady_turn import long_turn_blocks
+from .summary import summary_grid
 
 __all__ = [
     "FIRST_PAGE",

@@ -42,9 +42,9 @@ from horizon_plugin.core.errors import HorizonError, UserInputError
 from horizon_plugin.core.outputs import printable
 from horizon_plugin.core.ownership import record_written
 from horizon_plugin.figures import plots
-from horizon_plugin.report.markdown import summary_rows
 from horizon_plugin.report.pages import StudyContent
 from horizon_plugin.report.study_files import REPORT_OWNED, long_turn_of, write_report
+from horizon_plugin.report.summary import summary_rows
 
 from .tasks import follow_up_task, follow_ups_of, scenario_task
 
