@@ -1,25 +1,7 @@
 """``horizon sweep CONFIG``: many runs over a grid or a list, on a local pool or a Dask cluster.
 
-A TOML file describes the points::
-
-    [defaults]                # optional: applies to every point
-    duration_s = 30.0
-
-    [grid]                    # every combination of the lists (scalars are single values)
-    kind = "jsbsim"           # "jsbsim" (a scenario script) or "ramp" (the paper's linear ramp)
-    script = ["turn_entry_25deg_1s_case_b.xml"]   # relative to the config file, or to scripts/
-    bank_deg = [20, 25]       # jsbsim: rewrites the script's roll-in command
-    roll_in_time_s = [1.0]    # jsbsim: the roll-in command's ramp time; ramp: time to the bank
-    speed_kmh = [300]         # and altitude_m (absent: the initialization file's)
-    case = ["b"]              # a: constant angle of attack, b: constant speed
-    aircraft = ["a5m4"]
-    eps_per_s = [0.0833333]
-    alpha_deg = [2, 3, 5]
-
-    [[point]]                 # and/or explicit points
-    kind = "ramp"
-    bank_deg = 25
-    ...
+The config is read by :mod:`.sweep_config` (its format is there); each point is run by
+:mod:`.sweep_point`.
 
 Each point runs alone (a failure is recorded with its error and the others go on); its result is
 written to ``DIR/points/<id>.json`` as soon as it is done, so an interrupted sweep resumes where
@@ -30,25 +12,19 @@ order: every point is a pure function of its parameters.
 
 from __future__ import annotations
 
-import hashlib
-import itertools
-import math
 import sys
-import tempfile
-import xml.etree.ElementTree as ET
 from collections.abc import Callable
 from concurrent.futures import Executor
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import orjson
 
-from horizon_plugin.core import interrupts
-from horizon_plugin.core import properties as P
 from horizon_plugin.core.errors import HorizonError, UserInputError
 
-from .sweep_files import check_point_steps, read_config, stored_result, write_atomic, write_results
+from .sweep_config import DEFAULTS, Point, load_config
+from .sweep_files import stored_result, write_atomic, write_results
+from .sweep_point import run_point
 
 __all__ = [
     "PointsNotRunError",
@@ -56,273 +32,6 @@ __all__ = [
     "run_point",
     "run_sweep",
 ]
-
-
-KINDS = ("jsbsim", "ramp")
-DEFAULTS: dict[str, Any] = {
-    "kind": "jsbsim",
-    "script": "turn_entry_25deg_1s_case_b.xml",
-    "bank_deg": 25.0,
-    "roll_in_time_s": 1.0,
-    "speed_kmh": 300.0,
-    "case": "b",
-    "aircraft": "a5m4",
-    "eps_per_s": 1.0 / 12.0,
-    "alpha_deg": 3.0,
-    "duration_s": 30.0,
-    "left": False,
-}
-#: The keys a point may give: the defaulted ones, and the altitude (absent: the initialization file's).
-KEYS = {*DEFAULTS, "altitude_m"}
-
-
-@dataclass(frozen=True)
-class Point:
-    index: int
-    params: dict[str, Any]
-
-    @property
-    def id(self) -> str:
-        """A stable id from the parameters (not the order), so results key on what was run."""
-        blob = orjson.dumps(self.params, option=orjson.OPT_SORT_KEYS)
-        return hashlib.sha256(blob).hexdigest()[:16]
-
-
-def load_config(
-    path: str | Path,
-    root: Path | None = None,
-    max_points: int | None = None,
-    defaults: dict[str, Any] | None = None,
-    max_steps: int | None = None,
-) -> tuple[list[Point], Path]:
-    """Parse a sweep config into points (validated; errors name the file and the key).
-
-    Parameters
-    ----------
-    path
-        The TOML config.
-    root
-        A user's JSBSim root, where the points' scripts are looked for after the config's own folder.
-    max_points
-        A grid of more than this many points (default :data:`~horizon_plugin.core.limits.MAX_POINTS`) is
-        refused before it is expanded.
-    defaults
-        Values for the points whose config gives none (the command line's ``--speed-kmh``,
-        ``--altitude-m``): they replace the built-in defaults, the config's own values win.
-    max_steps
-        A point of more steps than this (default :data:`~horizon_plugin.core.limits.MAX_STEPS`) is
-        refused before any point runs.
-
-    Returns
-    -------
-    tuple of list of Point and Path
-        The points, and the config's folder.
-    """
-    from horizon_plugin.core.limits import check_points
-
-    p = Path(path)
-    data = read_config(p)
-    unknown_sections = set(data) - {"defaults", "grid", "point"}
-    if unknown_sections:
-        raise UserInputError(
-            f"{p}: unknown section(s) {sorted(unknown_sections)}; expected defaults, grid, point"
-        )
-    if not isinstance(data.get("point", []), list):
-        raise UserInputError(f"{p}: point must be an array of tables ([[point]] entries)")
-    base = dict(DEFAULTS)
-    base.update({k: v for k, v in (defaults or {}).items() if v is not None})
-    base.update(_check(p, "defaults", data.get("defaults", {})))
-    raw: list[dict[str, Any]] = []
-    if "grid" in data:
-        grid = _check(p, "grid", data["grid"])
-        keys = sorted(grid)
-        values = [v if isinstance(v, list) else [v] for v in (grid[k] for k in keys)]
-        check_points(str(p), math.prod(len(v) for v in values) + len(data.get("point", [])), max_points)
-        for combo in itertools.product(*values):
-            raw.append(dict(base, **dict(zip(keys, combo))))
-    for i, pt in enumerate(data.get("point", [])):
-        raw.append(dict(base, **_check(p, f"point[{i}]", pt)))
-    if not raw:
-        raise UserInputError(f"{p}: no points (expected a [grid] section or [[point]] entries)")
-    points = []
-    for i, params in enumerate(raw):
-        _validate(p, i, params)
-        for key in ("bank_deg", "roll_in_time_s", "speed_kmh", "eps_per_s", "alpha_deg", "duration_s"):
-            params[key] = float(params[key])
-        if params["kind"] == "jsbsim":
-            params["script"] = str(_script_path(p.parent, params["script"], root))
-        points.append(Point(i, params))
-    check_point_steps(p, points, max_steps)
-    return points, p.parent
-
-
-def _check(path: Path, where: str, table: Any) -> dict[str, Any]:
-    if not isinstance(table, dict):
-        raise UserInputError(f"{path}: [{where}] must be a table")
-    bad = set(table) - KEYS
-    if bad:
-        raise UserInputError(
-            f"{path}: [{where}] has unknown key(s) {sorted(bad)}; expected some of {sorted(KEYS)}"
-        )
-    return dict(table)
-
-
-def _validate(path: Path, i: int, q: dict[str, Any]) -> None:
-    def bad(key: str, expected: str) -> UserInputError:
-        return UserInputError(f"{path}: point {i}: {key} = {q[key]!r}, expected {expected}")
-
-    if q["kind"] not in KINDS:
-        raise bad("kind", "'jsbsim' or 'ramp'")
-    for key in ("script", "aircraft"):
-        if not isinstance(q[key], str):
-            raise bad(key, "a string (a file name)" if key == "script" else "a string (an aircraft name)")
-    if q["case"] not in ("a", "b"):
-        raise bad("case", "'a' or 'b'")
-    for key, lo, hi in (
-        ("bank_deg", 0.0, 80.0),
-        ("roll_in_time_s", 0.05, 60.0),
-        ("speed_kmh", 50.0, 1500.0),
-        ("eps_per_s", 0.0, 10.0),
-        ("alpha_deg", 0.01, 45.0),
-        ("duration_s", 0.1, 36000.0),
-        ("altitude_m", -500.0, 30000.0),  # given or not: absent, the initialization file's
-    ):
-        if key not in q:
-            continue
-        v = q[key]
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not (math.isfinite(v) and lo <= v <= hi):
-            raise bad(key, f"a number in [{lo}, {hi}]")
-    if not isinstance(q["left"], bool):
-        raise bad("left", "true or false")
-
-
-def _script_path(base: Path, name: str, root: Path | None = None) -> Path:
-    from horizon_plugin.core.layout import find_shipped
-
-    cand = base / name
-    if cand.is_file():
-        return cand.resolve()
-    found = find_shipped(name, *([root] if root is not None else []))
-    if found is not None and found.is_file():
-        return found.resolve()
-    return (base / name).resolve()  # reported as a failed point when run
-
-
-def _scenario_copy(params: dict[str, Any], work: Path, root: Path | None = None) -> Path:
-    """The point's script: its roll-in command, ramp time, mode, speed and altitude rewritten."""
-    from horizon_plugin.flight import initialization_file_for, read_script_tree
-
-    src = Path(params["script"])
-    tree = read_script_tree(src)
-    sign = -1.0 if params["left"] else 1.0
-    for s in tree.getroot().iter("set"):
-        name = s.get("name")
-        if name == P.AP_BANK_CMD.name and s.get("value") not in (None, "0"):
-            s.set("value", repr(sign * float(params["bank_deg"])))
-            if s.get("action") == "FG_RAMP":
-                s.set("tc", repr(0.5 * float(params["roll_in_time_s"])))
-        if name == P.AP_MODE_CASE_A.name:
-            s.set("value", "1" if params["case"] == "a" else "0")
-    use = tree.getroot().find("use")
-    init_src = initialization_file_for(src, root)
-    if init_src is not None and use is not None:
-        # the point's own initialization file, beside its script copy under a name no aircraft
-        # folder holds (the aircraft's folder is searched first)
-        itree = ET.parse(init_src)
-        vt = itree.getroot().find("vt")
-        if vt is not None:
-            vt.set("unit", "FT/SEC")
-            vt.text = f" {float(params['speed_kmh']) / 3.6 / 0.3048!r} "
-        alt = itree.getroot().find("altitude")
-        if alt is not None and params.get("altitude_m") is not None:
-            alt.set("unit", "M")
-            alt.text = f" {float(params['altitude_m'])!r} "
-        point_init = f"{init_src.stem}_sweep_point"
-        itree.write(work / f"{point_init}.xml")
-        use.set("initialize", point_init)
-    out = work / src.name
-    tree.write(out)
-    return out
-
-
-def run_point(params: dict[str, Any], log_dir: str | None = None, root: str | None = None) -> dict[str, Any]:
-    """One point, start to finish: returns its metrics, or its error (never raises for a bad point).
-
-    Parameters
-    ----------
-    params
-        The point's parameters (a config row).
-    log_dir
-        Keep the point's log in this folder (``--keep-logs``); else it is temporary.
-    root
-        A user's JSBSim root for the point's aircraft and initialization file.
-
-    Returns
-    -------
-    dict
-        ``status`` (``ok`` or ``failed``), the metrics or the ``error``.
-    """
-    from horizon_plugin.analysis.metrics import ANALYSIS_TOPICS, run_metrics, series
-    from horizon_plugin.instrument.gyro import HorizonParams
-    from horizon_plugin.log import read_log
-
-    pid = Point(0, params).id
-    out: dict[str, Any] = {"status": "failed", "error": None}
-    with interrupts.task(), tempfile.TemporaryDirectory(prefix="horizon-sweep-") as tmp:
-        work = Path(tmp)
-        log = (Path(log_dir) / f"{pid}.mcap") if log_dir else work / f"{pid}.mcap"
-        try:
-            inst = HorizonParams(
-                eps_per_s=float(params["eps_per_s"]), alpha_rad=math.radians(params["alpha_deg"])
-            )
-            if params["kind"] == "ramp":
-                from horizon_plugin.paper import model as paper
-                from horizon_plugin.paper.ramp import RampSpec, run_ramp
-
-                c = paper.c_for_bank(
-                    params["bank_deg"], params["roll_in_time_s"], params["case"], params["speed_kmh"] / 3.6
-                )
-                spec = RampSpec(
-                    c,
-                    params["case"],
-                    float(params["bank_deg"]),
-                    float(params["duration_s"]),
-                    left=bool(params["left"]),
-                    v_m_s=params["speed_kmh"] / 3.6,
-                )
-                run_ramp(spec, inst, log)
-            else:
-                from horizon_plugin.flight import run_script
-
-                root_dir = Path(root) if root is not None else None
-                script = _scenario_copy(params, work, root_dir)
-                run_script(
-                    script,
-                    log,
-                    aircraft=params["aircraft"],
-                    params=inst,
-                    duration_s=float(params["duration_s"]),
-                    root=root_dir,
-                )
-            flown = series(read_log(log, topics=ANALYSIS_TOPICS))
-            m = run_metrics(flown)
-            out.update(
-                status="ok",
-                bank_at_1s_deg=m.bank_at_1s_deg,
-                E_1s_rad=m.E_1s_rad,
-                E_10s_rad=m.E_10s_rad,
-                tilt_180_rad=m.tilt_after_turn_rad.get("180", math.nan),
-                max_tilt_rad=m.max_tilt_rad,
-                peak_roll_error_deg=m.peak_roll_error_deg,
-                peak_pitch_error_deg=m.peak_pitch_error_deg,
-                steps=len(flown.t_s) - 1,
-                log=str(log) if log_dir else None,
-            )
-        except HorizonError as exc:
-            out["error"] = str(exc)
-        except Exception as exc:  # a point must never stop the sweep
-            out["error"] = f"{type(exc).__name__}: {exc}"
-    return out
 
 
 #: The kinds of file a sweep writes in DIR (a foreign one of these kinds is refused unless --force).
