@@ -32,7 +32,7 @@ import numpy as np
 
 from horizon_plugin.instrument.gyro import HorizonParams, apparent_vertical
 
-from .metrics import Series
+from .series import Series
 
 __all__ = [
     "MARK_TAU_S",

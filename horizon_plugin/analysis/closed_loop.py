@@ -27,7 +27,7 @@ from horizon_plugin.core import properties as P
 from horizon_plugin.core.doc import Block, Bullet, Bullets, Table, blocks_markdown
 from horizon_plugin.core.errors import UserInputError
 
-from .metrics import Series
+from .series import Series
 
 __all__ = [
     "AFTER_ROLLOUT_S",

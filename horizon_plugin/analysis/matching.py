@@ -13,7 +13,7 @@ from horizon_plugin.loop.runner import Collector, drive, instrument_step
 from horizon_plugin.paper import model as paper
 from horizon_plugin.paper.ramp import RampSpec, run_description, samples
 
-from .metrics import Series, series_from_steps, steady_bank_rad, turn_end_s, value_at
+from .series import Series, series_from_steps, steady_bank_rad, turn_end_s, value_at
 
 __all__ = ["METHOD_BANK_1S", "METHOD_LSQ", "MatchedRamp", "fit_c_lsq", "fly_matched", "match"]
 

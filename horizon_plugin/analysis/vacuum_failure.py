@@ -30,7 +30,7 @@ from horizon_plugin.core import properties as P
 from horizon_plugin.core.doc import Table
 from horizon_plugin.core.errors import UserInputError
 
-from .metrics import Series
+from .series import Series
 
 __all__ = [
     "THRESHOLDS_DEG",

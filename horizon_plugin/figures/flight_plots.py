@@ -23,7 +23,7 @@ from .style import c_text, legend_above, mark_one_second, pyplot, save, title
 
 if TYPE_CHECKING:
     from horizon_plugin.analysis.compare import Pair
-    from horizon_plugin.analysis.metrics import Series
+    from horizon_plugin.analysis.series import Series
 
 __all__ = [
     "PAPER_TABLE_FOR",

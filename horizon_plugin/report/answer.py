@@ -14,7 +14,7 @@ import numpy as np
 from horizon_plugin.analysis.acceleration import AccelerationAnalysis
 from horizon_plugin.analysis.closed_loop import AFTER_ROLLOUT_S, ClosedLoopRow
 from horizon_plugin.analysis.compare import Comparison, SensitivityRow, SummaryRow
-from horizon_plugin.analysis.metrics import Series
+from horizon_plugin.analysis.series import Series
 from horizon_plugin.analysis.textbook import TextbookRow
 from horizon_plugin.analysis.vacuum_failure import FailureRow
 from horizon_plugin.core.doc import Bullet

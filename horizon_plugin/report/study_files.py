@@ -15,7 +15,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from horizon_plugin.analysis.compare import Comparison, LongTurn, Pair, long_turn
-from horizon_plugin.analysis.metrics import Series
+from horizon_plugin.analysis.series import Series
 from horizon_plugin.core.doc import Image
 from horizon_plugin.core.errors import HorizonError
 from horizon_plugin.core.outputs import written_whole

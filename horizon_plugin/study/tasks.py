@@ -22,8 +22,8 @@ from horizon_plugin.analysis.acceleration import acceleration_analysis
 from horizon_plugin.analysis.closed_loop import closed_loop_rows, flies_on_instrument, twin_script
 from horizon_plugin.analysis.compare import compare_series
 from horizon_plugin.analysis.effects import option_effects_of
-from horizon_plugin.analysis.metrics import Series, series_from_steps
 from horizon_plugin.analysis.sensitivity import sensitivity_of
+from horizon_plugin.analysis.series import Series, series_from_steps
 from horizon_plugin.analysis.textbook import textbook_pattern
 from horizon_plugin.analysis.vacuum_failure import failure_rows, failure_time_s, twin_without_failure
 from horizon_plugin.core.errors import HorizonError, UserInputError
