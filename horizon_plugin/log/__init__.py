@@ -10,7 +10,8 @@ start of the file, so that even a truncated log can be recovered and replayed; t
 
 Modules, one job each: :mod:`.schema` (topics, frames, versions, schemas, the metadata record),
 :mod:`.frames` (quaternions, FrameTransform), :mod:`.writer` (:class:`LogWriter`, partial files),
-:mod:`.reader` (scan, checks, :class:`LogData`, :func:`read_log`), :mod:`.recover`.
+:mod:`.scan` (the records up to a cut or damage, the summary's checks), :mod:`.checks` (the
+contents' checks, the errors), :mod:`.reader` (:class:`LogData`, :func:`read_log`), :mod:`.recover`.
 """
 
 from __future__ import annotations

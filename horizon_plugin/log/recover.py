@@ -8,7 +8,9 @@ from typing import Any
 
 from horizon_plugin.core.errors import UserInputError
 
-from .reader import LogError, check_run, meta_value, run_description, scan
+from .checks import LogError, check_run
+from .reader import meta_value, run_description
+from .scan import scan
 from .schema import NS_PER_S, RUN_ATTACHMENT, TOPIC_FDM, TOPIC_HORIZON, TOPIC_TF
 from .writer import LogWriter, partial_path
 
