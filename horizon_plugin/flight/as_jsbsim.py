@@ -15,7 +15,7 @@ from horizon_plugin.core.errors import UserInputError
 
 from .console import captured_output, last_jsbsim_message
 from .jsbsim_env import jsbsim
-from .scenario import prepared_script
+from .search import prepared_script
 
 __all__ = ["check_flight_options", "confine_outputs", "load_as_jsbsim", "load_script"]
 
