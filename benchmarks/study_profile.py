@@ -226,8 +226,18 @@ def main(argv: list[str] | None = None) -> None:
     wall = time.perf_counter() - wall0
 
     recs = sorted((json.loads(p.read_text()) for p in Path(side).glob("*.json")), key=lambda r: r["start"])
-    cols = ["flight", "compare", "figures", "sensitivity", "options", "textbook", "animation", "faces",
-            "long_turn", "accel"]  # fmt: skip
+    cols = [
+        "flight",
+        "compare",
+        "figures",
+        "sensitivity",
+        "options",
+        "textbook",
+        "animation",
+        "faces",
+        "long_turn",
+        "accel",
+    ]
     cols = [c for c in cols if any(c in r["phases"] for r in recs)]
     pids = {pid: i for i, pid in enumerate(dict.fromkeys(r["pid"] for r in recs))}
     print(f"horizon study --set {a.set}: {len(scripts)} scenarios, {len(pids)} workers, out {out}")
@@ -247,9 +257,11 @@ def main(argv: list[str] | None = None) -> None:
             + f" {other:6.2f} {r['task']:6.2f} {r['cpu']:6.2f}"
             + f" {r['start'] - study_start + r['import'] + r['task']:6.2f}{fail}"
         )
-    print(f"{'sum over the workers':40s} {'':1s} {'':6s} {sum(r['import'] for r in recs):6.2f} "
-          + " ".join(f"{sums[c]:11.2f}" for c in cols)
-          + f" {'':6s} {sum(r['task'] for r in recs):6.2f} {sum(r['cpu'] for r in recs):6.2f}")  # fmt: skip
+    print(
+        f"{'sum over the workers':40s} {'':1s} {'':6s} {sum(r['import'] for r in recs):6.2f} "
+        + " ".join(f"{sums[c]:11.2f}" for c in cols)
+        + f" {'':6s} {sum(r['task'] for r in recs):6.2f} {sum(r['cpu'] for r in recs):6.2f}"
+    )
     first = min((r["process_start"] for r in recs), default=study_start)
     after = t_study0 + t_study - pool_end[0] if pool_end else 0.0
     print("\nmain process")
@@ -270,8 +282,11 @@ def main(argv: list[str] | None = None) -> None:
     for name, v in rows:
         print(f"{name:44s} {v:6.2f} s")
     if a.cprofile:
-        _print_top([str(p) for p in Path(side).glob("*.prof") if p.name != "main.prof"], a.cprofile,
-                   "workers (all tasks), by own time:")  # fmt: skip
+        _print_top(
+            [str(p) for p in Path(side).glob("*.prof") if p.name != "main.prof"],
+            a.cprofile,
+            "workers (all tasks), by own time:",
+        )
         _print_top([os.path.join(side, "main.prof")], a.cprofile, "main process (its own work), by own time:")
 
 

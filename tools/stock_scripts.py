@@ -84,10 +84,21 @@ def main() -> int:
                 ["--simulation-rate", run_el.get("dt", "")] if run_el is not None and run_el.get("dt") else []
             )
             rc_j, wall_j, cpu_j, _o, _e = _run(
-                [sys.executable, "-m", "jsbsim.script", "--root", str(root), "--script", str(script),
-                 "--outputpath", str(plain_out), "--nohighlight", *rate],
+                [
+                    sys.executable,
+                    "-m",
+                    "jsbsim.script",
+                    "--root",
+                    str(root),
+                    "--script",
+                    str(script),
+                    "--outputpath",
+                    str(plain_out),
+                    "--nohighlight",
+                    *rate,
+                ],
                 args.timeout_s,
-            )  # fmt: skip
+            )
             log = out / f"{script.stem}.mcap"
             rc_h, wall_h, cpu_h, so, se = _run(
                 [*horizon, "run", str(script), "--root", str(root), "--json", "--out", str(log)],

@@ -210,18 +210,27 @@ def closed_loop_blocks(rows: list[ClosedLoopRow]) -> list[Block]:
         The table and a bullet per pair computed from it.
     """
     head = (
-        "scenario", "flown on", "bank flown (shown), deg", "pitch flown (shown), deg", "height at roll-out, m",
+        "scenario",
+        "flown on",
+        "bank flown (shown), deg",
+        "pitch flown (shown), deg",
+        "height at roll-out, m",
         f"height {AFTER_ROLLOUT_S:.0f} s later, m",
-        f"heading error at roll-out / {AFTER_ROLLOUT_S:.0f} s later, deg", "bank flown while 'level', deg",
-    )  # fmt: skip
+        f"heading error at roll-out / {AFTER_ROLLOUT_S:.0f} s later, deg",
+        "bank flown while 'level', deg",
+    )
     cells = []
     for r in rows:
         row = (
-            r.scenario, r.flown_on, f"{r.true_bank_deg:.1f} ({r.indicated_bank_deg:.1f})",
-            f"{r.true_pitch_deg:+.1f} ({r.indicated_pitch_deg:+.1f})", f"{r.altitude_change_rollout_m:+.0f}",
+            r.scenario,
+            r.flown_on,
+            f"{r.true_bank_deg:.1f} ({r.indicated_bank_deg:.1f})",
+            f"{r.true_pitch_deg:+.1f} ({r.indicated_pitch_deg:+.1f})",
+            f"{r.altitude_change_rollout_m:+.0f}",
             f"{r.altitude_change_after_m:+.0f}",
-            f"{r.heading_error_rollout_deg:+.1f} / {r.heading_error_after_deg:+.1f}", f"{r.true_bank_after_deg:+.2f}",
-        )  # fmt: skip
+            f"{r.heading_error_rollout_deg:+.1f} / {r.heading_error_after_deg:+.1f}",
+            f"{r.true_bank_after_deg:+.2f}",
+        )
         cells.append(row)
     bullets = [
         Bullet(

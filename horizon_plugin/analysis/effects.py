@@ -212,9 +212,15 @@ def options_blocks(rows: list[OptionRow]) -> list[Block]:
             text += f"; roll error at the roll-out {min(dr):+.3f} to {max(dr):+.3f} deg"
         bullets.append(Bullet(text + "."))
     head = (
-        "scenario", "instrument", "E at 1 s (mrad)", "vs paper's", "tilt after 180 deg (deg)",
-        "vs paper's", "roll error at roll-out (deg)", "vs paper's (deg)",
-    )  # fmt: skip
+        "scenario",
+        "instrument",
+        "E at 1 s (mrad)",
+        "vs paper's",
+        "tilt after 180 deg (deg)",
+        "vs paper's",
+        "roll error at roll-out (deg)",
+        "vs paper's (deg)",
+    )
     out = []
     for r in rows:
         b = ref.get(r.scenario, r)

@@ -204,15 +204,25 @@ def failure_grid(rows: list[FailureRow]) -> Table:
         return "not within the flight" if math.isnan(v) else f"{v:.0f} s"
 
     head = (
-        "pump", "error at the failure, deg", *(f"error >= {th:g} deg after" for th in THRESHOLDS_DEG),
-        "rotor too slow (tumbled) after", "largest error, deg", "bank flown, deg", "height change, m",
-    )  # fmt: skip
+        "pump",
+        "error at the failure, deg",
+        *(f"error >= {th:g} deg after" for th in THRESHOLDS_DEG),
+        "rotor too slow (tumbled) after",
+        "largest error, deg",
+        "bank flown, deg",
+        "height change, m",
+    )
     cells = []
     for r in rows:
         row = (
-            r.pump, f"{r.error_at_failure_deg:.1f}", *(t(r.first_over_deg[f"{th:g}"]) for th in THRESHOLDS_DEG),
-            t(r.tumbled_after_s), f"{r.max_error_deg:.1f}", f"{r.true_bank_deg:.1f}", f"{r.altitude_change_m:+.0f}",
-        )  # fmt: skip
+            r.pump,
+            f"{r.error_at_failure_deg:.1f}",
+            *(t(r.first_over_deg[f"{th:g}"]) for th in THRESHOLDS_DEG),
+            t(r.tumbled_after_s),
+            f"{r.max_error_deg:.1f}",
+            f"{r.true_bank_deg:.1f}",
+            f"{r.altitude_change_m:+.0f}",
+        )
         cells.append(row)
     return Table(head, tuple(cells))
 

@@ -303,8 +303,15 @@ def _groups() -> np.dtype:
 # /fdm's floats in the payload's order are the rows' first 20 columns, /horizon's are t_s, the
 # eight float fields and the spin axis; the checks keep the two layouts in step
 _FDM_PAYLOAD_FLOATS = [n for n in FDM_DTYPE.names if FDM_DTYPE.fields[n][0] == np.dtype("<f8")][:-1]
-_FDM_FLOATS = [ROW[n] for n in (*FDM_SCALAR_FIELDS[:8], *(f"specific_force_{a}_m_s2" for a in "xyz"),
-                                *FDM_SCALAR_FIELDS[8:], *(f"controls.{c}" for c in CONTROL_FIELDS))]  # fmt: skip
+_FDM_FLOATS = [
+    ROW[n]
+    for n in (
+        *FDM_SCALAR_FIELDS[:8],
+        *(f"specific_force_{a}_m_s2" for a in "xyz"),
+        *FDM_SCALAR_FIELDS[8:],
+        *(f"controls.{c}" for c in CONTROL_FIELDS),
+    )
+]
 _HOR_FLOATS = [ROW[n] for n in ("t_s", *HORIZON_FLOAT_FIELDS, "spin_x", "spin_y", "spin_z")]
 assert len(_FDM_PAYLOAD_FLOATS) == len(_FDM_FLOATS) and all(
     FDM_DTYPE.fields[n][1] == FDM_DTYPE.fields["t_s"][1] + 8 * i for i, n in enumerate(_FDM_PAYLOAD_FLOATS)

@@ -35,8 +35,16 @@ def _quat_mul(
 @jit()
 def _aircraft_q(roll_rad: float, pitch_rad: float, heading_rad: float) -> tuple[float, float, float, float]:
     yaw = 0.5 * math.pi - heading_rad
-    x, y, z, w = _quat_mul(0.0, 0.0, math.sin(0.5 * yaw), math.cos(0.5 * yaw),
-                           0.0, math.sin(-0.5 * pitch_rad), 0.0, math.cos(-0.5 * pitch_rad))  # fmt: skip
+    x, y, z, w = _quat_mul(
+        0.0,
+        0.0,
+        math.sin(0.5 * yaw),
+        math.cos(0.5 * yaw),
+        0.0,
+        math.sin(-0.5 * pitch_rad),
+        0.0,
+        math.cos(-0.5 * pitch_rad),
+    )
     return _quat_mul(x, y, z, w, math.sin(0.5 * roll_rad), 0.0, 0.0, math.cos(0.5 * roll_rad))
 
 
@@ -115,7 +123,9 @@ def _rotations(
         out[i, 0, 0], out[i, 0, 1], out[i, 0, 2], out[i, 0, 3] = _aircraft_q(
             roll_rad[i], pitch_rad[i], heading_rad[i]
         )
-        out[i, 1, 0], out[i, 1, 1], out[i, 1, 2], out[i, 1, 3] = _gyro_q(spin[i, 0], spin[i, 1], spin[i, 2], heading_rad[i])  # fmt: skip
+        out[i, 1, 0], out[i, 1, 1], out[i, 1, 2], out[i, 1, 3] = _gyro_q(
+            spin[i, 0], spin[i, 1], spin[i, 2], heading_rad[i]
+        )
 
 
 def tf_rotations(

@@ -105,11 +105,20 @@ def acceleration_answer(analyses: list[AccelerationAnalysis]) -> list[Bullet]:
 
 def _table(analyses: list[AccelerationAnalysis]) -> Table:
     head = (
-        "scenario", "manoeuvre", "speed (km/h)", "acceleration phase (s)", "a from the speed change (m/s^2)",
-        "a from the specific force (m/s^2)", "atan(a/g) (deg)", "apparent vertical, peak (deg)",
-        "port saturated from (s)", f"pitch error at {MARK_TAU_S:g} s: flown / law / eps alpha t (deg)",
-        "at the end of the acceleration: flown / law (deg)", "at the end of the run (deg)", "largest (deg, at s)",
-    )  # fmt: skip
+        "scenario",
+        "manoeuvre",
+        "speed (km/h)",
+        "acceleration phase (s)",
+        "a from the speed change (m/s^2)",
+        "a from the specific force (m/s^2)",
+        "atan(a/g) (deg)",
+        "apparent vertical, peak (deg)",
+        "port saturated from (s)",
+        f"pitch error at {MARK_TAU_S:g} s: flown / law / eps alpha t (deg)",
+        "at the end of the acceleration: flown / law (deg)",
+        "at the end of the run (deg)",
+        "largest (deg, at s)",
+    )
     rows = []
     for a in analyses:
         m10, end, last = (
@@ -122,12 +131,20 @@ def _table(analyses: list[AccelerationAnalysis]) -> Table:
         )
         at_end = f"{_deg(end.pitch_error_rad)} / {_deg(end.law_pitch_error_rad)}" if end is not None else "-"
         row = (
-            a.name, a.manoeuvre, f"{a.tas_start_m_s * 3.6:.0f} -> {a.tas_phase_end_m_s * 3.6:.0f}",
-            f"{a.phase_end_s - a.start_s:.1f}", f"{a.accel_speed_m_s2:+.3f}", f"{a.accel_specific_force_m_s2:+.3f}",
-            _deg(a.tilt_predicted_rad), _deg(a.apparent_vertical_peak_rad), f"{a.tau_saturated_s:.2f}",
-            at10, at_end, _deg(last.pitch_error_rad) if last else "-",
+            a.name,
+            a.manoeuvre,
+            f"{a.tas_start_m_s * 3.6:.0f} -> {a.tas_phase_end_m_s * 3.6:.0f}",
+            f"{a.phase_end_s - a.start_s:.1f}",
+            f"{a.accel_speed_m_s2:+.3f}",
+            f"{a.accel_specific_force_m_s2:+.3f}",
+            _deg(a.tilt_predicted_rad),
+            _deg(a.apparent_vertical_peak_rad),
+            f"{a.tau_saturated_s:.2f}",
+            at10,
+            at_end,
+            _deg(last.pitch_error_rad) if last else "-",
             f"{_deg(a.peak_pitch_error_rad)} at {a.peak_pitch_error_tau_s:.1f}",
-        )  # fmt: skip
+        )
         rows.append(row)
     return Table(head, tuple(rows))
 

@@ -89,11 +89,24 @@ def _run(
 ) -> subprocess.CompletedProcess[str]:
     w, h = WINDOW_PX
     cmd = [
-        chromium, "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-        "--disable-component-update", "--disable-sync", "--no-first-run", "--no-default-browser-check",
-        "--hide-scrollbars", "--force-device-scale-factor=1", f"--user-data-dir={profile}",
-        f"--window-size={w},{h}", "--enable-logging=stderr", "--v=0", *args, url,
-    ]  # fmt: skip
+        chromium,
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        "--no-first-run",
+        "--no-default-browser-check",
+        "--hide-scrollbars",
+        "--force-device-scale-factor=1",
+        f"--user-data-dir={profile}",
+        f"--window-size={w},{h}",
+        "--enable-logging=stderr",
+        "--v=0",
+        *args,
+        url,
+    ]
     try:
         return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout_s, check=False)
     except subprocess.TimeoutExpired:

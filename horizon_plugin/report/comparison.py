@@ -37,22 +37,36 @@ def metrics_grid(rows: list[RunMetrics]) -> Table:
         The table.
     """
     head = (
-        "run", "bank at 1 s", "time to bank", "E at 1 s (mrad)", "E at 10 s (deg)",
-        "E after 90 / 180 / 270 / 360 deg (deg)", "peak roll error (deg, at s)",
-        "peak pitch error (deg, at s)", "peak sideslip (deg)", "matched c", "regimes",
-    )  # fmt: skip
+        "run",
+        "bank at 1 s",
+        "time to bank",
+        "E at 1 s (mrad)",
+        "E at 10 s (deg)",
+        "E after 90 / 180 / 270 / 360 deg (deg)",
+        "peak roll error (deg, at s)",
+        "peak pitch error (deg, at s)",
+        "peak sideslip (deg)",
+        "matched c",
+        "regimes",
+    )
     out = []
     for m in rows:
         after = " / ".join(deg_cell(m.tilt_after_turn_rad.get(k)) for k in ("90", "180", "270", "360"))
         regimes = ", ".join(f"{r}@{t:.2f}" for r, t in m.regime_history[:6])
         c = f"{m.matched_c_rad_s2:.4f} ({m.matched_c_method})" if m.matched_c_rad_s2 is not None else "-"
         row = (
-            m.name, f"{m.bank_at_1s_deg:.2f}", f"{num_cell(m.time_to_bank_s, '.2f')} s",
-            num_cell(m.E_1s_rad, ".3f", 1e3), deg_cell(m.E_10s_rad), after,
+            m.name,
+            f"{m.bank_at_1s_deg:.2f}",
+            f"{num_cell(m.time_to_bank_s, '.2f')} s",
+            num_cell(m.E_1s_rad, ".3f", 1e3),
+            deg_cell(m.E_10s_rad),
+            after,
             f"{m.peak_roll_error_deg:+.2f} at {m.peak_roll_error_t_s:.1f}",
             f"{m.peak_pitch_error_deg:+.2f} at {m.peak_pitch_error_t_s:.1f}",
-            num_cell(m.peak_sideslip_deg, ".2f"), c, regimes,
-        )  # fmt: skip
+            num_cell(m.peak_sideslip_deg, ".2f"),
+            c,
+            regimes,
+        )
         out.append(row)
     return Table(head, tuple(out))
 
@@ -87,10 +101,13 @@ def diff_grid(pair: Pair) -> Table:
             unit = "mrad" if key.endswith("_rad") else "deg"
             scale = 1e3 if key.endswith("_rad") else 1.0
             row = (
-                key, method, f"{num_cell(v['realistic'], '.3f', scale)} {unit}",
-                f"{num_cell(v['ramp'], '.3f', scale)} {unit}", f"{num_cell(v['abs'], '+.3f', scale)} {unit}",
+                key,
+                method,
+                f"{num_cell(v['realistic'], '.3f', scale)} {unit}",
+                f"{num_cell(v['ramp'], '.3f', scale)} {unit}",
+                f"{num_cell(v['abs'], '+.3f', scale)} {unit}",
                 num_cell(v["rel"], "+.1%"),
-            )  # fmt: skip
+            )
             out.append(row)
     head = ("quantity", "method", "realistic", "ramp", "realistic - ramp", "relative")
     return Table(head, tuple(out))

@@ -134,11 +134,16 @@ def flights_blocks(flights: list[dict[str, Any]]) -> list[Block]:
             return "-" if v is None else str(v)
 
         rows = tuple(
-            (text(f.get("name")), text(f.get("aircraft")), text(f.get("sentence")),
-             at(f.get("figures"), "_abs_roll_error"), at(f.get("figures"), "_abs_pitch_error"),
-             at(f.get("figures"), "_tilt"))
+            (
+                text(f.get("name")),
+                text(f.get("aircraft")),
+                text(f.get("sentence")),
+                at(f.get("figures"), "_abs_roll_error"),
+                at(f.get("figures"), "_abs_pitch_error"),
+                at(f.get("figures"), "_tilt"),
+            )
             for f in other
-        )  # fmt: skip
+        )
         out += [
             Heading("Flights with no manoeuvre to compare", anchor="flights"),
             Paragraph(

@@ -223,9 +223,12 @@ def long_turn_blocks(lt: LongTurn) -> list[Block]:
         )
     )
     head = (
-        "revolution", "from (s after the roll-in start)", "radius (deg)", "centre x (deg)",
+        "revolution",
+        "from (s after the roll-in start)",
+        "radius (deg)",
+        "centre x (deg)",
         "centre y (deg)",
-    )  # fmt: skip
+    )
     bullets = (Bullet(first), *(Bullet(x.removeprefix("- ")) for x in limit_cycle_lines(lc)))
     return [Paragraph(intro), Bullets(bullets), Table(head, rows)]
 

@@ -110,9 +110,15 @@ def summary_grid(rows: list[SummaryRow]) -> Table:
         One row per scenario.
     """
     head = (
-        "scenario", "bank reached", "time to bank", "E at 1 s, JSBSim", "E at 1 s, ramp (lsq c)",
-        "difference", "tilt after 180 deg", "paper's conclusion (first-second error too small to see)",
-    )  # fmt: skip
+        "scenario",
+        "bank reached",
+        "time to bank",
+        "E at 1 s, JSBSim",
+        "E at 1 s, ramp (lsq c)",
+        "difference",
+        "tilt after 180 deg",
+        "paper's conclusion (first-second error too small to see)",
+    )
     out = [
         (
             r.scenario,

@@ -431,10 +431,13 @@ def _analyse(
         "closed_loop.csv": [r.to_dict() for r in loops],
         "textbook.csv": [r.to_dict() for r in book],
         "vacuum_failure.csv": [
-            {**{k: v for k, v in r.to_dict().items() if k != "first_over_deg"},
-             **{f"first_over_{k}_deg_after_s": v for k, v in r.first_over_deg.items()}} for r in vac
+            {
+                **{k: v for k, v in r.to_dict().items() if k != "first_over_deg"},
+                **{f"first_over_{k}_deg_after_s": v for k, v in r.first_over_deg.items()},
+            }
+            for r in vac
         ],
-    }  # fmt: skip
+    }
     for name, table in tables.items():
         _write_csv(out_dir / name, table)
         _record(out_dir, [out_dir / name])
