@@ -35,8 +35,8 @@ def main(repeats: int = 6, duration_s: float = 120.0) -> None:
     bare = min(times["bare"])
     for name, t in times.items():
         print(
-            f"{name:>8}: min {steps / min(t):8.0f} steps/s, median {steps / statistics.median(t):8.0f} steps/s, "
-            f"min ratio to bare {min(t) / bare:.2f}"
+            f"{name:>8}: min {steps / min(t):8.0f} steps/s, median {steps / statistics.median(t):8.0f} "
+            f"steps/s, min ratio to bare {min(t) / bare:.2f}"
         )
 
 

@@ -152,8 +152,9 @@ def main() -> None:
         line = (
             f"  {name:>10}: median {v['median_us_per_step']:.3f} us/step (min {v['min_us_per_step']:.3f}, "
             f"max {v['max_us_per_step']:.3f}); ratio to bare: median {v['median_ratio_to_bare']:.3f}, "
-            f"min/min {v['min_ratio_to_bare']:.3f}, spread {v['ratio_spread'][0]:.3f}-{v['ratio_spread'][1]:.3f}; "
-            f"CPU time: median {v['median_cpu_us_per_step']:.3f} us/step, ratio {v['cpu_median_ratio_to_bare']:.3f}"
+            f"min/min {v['min_ratio_to_bare']:.3f}, spread "
+            f"{v['ratio_spread'][0]:.3f}-{v['ratio_spread'][1]:.3f}; CPU time: median "
+            f"{v['median_cpu_us_per_step']:.3f} us/step, ratio {v['cpu_median_ratio_to_bare']:.3f}"
         )
         print(line)
         if v["counts"] is not None:

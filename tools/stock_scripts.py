@@ -141,8 +141,9 @@ def main() -> int:
 
         e1 = r.get("E_1s_rad")
         print(
-            f"| {r['script']} | {r['jsbsim_rc']} | {r['jsbsim_cpu_s']} ({r['jsbsim_wall_s']}) | {r['horizon_rc']} | "
-            f"{r['horizon_cpu_s']} ({r['horizon_wall_s']}) | {r.get('kind') or r.get('error', '')} | {num(r.get('roll_in_start_s'), '.3f')} | "
+            f"| {r['script']} | {r['jsbsim_rc']} | {r['jsbsim_cpu_s']} ({r['jsbsim_wall_s']}) | "
+            f"{r['horizon_rc']} | {r['horizon_cpu_s']} ({r['horizon_wall_s']}) | "
+            f"{r.get('kind') or r.get('error', '')} | {num(r.get('roll_in_start_s'), '.3f')} | "
             f"{num(e1 * 1e3 if isinstance(e1, float) else None, '.3f')} | {r.get('warnings', '-')} |"
         )
     return 0

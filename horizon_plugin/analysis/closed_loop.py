@@ -234,12 +234,14 @@ def closed_loop_blocks(rows: list[ClosedLoopRow]) -> list[Block]:
         cells.append(row)
     bullets = [
         Bullet(
-            f"{on.scenario}: flown on the horizon the turn is banked {on.true_bank_deg - tw.true_bank_deg:+.1f} deg "
-            f"more and pitched {on.true_pitch_deg - tw.true_pitch_deg:+.1f} deg; it has "
+            f"{on.scenario}: flown on the horizon the turn is banked "
+            f"{on.true_bank_deg - tw.true_bank_deg:+.1f} deg more and pitched "
+            f"{on.true_pitch_deg - tw.true_pitch_deg:+.1f} deg; it has "
             f"{'lost' if on.altitude_change_rollout_m < tw.altitude_change_rollout_m else 'gained'} "
-            f"{abs(on.altitude_change_rollout_m - tw.altitude_change_rollout_m):.0f} m against the true-attitude "
-            f"flight at the roll-out and flies on banked {on.true_bank_after_deg:+.1f} deg with the wings shown "
-            f"level, {on.heading_error_after_deg:+.0f} deg off the intended heading a minute later."
+            f"{abs(on.altitude_change_rollout_m - tw.altitude_change_rollout_m):.0f} m against the "
+            f"true-attitude flight at the roll-out and flies on banked {on.true_bank_after_deg:+.1f} deg "
+            f"with the wings shown level, {on.heading_error_after_deg:+.0f} deg off the intended heading a "
+            "minute later."
         )
         for on, tw in zip(rows[::2], rows[1::2])
     ]

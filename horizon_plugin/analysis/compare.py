@@ -341,8 +341,8 @@ def pattern_verdict(st: SteadyTurn) -> list[tuple[str, str]]:
         out.append(
             (
                 "largest climb error near 180 deg",
-                f"{'agrees' if ok else 'differs'}: largest climb error {p['max_climb_error_deg']:+.2f} deg at "
-                f"{h:.0f} deg of turn",
+                f"{'agrees' if ok else 'differs'}: largest climb error {p['max_climb_error_deg']:+.2f} deg "
+                f"at {h:.0f} deg of turn",
             )
         )
     a = at("270")
@@ -488,9 +488,9 @@ def compare_series(
             )
         if kind != "turn" and not math.isfinite(s.roll_in_start_s):  # a flight's own, found or not
             raise UserInputError(
-                f"{s.name}: no roll-in was found in this flight (the bank never passed 10 deg from below 5 deg "
-                "and held), so there is nothing to match with the paper's ramp; if it has one, give its start "
-                "with horizon run --roll-in-start-s"
+                f"{s.name}: no roll-in was found in this flight (the bank never passed 10 deg from below 5 "
+                "deg and held), so there is nothing to match with the paper's ramp; if it has one, give "
+                "its start with horizon run --roll-in-start-s"
             )
         ramps: dict[str, tuple[Series, RunMetrics, MatchedRamp | None]] = {}
         diffs = {}

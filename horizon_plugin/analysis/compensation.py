@@ -183,9 +183,9 @@ def optimal_tilt(
         lo, hi = max(0.0, best - step), min(math.pi / 6, best + step)
     if best >= math.pi / 6 - step:
         raise UserInputError(
-            f"a {math.degrees(bank_rad):g} deg turn at {speed_m_s * 3.6:g} km/h: the best pre-tilt lies at or beyond "
-            f"the 30 deg the model allows (small-angle eps alpha / Omega = {math.degrees(guess):.1f} deg); "
-            "a compensating tilt suits a faster turn"
+            f"a {math.degrees(bank_rad):g} deg turn at {speed_m_s * 3.6:g} km/h: the best pre-tilt lies at "
+            "or beyond the 30 deg the model allows (small-angle eps alpha / Omega = "
+            f"{math.degrees(guess):.1f} deg); a compensating tilt suits a faster turn"
         )
     res = replay_batch(inputs, [base, replace(base, compensating_tilt_rad=best)], times)
     return CompensationResult(

@@ -192,8 +192,9 @@ def options_blocks(rows: list[OptionRow]) -> list[Block]:
     ref = {r.scenario: r for r in rows if r.option == PAPER_INSTRUMENT}
     names = list(dict.fromkeys(r.option for r in rows if r.option != PAPER_INSTRUMENT))
     intro = (
-        "Each 25 deg flight's log replayed with one option of the instrument on (docs/instrument_options.md), "
-        "beside the paper's idealised instrument (a point at the CG whose frame turns with the heading rate)."
+        "Each 25 deg flight's log replayed with one option of the instrument on "
+        "(docs/instrument_options.md), beside the paper's idealised instrument (a point at the CG whose "
+        "frame turns with the heading rate)."
     )
     bullets = []
     for name in names:

@@ -535,13 +535,13 @@ def cmd_compensate(args: argparse.Namespace) -> int:
     def text() -> str:
         d = math.degrees
         return (
-            f"compensating tilt for a {args.bank_deg:g} deg turn at {args.speed_kmh:g} km/h "
-            f"(turn rate {d(r.turn_rate_rad_s):.3f} deg/s): {d(r.optimal_tilt_rad):.3f} deg forward "
-            f"(small-angle eps*alpha/Omega: {d(r.small_angle_tilt_rad):.3f} deg)\n"
-            f"  largest tilt {d(r.max_tilt_uncompensated_rad):.3f} -> {d(r.max_tilt_rad):.3f} deg, "
-            f"E at 1 s {d(r.E_1s_uncompensated_rad):.4f} -> {d(r.E_1s_rad):.4f} deg, "
-            f"tilt after {args.turn_s:g} s {d(r.tilt_end_uncompensated_rad):.3f} -> {d(r.tilt_end_rad):.3f} deg\n"
-            f"  fly it with --compensating-tilt-deg {d(r.optimal_tilt_rad):.4f}\n"
+            f"compensating tilt for a {args.bank_deg:g} deg turn at {args.speed_kmh:g} km/h (turn rate "
+            f"{d(r.turn_rate_rad_s):.3f} deg/s): {d(r.optimal_tilt_rad):.3f} deg forward (small-angle "
+            f"eps*alpha/Omega: {d(r.small_angle_tilt_rad):.3f} deg)\n  largest tilt "
+            f"{d(r.max_tilt_uncompensated_rad):.3f} -> {d(r.max_tilt_rad):.3f} deg, E at 1 s "
+            f"{d(r.E_1s_uncompensated_rad):.4f} -> {d(r.E_1s_rad):.4f} deg, tilt after {args.turn_s:g} s "
+            f"{d(r.tilt_end_uncompensated_rad):.3f} -> {d(r.tilt_end_rad):.3f} deg\n  fly it with "
+            f"--compensating-tilt-deg {d(r.optimal_tilt_rad):.4f}\n"
         )
 
     emit(args.json, obj, text)

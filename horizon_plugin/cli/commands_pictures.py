@@ -88,7 +88,8 @@ def add_parsers(sub: Any) -> None:
         type=int,
         default=10,
         metavar="N",
-        help="frames per second (default 10; a GIF's frame time is whole 10 ms: 10, 20, 25, 50 keep it exact)",
+        help="frames per second (default 10; a GIF's frame time is whole 10 ms: 10, 20, 25, 50 keep it "
+        "exact)",
     )
     sp.add_argument("--start-s", type=float, metavar="A", help="first log time shown, s (default the start)")
     sp.add_argument("--end-s", type=float, metavar="B", help="last log time shown, s (default the end)")

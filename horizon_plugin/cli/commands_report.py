@@ -27,8 +27,8 @@ def cmd_report(args: argparse.Namespace) -> int:
     b = res.get("browser")
     if b is not None:
         sys.stdout.write(
-            f"{b['chromium']}: {b['images_loaded']} of {b['images']} images loaded, {len(b['errors'])} page errors, "
-            f"{len(b['console'])} console lines; screenshot {b['screenshot']}\n"
+            f"{b['chromium']}: {b['images_loaded']} of {b['images']} images loaded, {len(b['errors'])} page "
+            f"errors, {len(b['console'])} console lines; screenshot {b['screenshot']}\n"
         )
         for line in b["errors"] + b["console"]:
             sys.stderr.write(f"horizon report: {line}\n")
@@ -58,7 +58,8 @@ def add_parsers(sub: Any) -> None:
     sp.add_argument(
         "--force",
         action="store_true",
-        help="write into the folder even where it holds files of the study's kinds that the study did not make",
+        help="write into the folder even where it holds files of the study's kinds that the study did not "
+        "make",
     )
     sp.add_argument("--json", action="store_true", help="print one JSON object on stdout (nothing else)")
     sp.set_defaults(func=cmd_report)

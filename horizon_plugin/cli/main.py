@@ -263,7 +263,8 @@ def _import_parser(sub: Any) -> None:
         "--heading-rate",
         choices=["body-rates", "attitude"],
         default="body-rates",
-        help="the heading rate from the body rates' Euler kinematics (default) or d(heading)/dt of the attitude",
+        help="the heading rate from the body rates' Euler kinematics (default) or d(heading)/dt of the "
+        "attitude",
     )
     sp.add_argument(
         "--imu-topic", metavar="TOPIC", help="MCAP: the sensor_msgs/msg/Imu topic (default: the first)"

@@ -189,7 +189,8 @@ def system_xml(
         f"  Every frame: indicated-roll-rad, indicated-pitch-rad, tilt-rad; every {display_rate} frame(s): the others.\n-->\n"
     )
     a(
-        f'<system name="gyro-horizon">\n  <property value="0">{cage}</property>\n  <property value="0">{i}/zero</property>\n'
+        f'<system name="gyro-horizon">\n  <property value="0">{cage}</property>\n  <property '
+        f'value="0">{i}/zero</property>\n'
     )
     if rotor:
         # the rotor's inputs and state: FlightGear's serviceable (1 by default), the suction (-1

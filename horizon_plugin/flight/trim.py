@@ -149,9 +149,9 @@ def trim_level(
     a, de, b, da, dr = (float(v) for v in x)
     if not (resid < STATIC_ACCEPT and abs(de) <= 1 and abs(da) <= 1 and abs(dr) <= 1 and abs(a) < 0.3):
         raise RunFailedError(
-            f"trim failed at {tas_m_s * 3.6:.1f} km/h, {altitude_m:.0f} m: residual {resid:.3g} of the weight "
-            f"(alpha {math.degrees(a):.2f} deg, elevator {de:.3f}); the aircraft cannot hold level flight there "
-            "(give a speed and altitude it flies with --speed-kmh and --altitude-m)"
+            f"trim failed at {tas_m_s * 3.6:.1f} km/h, {altitude_m:.0f} m: residual {resid:.3g} of the "
+            f"weight (alpha {math.degrees(a):.2f} deg, elevator {de:.3f}); the aircraft cannot hold level "
+            "flight there (give a speed and altitude it flies with --speed-kmh and --altitude-m)"
         )
     return TrimResult(
         tas_m_s,
@@ -280,9 +280,9 @@ def settle(fdm: Any, trim: TrimResult, duration_s: float) -> TrimResult:
     h = fdm[P.ALTITUDE.name] * P.FT_TO_M
     if worst > 0.05 or abs(v - trim.tas_m_s) > 0.5 or abs(h - trim.altitude_m) > 5.0:
         raise RunFailedError(
-            f"trim failed: after {duration_s:.0f} s of holding level flight the aircraft is at {v * 3.6:.1f} km/h, "
-            f"{h:.1f} m with accelerations up to {worst:.3f} m/s^2 (wanted {trim.tas_m_s * 3.6:.1f} km/h, "
-            f"{trim.altitude_m:.0f} m)"
+            f"trim failed: after {duration_s:.0f} s of holding level flight the aircraft is at "
+            f"{v * 3.6:.1f} km/h, {h:.1f} m with accelerations up to {worst:.3f} m/s^2 (wanted "
+            f"{trim.tas_m_s * 3.6:.1f} km/h, {trim.altitude_m:.0f} m)"
         )
     return TrimResult(
         v,

@@ -238,7 +238,8 @@ class _Topics:
                 ) from None
             if decode is None:
                 raise UserInputError(
-                    f"{self.path}: {ch.topic}: its schema is encoded as {schema.encoding!r}, expected 'ros2msg'"
+                    f"{self.path}: {ch.topic}: its schema is encoded as {schema.encoding!r}, expected "
+                    "'ros2msg'"
                 )
             self._decoders[ch.id] = (decode, [_getter(f) for f in _FIELDS[ch.type]])
         return self._decoders[ch.id]
@@ -346,14 +347,16 @@ def read_mcap(
             source = imu
             if not has.all():
                 notes.append(
-                    f"{imu.topic}: {int((~has).sum())} message(s) without an orientation skipped for the attitude"
+                    f"{imu.topic}: {int((~has).sum())} message(s) without an orientation skipped for the "
+                    "attitude"
                 )
         elif fb is not None:
             source = fb
         else:
             raise UserInputError(
                 f"{path}: no attitude: {imu.topic} gives no orientation (covariance[0] = -1 or a zero "
-                f"quaternion) and there is no {' or '.join(ATTITUDE_TYPES[1:])} topic; name one with --attitude-topic"
+                f"quaternion) and there is no {' or '.join(ATTITUDE_TYPES[1:])} topic; name one with "
+                "--attitude-topic"
             )
     src = rows[source.topic]
     src_tab = src.table()

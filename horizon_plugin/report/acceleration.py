@@ -59,8 +59,9 @@ def acceleration_answer(analyses: list[AccelerationAnalysis]) -> list[Bullet]:
             m10, end = _mark(a, f"{MARK_TAU_S:g} s"), _mark(a, "end of the acceleration")
             at10 = f"{_deg(m10.pitch_error_rad)} deg after {MARK_TAU_S:g} s, " if m10 is not None else ""
             parts.append(
-                f"{a.manoeuvre} at {a.accel_speed_m_s2:+.2f} m/s^2 ({a.name}): a {indication_word(a.peak_pitch_error_rad)} "
-                f"of {at10}{_deg(end.pitch_error_rad if end else math.nan)} deg when the speed change ends"
+                f"{a.manoeuvre} at {a.accel_speed_m_s2:+.2f} m/s^2 ({a.name}): a "
+                f"{indication_word(a.peak_pitch_error_rad)} of "
+                f"{at10}{_deg(end.pitch_error_rad if end else math.nan)} deg when the speed change ends"
             )
         law = max(a.law_difference_rad for a in level)
         # the words hold only where every flight's error has its acceleration's sign
@@ -85,10 +86,10 @@ def acceleration_answer(analyses: list[AccelerationAnalysis]) -> list[Bullet]:
                 else math.nan
             )
             cause = (
-                "the load factor itself does not tilt the apparent vertical fore-aft (with the path still level, "
-                f"at {a.level_load_factor:.2f} g, it leaned {_deg(abs(a.level_fore_aft_rad), '.2f')} deg, "
-                f"{_deg(lost, '.2f')} of them from the speed lost along the path); the speed lost in the pull and "
-                "the climb does"
+                "the load factor itself does not tilt the apparent vertical fore-aft (with the path still "
+                f"level, at {a.level_load_factor:.2f} g, it leaned {_deg(abs(a.level_fore_aft_rad), '.2f')} "
+                f"deg, {_deg(lost, '.2f')} of them from the speed lost along the path); the speed lost in "
+                "the pull and the climb does"
                 if math.isfinite(lost) and lost > 0.5 * abs(a.level_fore_aft_rad)
                 else "the apparent vertical leans fore-aft"
             )
@@ -125,7 +126,8 @@ def _table(analyses: list[AccelerationAnalysis]) -> Table:
             _mark(a, k) for k in (f"{MARK_TAU_S:g} s", "end of the acceleration", "end of the run")
         )
         at10 = (
-            f"{_deg(m10.pitch_error_rad)} / {_deg(m10.law_pitch_error_rad)} / {_deg(m10.rule_pitch_error_rad)}"
+            f"{_deg(m10.pitch_error_rad)} / {_deg(m10.law_pitch_error_rad)} / "
+            f"{_deg(m10.rule_pitch_error_rad)}"
             if m10 is not None
             else "-"
         )
@@ -158,30 +160,30 @@ def _level_text(a: AccelerationAnalysis) -> str:
         f"{a.phase_end_s - a.start_s:.1f} s: a = {a.accel_speed_m_s2:+.3f} m/s^2 from the speed change, "
         f"{a.accel_specific_force_m_s2:+.3f} m/s^2 from the specific force's forward horizontal component, "
         f"so atan(a/g) = {_deg(a.tilt_predicted_rad)} deg on the phase's mean (g = {a.g_m_s2:.3f} m/s^2, "
-        f"measured in the lead-in). The aircraft held its height within {a.altitude_range_m:.1f} m and its wings "
-        f"within {math.degrees(a.max_abs_roll_rad):.1f} deg while its true pitch changed by "
-        f"{_deg(a.pitch_change_rad)} deg (the angle of attack the new speed needs, a change the gyro, fixed in "
-        f"space, shows as it is). Through the speed change the true pitch went over "
+        f"measured in the lead-in). The aircraft held its height within {a.altitude_range_m:.1f} m and its "
+        f"wings within {math.degrees(a.max_abs_roll_rad):.1f} deg while its true pitch changed by "
+        f"{_deg(a.pitch_change_rad)} deg (the angle of attack the new speed needs, a change the gyro, fixed "
+        "in space, shows as it is). Through the speed change the true pitch went over "
         f"{_deg(a.true_pitch_range_rad[0])} to {_deg(a.true_pitch_range_rad[1])} deg and the horizon showed "
-        f"{_deg(a.indicated_pitch_range_rad[0])} to {_deg(a.indicated_pitch_range_rad[1])} deg. The apparent "
-        f"vertical leaned {lean} by up to "
-        f"{_deg(a.apparent_vertical_peak_rad)} deg; from {a.tau_saturated_s:.2f} s on it led the gyro by more than "
-        f"alpha and the gyro's top followed at eps alpha = {math.degrees(a.saturated_rate_rad_s):.3f} deg/s "
-        f"until {a.tau_unsaturated_s:.1f} s."
+        f"{_deg(a.indicated_pitch_range_rad[0])} to {_deg(a.indicated_pitch_range_rad[1])} deg. The "
+        f"apparent vertical leaned {lean} by up to {_deg(a.apparent_vertical_peak_rad)} deg; from "
+        f"{a.tau_saturated_s:.2f} s on it led the gyro by more than alpha and the gyro's top followed at "
+        f"eps alpha = {math.degrees(a.saturated_rate_rad_s):.3f} deg/s until {a.tau_unsaturated_s:.1f} s."
     )
     if m10 is not None:
         text += (
-            f" At {MARK_TAU_S:g} s the horizon showed {_deg(m10.indicated_pitch_rad)} deg of pitch against a true "
-            f"{_deg(m10.true_pitch_rad)} deg: a {indication_word(m10.pitch_error_rad)} of "
-            f"{_deg(m10.pitch_error_rad)} deg (the law: {_deg(m10.law_pitch_error_rad)}; the rule of thumb eps alpha "
-            f"t gives {_deg(m10.rule_pitch_error_rad)}, larger because the acceleration took {a.tau_saturated_s:.2f} s "
-            "to open the port fully)."
+            f" At {MARK_TAU_S:g} s the horizon showed {_deg(m10.indicated_pitch_rad)} deg of pitch against "
+            f"a true {_deg(m10.true_pitch_rad)} deg: a {indication_word(m10.pitch_error_rad)} of "
+            f"{_deg(m10.pitch_error_rad)} deg (the law: {_deg(m10.law_pitch_error_rad)}; the rule of thumb "
+            f"eps alpha t gives {_deg(m10.rule_pitch_error_rad)}, larger because the acceleration took "
+            f"{a.tau_saturated_s:.2f} s to open the port fully)."
         )
     if end is not None and last is not None:
         text += (
-            f" When the speed change ended ({end.tau_s:.1f} s) the {word} was {_deg(end.pitch_error_rad)} deg; "
-            f"by the end of the run ({last.tau_s:.1f} s), the apparent vertical then at "
-            f"{_deg(last.apparent_vertical_fore_aft_rad)} deg, it had come back to {_deg(last.pitch_error_rad)} deg."
+            f" When the speed change ended ({end.tau_s:.1f} s) the {word} was {_deg(end.pitch_error_rad)} "
+            f"deg; by the end of the run ({last.tau_s:.1f} s), the apparent vertical then at "
+            f"{_deg(last.apparent_vertical_fore_aft_rad)} deg, it had come back to "
+            f"{_deg(last.pitch_error_rad)} deg."
         )
     return text
 
@@ -192,39 +194,43 @@ def _pull_up_text(a: AccelerationAnalysis) -> str:
     without_n = math.atan2(a_h, a.g_m_s2)
     end = _mark(a, "end of the acceleration")
     text = (
-        f"The load factor along the body's z axis reached {a.max_load_factor:.2f} g {a.max_load_factor_tau_s:.2f} s "
-        f"into the pull-up, the flight path then {_deg(a.max_load_gamma_rad, '.1f')} deg above the horizon. "
+        f"The load factor along the body's z axis reached {a.max_load_factor:.2f} g "
+        f"{a.max_load_factor_tau_s:.2f} s into the pull-up, the flight path then "
+        f"{_deg(a.max_load_gamma_rad, '.1f')} deg above the horizon. "
     )
     if math.isfinite(a.level_fore_aft_rad):
         text += (
-            f"While the path was still within 1 deg of level the load factor rose to {a.level_load_factor:.2f} g, "
-            f"yet the apparent vertical's fore-aft tilt stayed within {_deg(a.level_fore_aft_rad, '.2f')} deg: "
-            "a load factor along z lengthens the specific force (to n g) without tilting it fore-aft, and the "
-            "vanes, which compare angles, erect no faster for it; the little tilt there is mostly the speed lost along "
-            f"the path ({a.level_along_path_m_s2:+.2f} m/s^2 at that moment), divided by about n. "
+            "While the path was still within 1 deg of level the load factor rose to "
+            f"{a.level_load_factor:.2f} g, yet the apparent vertical's fore-aft tilt stayed within "
+            f"{_deg(a.level_fore_aft_rad, '.2f')} deg: a load factor along z lengthens the specific force "
+            "(to n g) without tilting it fore-aft, and the vanes, which compare angles, erect no faster "
+            "for it; the little tilt there is mostly the speed lost along the path "
+            f"({a.level_along_path_m_s2:+.2f} m/s^2 at that moment), divided by about n. "
         )
     text += (
         f"At the largest load factor the horizontal acceleration was {a_h:+.2f} m/s^2 "
         f"({a.max_load_along_path_m_s2:+.2f} from the speed change along the path, "
-        f"{a.max_load_turning_m_s2:+.2f} from the path's turning, -V gamma' sin(gamma), the rearward part of "
-        f"the centripetal (n - 1) g once the path is inclined) and the vertical {a.max_load_vertical_m_s2:+.2f} "
-        f"m/s^2: the apparent vertical leaned aft by atan(a_h / (g + a_v)) = {_deg(with_n)} deg; the same "
-        f"horizontal acceleration with no vertical one would have leaned it {_deg(without_n)} deg: what the load "
-        f"factor does is divide the tilt by about n. Its peak was {_deg(a.apparent_vertical_peak_rad)} deg "
-        f"{a.apparent_vertical_peak_tau_s:.1f} s into the pull-up, as the path steepened and the speed fell."
+        f"{a.max_load_turning_m_s2:+.2f} from the path's turning, -V gamma' sin(gamma), the rearward part "
+        "of the centripetal (n - 1) g once the path is inclined) and the vertical "
+        f"{a.max_load_vertical_m_s2:+.2f} m/s^2: the apparent vertical leaned aft by atan(a_h / (g + a_v)) "
+        f"= {_deg(with_n)} deg; the same horizontal acceleration with no vertical one would have leaned it "
+        f"{_deg(without_n)} deg: what the load factor does is divide the tilt by about n. Its peak was "
+        f"{_deg(a.apparent_vertical_peak_rad)} deg {a.apparent_vertical_peak_tau_s:.1f} s into the pull-up, "
+        "as the path steepened and the speed fell."
     )
     text += (
-        f" (Off the level, the speed change along the path, {a.accel_speed_m_s2:+.3f} m/s^2 over the pull-up, "
-        f"and the horizontal acceleration, {a.accel_specific_force_m_s2:+.3f} m/s^2, differ.)"
+        f" (Off the level, the speed change along the path, {a.accel_speed_m_s2:+.3f} m/s^2 over the "
+        f"pull-up, and the horizontal acceleration, {a.accel_specific_force_m_s2:+.3f} m/s^2, differ.)"
     )
     if end is not None:
         text += (
             f" The gyro followed at eps alpha from {a.tau_saturated_s:.2f} s: at the end of the pull-up "
             f"({end.tau_s:.1f} s) the horizon showed {_deg(end.indicated_pitch_rad, '.2f')} deg for a true "
-            f"{_deg(end.true_pitch_rad, '.2f')} deg, and in the {'climb' if end.true_pitch_rad > 0 else 'descent'}, "
-            f"the speed {'falling' if a.tas_end_m_s < a.tas_start_m_s else 'rising'} from "
-            f"{a.tas_start_m_s * 3.6:.0f} to {a.tas_end_m_s * 3.6:.0f} km/h, the {indication_word(a.peak_pitch_error_rad)} "
-            f"grew to {_deg(a.peak_pitch_error_rad)} deg at {a.peak_pitch_error_tau_s:.1f} s."
+            f"{_deg(end.true_pitch_rad, '.2f')} deg, and in the "
+            f"{'climb' if end.true_pitch_rad > 0 else 'descent'}, the speed "
+            f"{'falling' if a.tas_end_m_s < a.tas_start_m_s else 'rising'} from {a.tas_start_m_s * 3.6:.0f} "
+            f"to {a.tas_end_m_s * 3.6:.0f} km/h, the {indication_word(a.peak_pitch_error_rad)} grew to "
+            f"{_deg(a.peak_pitch_error_rad)} deg at {a.peak_pitch_error_tau_s:.1f} s."
         )
     return text
 
@@ -249,19 +255,20 @@ def acceleration_blocks(analyses: list[AccelerationAnalysis], figures: dict[str,
     a0 = analyses[0]
     intro = (
         "The vanes feel the apparent vertical, the direction of the specific force. In level flight with a "
-        "longitudinal acceleration a the specific force gains a forward horizontal component a beside g: the "
-        "apparent vertical leans forward by atan(a/g) (aft for a deceleration). The gyro erects toward it at "
-        "eps min(|e|, alpha) about each housing axis, so once atan(a/g) leads the gyro by more than alpha "
-        f"(a beyond g tan(alpha) = {a0.saturation_accel_m_s2:.2f} m/s^2) its top leans forward at eps alpha = "
-        f"{math.degrees(a0.saturated_rate_rad_s):.3f} deg/s (eps = {a0.eps_per_s:.4f} 1/s, alpha = "
-        f"{math.degrees(a0.alpha_rad):.1f} deg): after t seconds about eps alpha t, until it approaches atan(a/g). "
-        "The horizon bar is square to the spin axis, so a gyro leaning forward puts the bar below the aircraft "
-        "symbol: acceleration shows a false climb, deceleration a false descent (indicated minus true pitch, "
-        "below). 'law' is the paper's fore-aft law dy/dt = eps sat(y_a - y) integrated on each flight's own "
-        "apparent vertical y_a; the instrument (3-D, exact rotations) agrees with it within "
-        f"{max(math.degrees(a.law_difference_rad) for a in analyses):.4f} deg over every run, and the apparent "
-        "vertical from the specific force agrees with atan(a_h / (g + a_v)) from the flight path's kinematics "
-        f"within {max(math.degrees(a.kinematic_difference_rad) for a in analyses):.4f} deg."
+        "longitudinal acceleration a the specific force gains a forward horizontal component a beside g: "
+        "the apparent vertical leans forward by atan(a/g) (aft for a deceleration). The gyro erects toward "
+        "it at eps min(|e|, alpha) about each housing axis, so once atan(a/g) leads the gyro by more than "
+        f"alpha (a beyond g tan(alpha) = {a0.saturation_accel_m_s2:.2f} m/s^2) its top leans forward at eps "
+        f"alpha = {math.degrees(a0.saturated_rate_rad_s):.3f} deg/s (eps = {a0.eps_per_s:.4f} 1/s, alpha = "
+        f"{math.degrees(a0.alpha_rad):.1f} deg): after t seconds about eps alpha t, until it approaches "
+        "atan(a/g). The horizon bar is square to the spin axis, so a gyro leaning forward puts the bar "
+        "below the aircraft symbol: acceleration shows a false climb, deceleration a false descent "
+        "(indicated minus true pitch, below). 'law' is the paper's fore-aft law dy/dt = eps sat(y_a - y) "
+        "integrated on each flight's own apparent vertical y_a; the instrument (3-D, exact rotations) "
+        f"agrees with it within {max(math.degrees(a.law_difference_rad) for a in analyses):.4f} deg over "
+        "every run, and the apparent vertical from the specific force agrees with atan(a_h / (g + a_v)) "
+        "from the flight path's kinematics within "
+        f"{max(math.degrees(a.kinematic_difference_rad) for a in analyses):.4f} deg."
     )
     parts: list[Block] = [Paragraph(intro), _table(analyses)]
     for a in analyses:

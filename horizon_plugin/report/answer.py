@@ -100,7 +100,8 @@ def _first_second(rows: list[SummaryRow]) -> Bullet:
         text += f" The paper's linear ramp differs from it by {_span(min(d), max(d), '+.0%', ' to ')}."
     text += (
         f" {'None' if max(e) <= bound else 'Not every one'} of the roll-ins flown exceeds eps alpha x 1 s "
-        f"({bound:.2f} deg with the paper's calibration), the most a port fully open from the start could give."
+        f"({bound:.2f} deg with the paper's calibration), the most a port fully open from the start could "
+        "give."
     )
     return Bullet(text, "The first second")
 
@@ -112,10 +113,10 @@ def _steady(cmp: Comparison) -> Bullet:
     reads = "under-reads" if m.peak_roll_error_deg * bank_sign < 0 else "over-reads"
     shows = "a climb" if m.peak_pitch_error_deg > 0 else "a descent"
     return Bullet(
-        f": the error that matters builds afterwards - up to {abs(m.peak_roll_error_deg):.1f} deg of bank and "
-        f"{abs(m.peak_pitch_error_deg):.1f} deg of pitch ({p.real.name}, bank error largest "
-        f"{m.peak_roll_error_t_s:.0f} s into the turn): the horizon {reads} the bank and shows {shows} while the "
-        f"aircraft {_how_it_turned(p.real, m.peak_roll_error_t_s)}.",
+        f": the error that matters builds afterwards - up to {abs(m.peak_roll_error_deg):.1f} deg of bank "
+        f"and {abs(m.peak_pitch_error_deg):.1f} deg of pitch ({p.real.name}, bank error largest "
+        f"{m.peak_roll_error_t_s:.0f} s into the turn): the horizon {reads} the bank and shows {shows} "
+        f"while the aircraft {_how_it_turned(p.real, m.peak_roll_error_t_s)}.",
         "The steady turn",
     )
 
@@ -151,8 +152,8 @@ def _full_turns(cmp: Comparison) -> list[Bullet]:
         )
         out.append(
             Bullet(
-                f" ({pair.real.name}): at roll-out the horizon still reads {st.rollout_roll_error_deg:+.1f} deg of "
-                f"bank and {st.rollout_pitch_error_deg:+.1f} deg of pitch; it {rec}.",
+                f" ({pair.real.name}): at roll-out the horizon still reads {st.rollout_roll_error_deg:+.1f} "
+                f"deg of bank and {st.rollout_pitch_error_deg:+.1f} deg of pitch; it {rec}.",
                 "After a full turn",
             )
         )
@@ -175,8 +176,9 @@ def _setting(sens: list[SensitivityRow]) -> list[Bullet]:
         verdict = "the steady-turn error does not follow the erection rate one way"
     return [
         Bullet(
-            f": a horizon that erects twice as fast (30 deg in 1 min) tilts up to {fast:.1f} deg in these turns, "
-            f"the paper's (2 min) {paper:.1f} deg, one that erects twice as slowly (4 min) {slow:.1f} deg: {verdict}.",
+            f": a horizon that erects twice as fast (30 deg in 1 min) tilts up to {fast:.1f} deg in these "
+            f"turns, the paper's (2 min) {paper:.1f} deg, one that erects twice as slowly (4 min) "
+            f"{slow:.1f} deg: {verdict}.",
             "The instrument's setting",
         )
     ]
@@ -188,11 +190,12 @@ def _closed_loop(loops: list[ClosedLoopRow]) -> list[Bullet]:
         dh = on.altitude_change_rollout_m - tw.altitude_change_rollout_m
         out.append(
             Bullet(
-                f" ({on.scenario}): holding {on.indicated_bank_deg:.0f} deg of bank on the instrument the aircraft "
-                f"banks {on.true_bank_deg:.1f} deg and pitches {on.true_pitch_deg:+.1f} deg; it is {abs(dh):.0f} m "
-                f"{'lower' if dh < 0 else 'higher'} than on the true attitude at the roll-out, and "
-                f"{AFTER_ROLLOUT_S:.0f} s of wings-level flight on the horizon leave it banked "
-                f"{on.true_bank_after_deg:+.1f} deg, {on.heading_error_after_deg:+.0f} deg off heading.",
+                f" ({on.scenario}): holding {on.indicated_bank_deg:.0f} deg of bank on the instrument the "
+                f"aircraft banks {on.true_bank_deg:.1f} deg and pitches {on.true_pitch_deg:+.1f} deg; it is "
+                f"{abs(dh):.0f} m {'lower' if dh < 0 else 'higher'} than on the true attitude at the "
+                f"roll-out, and {AFTER_ROLLOUT_S:.0f} s of wings-level flight on the horizon leave it "
+                f"banked {on.true_bank_after_deg:+.1f} deg, {on.heading_error_after_deg:+.0f} deg off "
+                "heading.",
                 "Flown on the horizon in cloud",
             )
         )
@@ -210,14 +213,15 @@ def _vacuum(vacuum: list[FailureRow]) -> list[Bullet]:
         kept = (
             f"the indication keeps the turn's {fails.error_at_failure_deg:.1f} deg error"
             if fails.max_error_deg - fails.error_at_failure_deg <= KEEPS_DEG
-            else f"the indication's error grows from {fails.error_at_failure_deg:.1f} to {fails.max_error_deg:.1f} deg"
+            else f"the indication's error grows from {fails.error_at_failure_deg:.1f} to "
+            f"{fails.max_error_deg:.1f} deg"
         )
         dh = works.altitude_change_m
         pilot = f"spirals {'down' if dh < 0 else 'up'} {abs(dh):.0f} m"
         out.append(
             Bullet(
-                f" ({fails.scenario}): {rotor}; {kept}, while with the pump working the pilot flying the same "
-                f"horizon {pilot}.",
+                f" ({fails.scenario}): {rotor}; {kept}, while with the pump working the pilot flying the "
+                f"same horizon {pilot}.",
                 "A vacuum failure in cloud",
             )
         )
@@ -324,8 +328,8 @@ def summary_paragraph(cmp: Comparison | None, rows: list[SummaryRow]) -> str:
     )
     text += (
         f"Once a vane port is fully open{when} the lateral tilt grows at eps alpha = "
-        f"{math.degrees(bound):.2f} deg/s whatever the roll-in, so E at 1 s cannot much exceed eps alpha x 1 s = "
-        f"{bound * 1e3:.2f} mrad; "
+        f"{math.degrees(bound):.2f} deg/s whatever the roll-in, so E at 1 s cannot much exceed eps alpha x "
+        f"1 s = {bound * 1e3:.2f} mrad; "
         + (
             "the realistic roll-ins stay under it because their apparent vertical lags the bank. "
             if max(e) < bound
@@ -335,6 +339,7 @@ def summary_paragraph(cmp: Comparison | None, rows: list[SummaryRow]) -> str:
     text += (
         f"The paper's conclusion (under {VISIBLE_DEG} deg) holds for every scenario flown"
         if len(holds) == len(rows)
-        else f"The paper's conclusion (under {VISIBLE_DEG} deg) holds for {len(holds)} of the {len(rows)} scenarios"
+        else f"The paper's conclusion (under {VISIBLE_DEG} deg) holds for {len(holds)} of the {len(rows)} "
+        "scenarios"
     )
     return text + "; the error that matters builds in the steady turn (tilt after 180 deg)."

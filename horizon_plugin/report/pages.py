@@ -148,8 +148,8 @@ def flights_blocks(flights: list[dict[str, Any]]) -> list[Block]:
             Heading("Flights with no manoeuvre to compare", anchor="flights"),
             Paragraph(
                 "These flights have no roll-in and no speed change or pull-up (found from each flight's own "
-                "numbers, or as its script declares): they are not compared with the paper's ramp; their whole "
-                "flight's largest errors are these."
+                "numbers, or as its script declares): they are not compared with the paper's ramp; their "
+                "whole flight's largest errors are these."
             ),
             Table(head, rows),
         ]
@@ -158,8 +158,8 @@ def flights_blocks(flights: list[dict[str, Any]]) -> list[Block]:
         out += [
             Heading("Not settled before the manoeuvre", anchor="settle"),
             Paragraph(
-                "Their error is not the manoeuvre's alone: the aircraft (or the gyro) was still moving when the "
-                "manoeuvre began."
+                "Their error is not the manoeuvre's alone: the aircraft (or the gyro) was still moving when "
+                "the manoeuvre began."
             ),
             Bullets(
                 tuple(
@@ -292,8 +292,9 @@ def _detail_pages(c: StudyContent) -> list[tuple[Page, str]]:
         if c.loops:
             blocks += [
                 Paragraph(
-                    "Each scenario flown on the horizon's indication (ap/on-instrument) beside its twin flown on the "
-                    "true attitude; bank and pitch means over the steady turn, heights from the roll-in start."
+                    "Each scenario flown on the horizon's indication (ap/on-instrument) beside its twin "
+                    "flown on the true attitude; bank and pitch means over the steady turn, heights from "
+                    "the roll-in start."
                 ),
                 *closed_loop_blocks(c.loops),
             ]
@@ -301,10 +302,11 @@ def _detail_pages(c: StudyContent) -> list[tuple[Page, str]]:
             blocks += [
                 Heading("A vacuum failure in cloud"),
                 Paragraph(
-                    "The pump fails a minute into a turn flown on the horizon (rotor option on); beside it the same "
-                    "flight with the pump working. The error is the largest of the bank error, the pitch error and "
-                    "the tilt. The model has no slow-rotor wander (pendulosity, bearing friction): once the erection "
-                    "stops, the spin axis holds its direction, so the failed horizon keeps the tilt the turn had built."
+                    "The pump fails a minute into a turn flown on the horizon (rotor option on); beside it "
+                    "the same flight with the pump working. The error is the largest of the bank error, the "
+                    "pitch error and the tilt. The model has no slow-rotor wander (pendulosity, bearing "
+                    "friction): once the erection stops, the spin axis holds its direction, so the failed "
+                    "horizon keeps the tilt the turn had built."
                 ),
                 failure_grid(c.vacuum),
             ]
@@ -339,9 +341,9 @@ def _first_page(c: StudyContent, details: list[tuple[Page, str]], scenarios: lis
         blocks += [
             Heading("The horizon drawn: indicated beside true", anchor="faces"),
             Paragraph(
-                "Each picture shows the attitude indicator twice, drawn from the study's own logs: left what the "
-                "gyro indicates, right the aircraft's true attitude; under them the time, the bank indicated and "
-                "true and the errors (indicated - true)."
+                "Each picture shows the attitude indicator twice, drawn from the study's own logs: left "
+                "what the gyro indicates, right the aircraft's true attitude; under them the time, the bank "
+                "indicated and true and the errors (indicated - true)."
             ),
             *(
                 Image(f.src, f"{f.scenario} {f.label}", f"{f.scenario}, {f.title}: {f.caption}")

@@ -36,9 +36,10 @@ def run_summary_text(obj: dict[str, Any]) -> str:
     fig = obj.get("figures")
     if fig:
         lines.append(
-            f"  over the flight: largest roll error {math.degrees(fig['max_abs_roll_error_rad']):+.3f} deg at "
-            f"{fig['max_abs_roll_error_at_s']:.2f} s, pitch error {math.degrees(fig['max_abs_pitch_error_rad']):+.3f} "
-            f"deg at {fig['max_abs_pitch_error_at_s']:.2f} s, tilt {math.degrees(fig['max_tilt_rad']):.3f} deg at "
+            f"  over the flight: largest roll error {math.degrees(fig['max_abs_roll_error_rad']):+.3f} deg "
+            f"at {fig['max_abs_roll_error_at_s']:.2f} s, pitch error "
+            f"{math.degrees(fig['max_abs_pitch_error_rad']):+.3f} deg at "
+            f"{fig['max_abs_pitch_error_at_s']:.2f} s, tilt {math.degrees(fig['max_tilt_rad']):.3f} deg at "
             f"{fig['max_tilt_at_s']:.2f} s"
             + (
                 f"; the gyro tumbled at {fig['tumbled_at_s']:.2f} s"
@@ -50,7 +51,8 @@ def run_summary_text(obj: dict[str, Any]) -> str:
     if settle and settle.get("checked") and settle.get("settled"):
         lines.append(
             f"  settled before the manoeuvre (speed {settle['speed_change_m_s'] * 3.6:+.2f} km/h, height "
-            f"{settle['height_change_m']:+.2f} m, gyro tilt {math.degrees(settle['tilt_at_start_rad']):.4f} deg)"
+            f"{settle['height_change_m']:+.2f} m, gyro tilt {math.degrees(settle['tilt_at_start_rad']):.4f} "
+            "deg)"
         )
     for w in obj.get("warnings", []):
         lines.append(f"  warning: {w}")

@@ -103,11 +103,11 @@ def steady_blocks(pair: Pair) -> list[Block]:
     lines: list[str] = []
     if st.regime_iii_exists:
         lines += [
-            f"- saturated regime (III) fixed point of the paper's equations: x = y = eps alpha / Omega = "
-            f"{deg(st.fixed_point_saturated_rad):.2f} deg; it exists because Omega < eps = {eps:.4f} /s "
-            f"(at this speed, a bank below {_bank_limitdeg_cell(st.bank_deg, st.turn_rate_rad_s, eps):.1f} deg)",
-            f"- its limit cycle: every pass through regime IV (|y| < alpha) shrinks the orbit about the fixed "
-            f"point until it just touches y = alpha, radius eps alpha / Omega - alpha = "
+            "- saturated regime (III) fixed point of the paper's equations: x = y = eps alpha / Omega = "
+            f"{deg(st.fixed_point_saturated_rad):.2f} deg; it exists because Omega < eps = {eps:.4f} /s (at "
+            f"this speed, a bank below {_bank_limitdeg_cell(st.bank_deg, st.turn_rate_rad_s, eps):.1f} deg)",
+            "- its limit cycle: every pass through regime IV (|y| < alpha) shrinks the orbit about the "
+            "fixed point until it just touches y = alpha, radius eps alpha / Omega - alpha = "
             f"{deg(st.limit_cycle_radius_rad):.2f} deg, the tilt on it between "
             f"{deg(math.sqrt(2) * st.fixed_point_saturated_rad - st.limit_cycle_radius_rad):.2f} and "
             f"{deg(math.sqrt(2) * st.fixed_point_saturated_rad + st.limit_cycle_radius_rad):.2f} deg",

@@ -202,9 +202,9 @@ def _animate(
     res = write_animation(track, plan, out_dir / rel, progress=False, size_px=GIF_SIZE_PX, dpi=GIF_DPI)
     record([out_dir / rel])
     note = (
-        f"{s.name} animated: t = {res.start_s - s.roll_in_start_s:+.0f} to {res.end_s - s.roll_in_start_s:+.0f} s "
-        f"from the roll-in start at {res.speed:g} times real time, {res.frames} frames at {res.fps} per second "
-        f"({res.playback_s:.0f} s), left indicated, right true."
+        f"{s.name} animated: t = {res.start_s - s.roll_in_start_s:+.0f} to "
+        f"{res.end_s - s.roll_in_start_s:+.0f} s from the roll-in start at {res.speed:g} times real time, "
+        f"{res.frames} frames at {res.fps} per second ({res.playback_s:.0f} s), left indicated, right true."
     )
     return rel, note
 

@@ -168,8 +168,8 @@ def run_sweep(
         if not_run:
             _p, why = not_run[0]
             raise PointsNotRunError(
-                f"{len(not_run)} of {len(points)} points were not run (their worker stopped: {why}); "
-                f"they are not stored as failed: run the same sweep again to run them ({out_dir / 'results.csv'} "
+                f"{len(not_run)} of {len(points)} points were not run (their worker stopped: {why}); they "
+                f"are not stored as failed: run the same sweep again to run them ({out_dir / 'results.csv'} "
                 f"holds the {len(rows)} finished)"
             )
         return rows
