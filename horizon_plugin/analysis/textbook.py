@@ -240,8 +240,9 @@ def textbook_blocks(rows: Sequence[TextbookRow]) -> list[Block]:
     """
     intro = (
         "The 360 deg turn's recorded inputs replayed with the paper's and the texts' erection rates, "
-        f"each with fore-aft and lateral erection and with lateral erection only; an error under {SIGNIFICANT_DEG} deg "
-        "counts as none (bank error = indicated minus true, signed; a right turn under-reads with a negative error)."
+        "each with fore-aft and lateral erection and with lateral erection only; "
+        f"an error under {SIGNIFICANT_DEG} deg counts as none (bank error = indicated minus true, "
+        "signed; a right turn under-reads with a negative error)."
     )
     cells = []
     for r in rows:

@@ -351,7 +351,10 @@ class OwnedDir:
             if f in changed:
                 why = f"changed since horizon {self.tool} wrote it"
             elif f.endswith(".partial"):
-                why = f"not recorded as written by horizon {self.tool} (an unfinished log of a run that was killed?)"
+                why = (
+                    f"not recorded as written by horizon {self.tool} "
+                    "(an unfinished log of a run that was killed?)"
+                )
             elif self.previous and "written" not in self.previous:
                 why = f"not recorded as written by horizon {self.tool} (its manifest records no file's hash)"
             else:

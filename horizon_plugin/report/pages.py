@@ -311,7 +311,10 @@ def _detail_pages(c: StudyContent) -> list[tuple[Page, str]]:
                 failure_grid(c.vacuum),
             ]
         names = sorted({r.scenario for r in c.loops} | {r.scenario for r in c.vacuum})
-        title = "Flying by the erring horizon in cloud (the autopilot on the indicated attitude), and a vacuum failure"
+        title = (
+            "Flying by the erring horizon in cloud (the autopilot on the indicated attitude), "
+            "and a vacuum failure"
+        )
         out.append((Page("closed_loop.md", title, [*blocks, _BACK]), ", ".join(names)))
     if c.book:
         title = "The textbooks' turn-error pattern beside the model's"
