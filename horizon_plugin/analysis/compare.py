@@ -3,7 +3,8 @@
 ``horizon compare LOG [LOG ...] --out DIR``: every JSBSim log given alone gets its matched ramp
 (flown and logged in ``DIR``); ramps given explicitly are compared as they are. The result holds
 the runs' series and metrics, the differences realistic - ramp, and the steady-turn analysis; the
-report (``report.py``) and the figures (``plots.py``) take it.
+report (:mod:`horizon_plugin.report.comparison`) and the figures
+(:mod:`horizon_plugin.figures.plots`) take it.
 """
 
 from __future__ import annotations

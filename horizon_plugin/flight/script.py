@@ -36,7 +36,8 @@ __all__ = [
 #: The kinds of scenario, by the value of ``ap/scenario-kind`` in the script's ``<run>`` (absent: 0),
 #: each with the property that states when its manoeuvre starts. A turn has a roll-in (checked to
 #: happen, compared with the paper's matched ramp); an acceleration (a speed change or a pull-up in
-#: the vertical plane) has none and is analysed for its fore-aft error (``acceleration.py``).
+#: the vertical plane) has none and is analysed for its fore-aft error
+#: (:mod:`horizon_plugin.analysis.acceleration`).
 SCENARIO_KINDS: dict[float, tuple[str, str]] = {
     0.0: ("turn", P.AP_ROLL_IN_START.name),
     1.0: ("acceleration", P.AP_MANOEUVRE_START.name),

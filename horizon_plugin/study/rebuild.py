@@ -44,7 +44,7 @@ ROWS: dict[str, type] = {
 }
 #: The screenshot ``--screenshot`` keeps.
 SCREENSHOT = "report_screenshot.png"
-#: The strings of a flight record (``study_tasks.flight_record``) and its numbers (``None``: unknown).
+#: The strings of a flight record (:func:`~horizon_plugin.study.tasks.flight_record`) and its numbers (``None``: unknown).
 FLIGHT_TEXT = ("name", "aircraft", "kind", "source", "sentence")
 FLIGHT_NUMBERS = ("tas_kmh", "altitude_m")
 

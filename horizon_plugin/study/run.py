@@ -88,7 +88,7 @@ class StudyResult:
     closed_loop: list[ClosedLoopRow] = field(default_factory=list)
     vacuum_failure: list[FailureRow] = field(default_factory=list)
     textbook: list[TextbookRow] = field(default_factory=list)
-    #: each scenario's flight record (``study_tasks.flight_record``): aircraft, speed, kind, settle
+    #: each scenario's flight record (:func:`~horizon_plugin.study.tasks.flight_record`): aircraft, speed, kind, settle
     flights: list[dict[str, Any]] = field(default_factory=list)
     #: the folder's files the study kept (not its own, or changed since it wrote them), new since the last run
     kept: list[str] = field(default_factory=list)
