@@ -41,11 +41,7 @@ LEAVES = {"property", "value"}
 
 
 def counts(xml_text: str) -> dict[str, Any]:
-    """Components, property reads, operators and trig calls per frame of a ``<system>`` text.
-
-    A channel with ``execrate`` N runs its components every Nth frame; ``per_frame`` weights each
-    channel's counts by 1/N.
-    """
+    """Components, property reads, operators and trig calls per frame of a ``<system>`` text."""
     root = ET.fromstring(xml_text.split("\n", 1)[1] if xml_text.startswith("<?xml") else xml_text)
     out: dict[str, Any] = {"channels": []}
     tot = {"components": 0.0, "property_reads": 0.0, "operators": 0.0, "trig": 0.0}

@@ -71,20 +71,7 @@ PLAIN_SETTLE_S = 40.0
 
 
 def condition_time(t_s: float, dt_s: float) -> str:
-    """The threshold of a ``simulation/sim-time-sec ge`` condition meant to fire on the frame at ``t_s``.
-
-    Parameters
-    ----------
-    t_s
-        The time of the frame the event is meant for, s.
-    dt_s
-        The script's step, s.
-
-    Returns
-    -------
-    str
-        ``t_s`` less :data:`CONDITION_MARGIN_STEPS` steps, to 1e-7 s (``4.9958333`` for 5 s at 1/120 s).
-    """
+    """The threshold of a ``simulation/sim-time-sec ge`` condition meant to fire on the frame at ``t_s``."""
     return f"{t_s - CONDITION_MARGIN_STEPS * dt_s:.7f}".rstrip("0").rstrip(".")
 
 

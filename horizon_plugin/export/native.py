@@ -386,22 +386,7 @@ def system_xml(
 
 
 def _rotor_components(p: HorizonParams, prefix: str, cage: str, suction: str, fg: bool) -> list[str]:
-    """The rotor and air supply (:func:`horizon_plugin.instrument.gyro.rotor_state`), as components.
-
-    The rotor's speed n approaches the suction's ratio to normal, ``n_ss``, exactly for a suction
-    held over the frame: ``n_ss + (n - n_ss) exp(-dt / tau)``, ``tau`` the spin-up time constant
-    when ``n_ss > n`` and the run-down one otherwise. FlightGear's ``serviceable`` = 0 stops it at
-    once, as FlightGear's gyro does. The erection constant is ``eps n_ss / n``, 0 below the speed
-    that holds a vertical. The Python instrument holds a step's erection constant at the step's end
-    speed and suction. The integrators' Adams-Bashforth step weighs this frame's rate 3/2 and the
-    previous one's -1/2, so a rate scaled by the erection constant of the step it starts would lag
-    the Python instrument's by half a frame of the constant's change (2.4e-5 rad after a pump
-    failure), and one scaled by the next step's would lead it by as much. The speed is therefore
-    stepped to the frame JSBSim now holds, on this frame's suction (a vacuum system listed before
-    this one has computed it), one frame ahead of the outputs (which read the speed stored by the
-    last channel), and the rate is scaled by the mean of that step's constant and the previous
-    one's: exact for a constant changing linearly.
-    """
+    """The rotor and air supply (:func:`horizon_plugin.instrument.gyro.rotor_state`), as components."""
     i = f"{prefix}/internal"
     s_ = _p(suction)
     # none measured (negative): the given suction

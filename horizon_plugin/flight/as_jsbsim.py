@@ -51,13 +51,7 @@ def load_script(cosim: Any, fdm: Any, script: Path, console: Any) -> None:
 
 
 def trims_in_flight(script: Path) -> bool:
-    """Whether a script trims in one of its events (``simulation/do_simple_trim``).
-
-    Returns
-    -------
-    bool
-        True if an event sets the property.
-    """
+    """Whether a script trims in one of its events (``simulation/do_simple_trim``)."""
     import xml.etree.ElementTree as ET
 
     root = ET.parse(script).getroot()

@@ -60,11 +60,7 @@ STATIC_ACCEPT = 0.2
 
 
 def _equilibrium_residual(fdm: Any) -> list[float]:
-    """Body forces and moments (aero + propulsion + gravity) over the weight, with zero rates.
-
-    Summed from the components rather than read from ``accelerations/*``: after
-    ``GetSteadyState`` and ``run_ic`` JSBSim's total force still holds the previous thrust.
-    """
+    """Body forces and moments (aero + propulsion + gravity) over the weight, with zero rates."""
     # a ratio of forces (and of moments to weight x 1 ft): read in JSBSim's own units
     w = fdm[P.WEIGHT.name]
     th, ph = fdm[P.PITCH.name], fdm[P.ROLL.name]

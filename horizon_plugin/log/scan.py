@@ -170,13 +170,7 @@ _FOOTER = struct.Struct("<BQQQI")
 def _check_summary(
     fh: IO[bytes], size: int, footer: Footer, stats: Statistics | None, messages: int, unverified: list[str]
 ) -> str | None:
-    """Why a log whose records read to the footer is still not whole, or None.
-
-    The footer must be the file's last record (closing magic at the very end: nothing appended, no
-    second copy), its summary CRC must match the summary bytes, and the summary's statistics must
-    count the messages read. What cannot be checked (a summary written without a CRC, no summary
-    at all) is appended to ``unverified``.
-    """
+    """Why a log whose records read to the footer is still not whole, or None."""
     end = fh.tell()
     if end != size:
         return f"{size - end} bytes follow the footer's closing magic (data appended, or a doubled file)"

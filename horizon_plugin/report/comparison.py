@@ -72,13 +72,7 @@ def metrics_grid(rows: list[RunMetrics]) -> Table:
 
 
 def metrics_table(rows: list[RunMetrics]) -> str:
-    """A markdown table of runs' metrics (:func:`metrics_grid`).
-
-    Returns
-    -------
-    str
-        The table, ending in a newline.
-    """
+    """A markdown table of runs' metrics (:func:`metrics_grid`)."""
     return metrics_grid(rows).markdown() + "\n"
 
 
@@ -114,13 +108,7 @@ def diff_grid(pair: Pair) -> Table:
 
 
 def diff_table(pair: Pair) -> str:
-    """A markdown table of a flight's differences from each matched ramp (:func:`diff_grid`).
-
-    Returns
-    -------
-    str
-        The table, ending in a newline.
-    """
+    """A markdown table of a flight's differences from each matched ramp (:func:`diff_grid`)."""
     return diff_grid(pair).markdown() + "\n"
 
 

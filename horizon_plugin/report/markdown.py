@@ -56,16 +56,5 @@ _limit_cycle_lines = limit_cycle_lines
 
 
 def options_markdown(rows: list[OptionRow]) -> str:
-    """The options' table in markdown (:func:`options_blocks`).
-
-    Parameters
-    ----------
-    rows
-        Replays of each flight with each option set, the paper's set among them.
-
-    Returns
-    -------
-    str
-        Markdown: a sentence per option (computed from the rows) and the table.
-    """
+    """The options' table in markdown (:func:`options_blocks`)."""
     return blocks_markdown(options_blocks(rows))

@@ -173,13 +173,7 @@ def steady_blocks(pair: Pair) -> list[Block]:
 
 
 def steady_section(pair: Pair) -> str:
-    """The steady turn of a flight in markdown (:func:`steady_blocks`).
-
-    Returns
-    -------
-    str
-        The section, ending in a newline; empty if the flight has no steady turn.
-    """
+    """The steady turn of a flight in markdown (:func:`steady_blocks`)."""
     blocks = steady_blocks(pair)
     return blocks_markdown(blocks) + "\n" if blocks else ""
 
@@ -234,11 +228,5 @@ def long_turn_blocks(lt: LongTurn) -> list[Block]:
 
 
 def long_turn_section(lt: LongTurn) -> str:
-    """The study's limit-cycle section in markdown (:func:`long_turn_blocks`).
-
-    Returns
-    -------
-    str
-        Markdown: the fixed point and analytic limit cycle, and the circle fitted to each revolution.
-    """
+    """The study's limit-cycle section in markdown (:func:`long_turn_blocks`)."""
     return blocks_markdown(long_turn_blocks(lt)) + "\n"

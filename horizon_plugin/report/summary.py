@@ -136,11 +136,5 @@ def summary_grid(rows: list[SummaryRow]) -> Table:
 
 
 def summary_markdown(rows: list[SummaryRow]) -> str:
-    """The summary rows as a markdown table (:func:`summary_grid`).
-
-    Returns
-    -------
-    str
-        The table, ending in a newline.
-    """
+    """The summary rows as a markdown table (:func:`summary_grid`)."""
     return summary_grid(rows).markdown() + "\n"

@@ -99,20 +99,7 @@ def _object(v: Any, where: str) -> dict[str, Any]:
 
 
 def _file_name(v: Any, where: str) -> str:
-    """A name that becomes a file's (a scenario's, a figure's): no folder, not hidden, printable.
-
-    Parameters
-    ----------
-    v
-        The value read.
-    where
-        The field, for the message.
-
-    Returns
-    -------
-    str
-        The name.
-    """
+    """A name that becomes a file's (a scenario's, a figure's): no folder, not hidden, printable."""
     name = _text(v, where)
     assert name is not None
     if (
