@@ -1,4 +1,4 @@
-"""Speed of the batch replay alone: ns per set-step at N = 100 and 10,000, as ``horizon bench`` (f) measures it.
+"""Speed of the batch replay alone: ns per set-step at N = 100 and 10,000, as ``horizon bench`` (f).
 
 The inputs are built as :func:`horizon_plugin.study.bench.run_bench` section (f) builds them: the
 bench's flight (the 25 deg case-b turn entry, 120 s of simulated time) flown and logged once,

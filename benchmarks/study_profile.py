@@ -95,7 +95,8 @@ def _patch(phases: tuple[tuple[str, str, str], ...]) -> None:
 
 
 def _run(label: str, side: str, prof: int, call: Any) -> Any:
-    """``call(tasks)`` (:mod:`horizon_plugin.study.tasks`) with its phases timed; the times go to a JSON file in ``side``."""
+    """``call(tasks)`` (:mod:`horizon_plugin.study.tasks`) with its phases timed; the times go to a JSON file
+    in ``side``."""
     start = time.time()
     t0 = time.perf_counter()
     import horizon_plugin.study.tasks as st

@@ -3,7 +3,8 @@
 JSBSim's data (``jsbsim.get_default_root_dir()``) is copied into a folder as a user's JSBSim root
 would be; each script of its ``scripts/`` is flown by JSBSim's own runner (``python -m
 jsbsim.script``, at the script's own ``dt``) and by ``horizon run SCRIPT --root ROOT --json``, each
-in a subprocess with a time limit. The table (markdown on stdout, JSON with ``--json FILE``) gives each one's exit status
+in a subprocess with a time limit. The table (markdown on stdout, JSON with ``--json FILE``) gives each one's
+exit status
 and wall time, and for ``horizon run`` the flight's kind, the roll-in found, E at 1 s and the
 warnings.
 

@@ -122,7 +122,8 @@ def trims() -> dict[str, tuple[dict[str, float], dict[str, float]]]:
 
 
 def _hand_over(text: str, all_trims: dict[str, tuple[dict[str, float], dict[str, float]]]) -> str:
-    """Every event but ``engage`` that sets the speed setpoint to a trimmed speed sets that trim's throttle."""
+    """Every event but ``engage`` that sets the speed setpoint to a trimmed speed sets that trim's
+    throttle."""
     by_speed = {
         round(sets[P.AP_SPEED_SETPOINT.name], 2): sets[P.AP_THROTTLE_TRIM.name]
         for _i, sets in all_trims.values()

@@ -1,3 +1,3 @@
-"""What the flights say: metrics, matched ramps, comparisons, the options' effects, accelerations, the closed loop, replay."""
+"""What the flights say: metrics, matched ramps, comparisons, effects, accelerations, closed loop, replay."""
 
 __all__: list[str] = []

@@ -59,7 +59,7 @@ def flies_on_instrument(script_text: str) -> bool:
 
 
 def twin_script(script: Path, out_dir: Path) -> Path:
-    """The scenario with its loop on the true attitude (``ap/on-instrument`` set to 0), written to ``out_dir``.
+    """The scenario with its loop on the true attitude (``ap/on-instrument`` 0), written to ``out_dir``.
 
     Parameters
     ----------

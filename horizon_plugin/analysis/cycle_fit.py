@@ -1,4 +1,4 @@
-"""The limit cycle of a steady turn: a circle fitted to each whole revolution of the tilt, against the paper's."""
+"""A steady turn's limit cycle: a circle fitted to each whole revolution of the tilt, against the paper's."""
 
 from __future__ import annotations
 

@@ -83,7 +83,8 @@ def to_text(d: dict[str, Any]) -> str:
     -------
     str
         Lines ending in a newline: the channels, attachments, metadata and the roll-in summary. Every
-        string the log holds is printed with its control characters escaped (:func:`~horizon_plugin.core.outputs.printable`):
+        string the log holds is printed with its control characters escaped
+        (:func:`~horizon_plugin.core.outputs.printable`):
         a log's metadata cannot set the terminal's title or clear its screen.
     """
     s = d["summary"]

@@ -1,4 +1,4 @@
-"""The study's sensitivity table: each flight replayed with each instrument parameter set (no flying again)."""
+"""The study's sensitivity table: each flight replayed with each instrument parameter set, not flown again."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""A run's columns as the study reads them (:class:`Series`), from a log or from memory, and lookups along them."""
+"""A run's columns as the study reads them (:class:`Series`), from a log or from memory, and lookups."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The ``horizon`` commands: each takes the parsed command line, calls the library, prints, returns the exit status.
+"""The ``horizon`` commands: each takes the parsed command line, calls the library, returns the exit status.
 
 :mod:`horizon_plugin.cli.main` owns the parser and the top-level error handling; this module owns what
 each command does with its arguments (outputs checked before anything is flown or written).
@@ -475,7 +475,7 @@ def cmd_export_system(args: argparse.Namespace) -> int:
 
 
 def cmd_export_fmu(args: argparse.Namespace) -> int:
-    """``horizon export-fmu``: the instrument as an FMI 2.0 co-simulation FMU (:mod:`horizon_plugin.export.fmu`).
+    """``horizon export-fmu``: the instrument as an FMI 2.0 co-simulation FMU (:mod:`..export.fmu`).
 
     Parameters
     ----------

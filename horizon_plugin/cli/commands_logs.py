@@ -1,4 +1,4 @@
-"""The ``horizon`` commands that read or make logs without flying: ``info``, ``replay``, ``import``, ``recover``.
+"""The ``horizon`` commands on logs, without flying: ``info``, ``replay``, ``import``, ``recover``.
 
 Each takes the parsed command line, calls the library, prints, returns the exit status
 (:mod:`horizon_plugin.cli.commands` holds the others and the shared printing).

@@ -1,5 +1,6 @@
 """The ``horizon frames`` and ``horizon animate`` commands: their options, and a short handler
-each calling :mod:`horizon_plugin.figures.pictures` (the command line's part, beside :mod:`horizon_plugin.cli.main`)."""
+each calling :mod:`horizon_plugin.figures.pictures` (the command line's part, beside
+:mod:`horizon_plugin.cli.main`)."""
 
 from __future__ import annotations
 

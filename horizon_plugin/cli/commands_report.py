@@ -1,5 +1,6 @@
 """The ``horizon report`` command: its options, and a short handler calling
-:func:`horizon_plugin.study.rebuild.rebuild_report` (the command line's part, beside :mod:`horizon_plugin.cli.main`)."""
+:func:`horizon_plugin.study.rebuild.rebuild_report` (the command line's part, beside
+:mod:`horizon_plugin.cli.main`)."""
 
 from __future__ import annotations
 

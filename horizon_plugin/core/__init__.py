@@ -1,3 +1,3 @@
-"""The bottom layer: errors, owned and checked outputs, bounds, signals, shipped data, JSBSim's property names."""
+"""The bottom layer: errors, owned outputs, bounds, signals, shipped data, JSBSim's property names."""
 
 __all__: list[str] = []

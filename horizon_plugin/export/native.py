@@ -436,7 +436,7 @@ def _inputs_comment(p: HorizonParams, prefix: str, cage: str, suction: str, fg: 
 
 
 def _lever_terms(r_m: tuple[float, float, float], rates: list[str], accels: list[str]) -> list[str]:
-    """``w_dot x r + w x (w x r)`` per body axis as JSBSim sums of monomials, ``r`` in ft (zero terms left out)."""
+    """``w_dot x r + w x (w x r)`` per body axis as JSBSim sums of monomials (r in ft, no zero terms)."""
     x, y, z = (v * FT_PER_M for v in r_m)
     p_, q_, r_ = rates
     pd, qd, rd = accels

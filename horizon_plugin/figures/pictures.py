@@ -463,7 +463,8 @@ def write_animation(
     progress
         Show the tqdm progress bar.
     size_px, dpi
-        The frames' width and height in pixels, at ``dpi`` (as :func:`~horizon_plugin.figures.faces.pair_figure`).
+        The frames' width and height in pixels, at ``dpi`` (as
+        :func:`~horizon_plugin.figures.faces.pair_figure`).
 
     Returns
     -------

@@ -151,7 +151,7 @@ class Stream:
 
 @dataclass(frozen=True)
 class Dropout:
-    """Data the recorder itself says it lost (a ULog dropout message): when, on the file's clock, and how long."""
+    """Data the recorder says it lost (a ULog dropout message): when, on the file's clock, and how long."""
 
     t_s: float
     duration_s: float

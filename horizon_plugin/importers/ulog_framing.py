@@ -88,7 +88,7 @@ def _format_fields(text: str) -> tuple[str, list[tuple[str, int]]]:
 
 
 def _check_formats(path: Path, formats: dict[str, list[tuple[str, int]]], topics: set[str]) -> None:
-    """Refuse a subscribed format that nests itself, too deep, or expands to more than :data:`MAX_FIELDS` fields."""
+    """Refuse a subscribed format that nests itself, too deep, or to more than :data:`MAX_FIELDS` fields."""
     expanded: dict[str, int] = {}
 
     def count(name: str, chain: list[str]) -> int:

@@ -1,3 +1,3 @@
-"""The founding paper: its kinematics and 2-D regimes, its published tables and their reproduction, its linear ramp."""
+"""The founding paper: its kinematics and regimes, its tables and their reproduction, its linear ramp."""
 
 __all__: list[str] = []

@@ -75,7 +75,8 @@ def intro_text(flights: list[dict[str, Any]]) -> str:
     Parameters
     ----------
     flights
-        Each scenario's flight record (:func:`~horizon_plugin.study.tasks.flight_record`: aircraft, ``tas_kmh``,
+        Each scenario's flight record (:func:`~horizon_plugin.study.tasks.flight_record`: aircraft,
+        ``tas_kmh``,
         ``altitude_m``).
 
     Returns
@@ -204,7 +205,8 @@ class StudyContent:
     faces: list[FaceShot] = field(default_factory=list)
     animation: str | None = None
     animation_note: str = ""
-    #: each scenario's flight record (:func:`~horizon_plugin.study.tasks.flight_record`: aircraft, speed, kind, settle)
+    #: each scenario's flight record (:func:`~horizon_plugin.study.tasks.flight_record`: aircraft, speed,
+    #: kind, settle)
     flights: list[dict[str, Any]] = field(default_factory=list)
 
 

@@ -2,7 +2,8 @@
 (:mod:`horizon_plugin.figures.pictures`), the markdown pages and the one HTML page.
 
 Used by ``horizon study`` on the flights it holds in memory, and by ``horizon report`` on the
-same flights read back from the study's logs: both draw from a :class:`~horizon_plugin.analysis.metrics.Series`,
+same flights read back from the study's logs: both draw from a
+:class:`~horizon_plugin.analysis.metrics.Series`,
 so the two write the same files. Nothing is written through a link: a ``faces/`` or ``scenarios/``
 that is one is refused (one line), as the folder's owner refuses it before anything is written.
 """

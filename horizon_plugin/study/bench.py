@@ -150,7 +150,8 @@ def run_bench(
     Returns
     -------
     dict
-        Variants' steps/s, the ratios of the command-line contract (``coupled_over_bare`` ...), ``batch_replay``,
+        Variants' steps/s, the ratios of the command-line contract (``coupled_over_bare`` ...),
+        ``batch_replay``,
         the targets and the machine.
     """
     from horizon_plugin.analysis.replay import run_instrument

@@ -44,7 +44,8 @@ ROWS: dict[str, type] = {
 }
 #: The screenshot ``--screenshot`` keeps.
 SCREENSHOT = "report_screenshot.png"
-#: The strings of a flight record (:func:`~horizon_plugin.study.tasks.flight_record`) and its numbers (``None``: unknown).
+#: The strings of a flight record (:func:`~horizon_plugin.study.tasks.flight_record`) and its numbers
+#: (``None``: unknown).
 FLIGHT_TEXT = ("name", "aircraft", "kind", "source", "sentence")
 FLIGHT_NUMBERS = ("tas_kmh", "altitude_m")
 
@@ -241,7 +242,7 @@ def _study_flights(folder: Path, names: list[str]) -> list[Any]:
 
 
 def rebuild_report(folder: str | Path, force: bool = False, screenshot: bool = False) -> dict[str, Any]:
-    """``horizon report DIR``: the report's pages and ``report.html`` again from a study folder, without flying.
+    """``horizon report DIR``: the report's pages and ``report.html`` again from a study folder, not flown.
 
     The rows come from ``study.json`` (:func:`study_rows`); the flights from ``logs/`` (their matched
     ramps are flown again in memory, as the study did, and the acceleration scenarios analysed

@@ -1,6 +1,7 @@
 """``horizon study``: every scenario flown by JSBSim, its matched linear ramps, the comparison, the report.
 
-Writes under ``out`` (default ``logs/study/``): ``logs/*.mcap`` (the flights; their matched ramps are flown in memory),
+Writes under ``out`` (default ``logs/study/``): ``logs/*.mcap`` (the flights; their matched ramps are flown in
+memory),
 ``*.png`` (figures), the report (:mod:`horizon_plugin.report.study_files`: ``report.md``, the detail pages,
 ``scenarios/*.md``, ``faces/``, ``report.html``), ``summary.csv``, ``sensitivity.csv``, ``options.csv`` (the
 instrument's options on the 25 deg flights), ``acceleration.csv`` (the acceleration
@@ -88,7 +89,8 @@ class StudyResult:
     closed_loop: list[ClosedLoopRow] = field(default_factory=list)
     vacuum_failure: list[FailureRow] = field(default_factory=list)
     textbook: list[TextbookRow] = field(default_factory=list)
-    #: each scenario's flight record (:func:`~horizon_plugin.study.tasks.flight_record`): aircraft, speed, kind, settle
+    #: each scenario's flight record (:func:`~horizon_plugin.study.tasks.flight_record`): aircraft, speed,
+    #: kind, settle
     flights: list[dict[str, Any]] = field(default_factory=list)
     #: the folder's files the study kept (not its own, or changed since it wrote them), new since the last run
     kept: list[str] = field(default_factory=list)
@@ -488,7 +490,8 @@ def _analyse(
 
 def _follow_up_failed(results: dict[str, dict[str, Any]], name: str, kind: str, exc: Exception) -> None:
     """A follow-up that raised: the animation's failure is its scenario's (as when the scenario task
-    drew it); the faces and the long ramp are drawn again after the pool (the error, if any, is raised there)."""
+    drew it); the faces and the long ramp are drawn again after the pool (the error, if any, is raised
+    there)."""
     if kind == "animation":
         why = str(exc) if isinstance(exc, HorizonError) else f"{type(exc).__name__}: {exc}"
         results[name] = {"name": name, "failure": f"analysis failed: {why}"}

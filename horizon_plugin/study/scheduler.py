@@ -40,7 +40,8 @@ def scheduler_address(address: str) -> tuple[str, str, int]:
 
 
 def is_loopback(host: str) -> bool:
-    """Whether ``host`` is this machine (``localhost``, a loopback address, or a name resolving only to them)."""
+    """Whether ``host`` is this machine (``localhost``, a loopback address, or a name resolving only to
+    them)."""
     import ipaddress
     import socket
 
