@@ -70,16 +70,6 @@ def emit(as_json: bool, obj: Any, text: Callable[[], str]) -> None:
 # -- commands -------------------------------------------------------------
 def cmd_paper(args: argparse.Namespace) -> int:
     """``horizon paper``: reproduce the paper's Tables 2-4 and errors at 1 s (and write them with ``--out``).
-
-    Parameters
-    ----------
-    args
-        The parsed command line.
-
-    Returns
-    -------
-    int
-        The exit status.
     """
     from horizon_plugin.paper import report as paper_report
     from horizon_plugin.paper import tables as paper_tables
@@ -119,18 +109,7 @@ def instrument_params(args: argparse.Namespace) -> Any:
 
 
 def cmd_ramp(args: argparse.Namespace) -> int:
-    """``horizon ramp``: fly the paper's linear-ramp turn entry through the instrument and log it.
-
-    Parameters
-    ----------
-    args
-        The parsed command line.
-
-    Returns
-    -------
-    int
-        The exit status.
-    """
+    """``horizon ramp``: fly the paper's linear-ramp turn entry through the instrument and log it."""
     from horizon_plugin.paper import ramp
     from horizon_plugin.report.run_text import run_summary_text
 
@@ -165,16 +144,6 @@ def cmd_ramp(args: argparse.Namespace) -> int:
 
 def cmd_run(args: argparse.Namespace) -> int:
     """``horizon run``: one JSBSim co-simulation run of a scenario, the instrument resolved from the aircraft.
-
-    Parameters
-    ----------
-    args
-        The parsed command line.
-
-    Returns
-    -------
-    int
-        The exit status.
     """
     from horizon_plugin import flight
     from horizon_plugin.report.run_text import run_summary_text
@@ -219,18 +188,7 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
-    """``horizon compare``: realistic against linear-ramp runs: figures, tables, report.
-
-    Parameters
-    ----------
-    args
-        The parsed command line.
-
-    Returns
-    -------
-    int
-        The exit status.
-    """
+    """``horizon compare``: realistic against linear-ramp runs: figures, tables, report."""
     from horizon_plugin.analysis.compare import compare, output_files
     from horizon_plugin.figures import plots
     from horizon_plugin.report.comparison import comparison_markdown
@@ -261,16 +219,6 @@ def cmd_compare(args: argparse.Namespace) -> int:
 
 def cmd_study(args: argparse.Namespace) -> int:
     """``horizon study``: every scenario, its matched ramps, the sensitivity and options tables, the report.
-
-    Parameters
-    ----------
-    args
-        The parsed command line.
-
-    Returns
-    -------
-    int
-        The exit status.
     """
     import atexit
     import gc
@@ -340,18 +288,7 @@ def cmd_study(args: argparse.Namespace) -> int:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
-    """``horizon bench``: the plugin's speed against bare JSBSim, in one process.
-
-    Parameters
-    ----------
-    args
-        The parsed command line.
-
-    Returns
-    -------
-    int
-        The exit status.
-    """
+    """``horizon bench``: the plugin's speed against bare JSBSim, in one process."""
     from horizon_plugin.study import bench
 
     def progress(msg: str) -> None:
@@ -381,18 +318,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
-    """``horizon sweep``: many runs over a grid, on a local pool or Dask.
-
-    Parameters
-    ----------
-    args
-        The parsed command line.
-
-    Returns
-    -------
-    int
-        The exit status.
-    """
+    """``horizon sweep``: many runs over a grid, on a local pool or Dask."""
     from horizon_plugin.core.layout import find_shipped
     from horizon_plugin.flight import check_root
     from horizon_plugin.study.sweep import load_config, run_sweep
@@ -448,18 +374,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def cmd_export_system(args: argparse.Namespace) -> int:
-    """``horizon export-system``: the instrument as a JSBSim ``<system>`` file.
-
-    Parameters
-    ----------
-    args
-        The parsed command line.
-
-    Returns
-    -------
-    int
-        The exit status.
-    """
+    """``horizon export-system``: the instrument as a JSBSim ``<system>`` file."""
     from horizon_plugin.export.native import check_property_path, write_system
 
     out = file_out(args.out, args.force, f"e.g. {args.out}/gyro_horizon.xml")
@@ -475,18 +390,7 @@ def cmd_export_system(args: argparse.Namespace) -> int:
 
 
 def cmd_export_fmu(args: argparse.Namespace) -> int:
-    """``horizon export-fmu``: the instrument as an FMI 2.0 co-simulation FMU (:mod:`..export.fmu`).
-
-    Parameters
-    ----------
-    args
-        The parsed command line.
-
-    Returns
-    -------
-    int
-        The exit status.
-    """
+    """``horizon export-fmu``: the instrument as an FMI 2.0 co-simulation FMU (:mod:`..export.fmu`)."""
     from horizon_plugin.export.fmu import check_fmu_out, export_fmu
 
     params = instrument_params(args)
@@ -500,18 +404,7 @@ def cmd_export_fmu(args: argparse.Namespace) -> int:
 
 #: A JSBSim property path: names of letters, digits, '_' and '-', joined by '/' (no '.', no '..').
 def cmd_compensate(args: argparse.Namespace) -> int:
-    """``horizon compensate``: the compensating tilt that best cancels a turn's error, from the model.
-
-    Parameters
-    ----------
-    args
-        The parsed command line.
-
-    Returns
-    -------
-    int
-        The exit status.
-    """
+    """``horizon compensate``: the compensating tilt that best cancels a turn's error, from the model."""
     from horizon_plugin.analysis.compensation import optimal_tilt
 
     params = instrument_params(args)

@@ -18,18 +18,7 @@ __all__ = ["cmd_import", "cmd_info", "cmd_recover", "cmd_replay"]
 
 
 def cmd_info(args: argparse.Namespace) -> int:
-    """``horizon info``: what a log holds.
-
-    Parameters
-    ----------
-    args
-        The parsed command line.
-
-    Returns
-    -------
-    int
-        The exit status.
-    """
+    """``horizon info``: what a log holds."""
     from horizon_plugin.analysis import info
 
     d = info.describe(args.log)
@@ -38,18 +27,7 @@ def cmd_info(args: argparse.Namespace) -> int:
 
 
 def cmd_replay(args: argparse.Namespace) -> int:
-    """``horizon replay``: re-run the instrument on a log's recorded inputs (its own or other parameters).
-
-    Parameters
-    ----------
-    args
-        The parsed command line.
-
-    Returns
-    -------
-    int
-        The exit status.
-    """
+    """``horizon replay``: re-run the instrument on a log's recorded inputs (its own or other parameters)."""
     from horizon_plugin.analysis.replay import replay
     from horizon_plugin.report.run_text import run_summary_text
 
@@ -70,18 +48,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
 
 
 def cmd_import(args: argparse.Namespace) -> int:
-    """``horizon import``: a recorded flight (PX4 ULog, ROS 2 MCAP) through the instrument, as a log.
-
-    Parameters
-    ----------
-    args
-        The parsed command line.
-
-    Returns
-    -------
-    int
-        The exit status.
-    """
+    """``horizon import``: a recorded flight (PX4 ULog, ROS 2 MCAP) through the instrument, as a log."""
     from horizon_plugin.importers import import_flight, summary_text
 
     out = log_out(args.out, args.force)
@@ -103,18 +70,7 @@ def cmd_import(args: argparse.Namespace) -> int:
 
 
 def cmd_recover(args: argparse.Namespace) -> int:
-    """``horizon recover``: a valid log of everything before a truncation.
-
-    Parameters
-    ----------
-    args
-        The parsed command line.
-
-    Returns
-    -------
-    int
-        The exit status.
-    """
+    """``horizon recover``: a valid log of everything before a truncation."""
     from horizon_plugin.log import recover
 
     out = log_out(args.out, args.force)
