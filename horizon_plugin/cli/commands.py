@@ -69,8 +69,7 @@ def emit(as_json: bool, obj: Any, text: Callable[[], str]) -> None:
 
 # -- commands -------------------------------------------------------------
 def cmd_paper(args: argparse.Namespace) -> int:
-    """``horizon paper``: reproduce the paper's Tables 2-4 and errors at 1 s (and write them with ``--out``).
-    """
+    """``horizon paper``: reproduce the paper's Tables 2-4 and errors at 1 s (written with ``--out``)."""
     from horizon_plugin.paper import report as paper_report
     from horizon_plugin.paper import tables as paper_tables
 
@@ -143,8 +142,7 @@ def cmd_ramp(args: argparse.Namespace) -> int:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    """``horizon run``: one JSBSim co-simulation run of a scenario, the instrument resolved from the aircraft.
-    """
+    """``horizon run``: a JSBSim co-simulation of a scenario, the instrument resolved from the aircraft."""
     from horizon_plugin import flight
     from horizon_plugin.report.run_text import run_summary_text
 
@@ -218,8 +216,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
 
 
 def cmd_study(args: argparse.Namespace) -> int:
-    """``horizon study``: every scenario, its matched ramps, the sensitivity and options tables, the report.
-    """
+    """``horizon study``: every scenario, its matched ramps, the sensitivity and options tables, report."""
     import atexit
     import gc
 

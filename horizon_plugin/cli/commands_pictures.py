@@ -1,6 +1,7 @@
-"""The ``horizon frames`` and ``horizon animate`` commands: their options, and a short handler
-each calling :mod:`horizon_plugin.figures.pictures` (the command line's part, beside
-:mod:`horizon_plugin.cli.main`)."""
+"""The ``horizon frames`` and ``horizon animate`` commands: their options and short handlers.
+
+Each handler calls :mod:`horizon_plugin.figures.pictures`; the parser is :mod:`horizon_plugin.cli.main`'s.
+"""
 
 from __future__ import annotations
 

@@ -1,6 +1,8 @@
-"""The ``horizon report`` command: its options, and a short handler calling
-:func:`horizon_plugin.study.rebuild.rebuild_report` (the command line's part, beside
-:mod:`horizon_plugin.cli.main`)."""
+"""The ``horizon report`` command: its options and a short handler.
+
+The handler calls :func:`horizon_plugin.study.rebuild.rebuild_report`; the parser is
+:mod:`horizon_plugin.cli.main`'s.
+"""
 
 from __future__ import annotations
 

@@ -1,5 +1,7 @@
-"""The study's pages as plain blocks (headings, paragraphs, bullets, tables, images, links), each
-rendered to markdown here and to HTML by :mod:`horizon_plugin.report.html` from the same objects.
+"""The study's pages as plain blocks (headings, paragraphs, bullets, tables, images, links).
+
+Each block is rendered to markdown here and to HTML by :mod:`horizon_plugin.report.html` from the
+same objects.
 
 The text of a block is plain: no markup but a bullet's bold ``lead``. Much of it comes from files
 (a scenario's name and description, a failure's message, an aircraft's name), so the markdown

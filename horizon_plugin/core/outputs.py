@@ -1,5 +1,8 @@
-"""Where a command writes: an output is new (or replaced only with ``--force``), of the right kind
-(a folder, a file, a log), and in a folder this process can write in; one line otherwise."""
+"""Where a command writes: new outputs (or replaced with ``--force``), of the right kind, writable.
+
+An output is new (or replaced only with ``--force``), of the right kind (a folder, a file, a log),
+and in a folder this process can write in; one line otherwise.
+"""
 
 from __future__ import annotations
 

@@ -1,5 +1,7 @@
-"""A flight's figures: against its matched ramps (first 2 s, whole flight), indicated and true
-attitude over the turn, the tilt plane, and every flight's first two seconds together.
+"""A flight's figures: against its matched ramps, its attitude over the turn, its tilt plane.
+
+Against its matched ramps (first 2 s, whole flight), indicated and true attitude over the turn,
+the tilt plane, and every flight's first two seconds together.
 
 Each takes a :class:`~horizon_plugin.analysis.compare.Pair` (or several). A left turn is drawn mirrored,
 decided once from the flight's own bank (:meth:`~horizon_plugin.analysis.compare.Pair.as_right_turn`): the

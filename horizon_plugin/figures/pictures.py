@@ -1,5 +1,7 @@
-"""The horizon drawn from a log: the faces "indicated | true" at chosen instants (PNG), and an
-animation of them (GIF with matplotlib's Pillow writer, MP4 with ffmpeg).
+"""The horizon drawn from a log: its faces at chosen instants (PNG) and their animation.
+
+The faces "indicated | true" at chosen instants (PNG), and an animation of them (GIF with
+matplotlib's Pillow writer, MP4 with ffmpeg).
 
 Instants (``horizon frames --at``): ``1s`` (seconds after the roll-in start, any number: ``2.5s``,
 ``-1s``), ``90deg`` (degrees of heading change since the roll-in, either direction:

@@ -1,8 +1,9 @@
-"""The study's figures (summary, sensitivity, sweep, the paper's reproduction); a flight's own
-figures are :mod:`horizon_plugin.figures.flight_plots`' (re-exported here). Every function takes plain result
-objects and a path; matplotlib is imported lazily (:mod:`horizon_plugin.figures.style`). Angles in
-degrees, except the paper's reproduction (the paper's mrad and urad); each ``draw_*`` returns the
-open figure, each ``*_figure`` writes it.
+"""The study's figures: the summary, the sensitivity, the sweep, the paper's reproduction.
+
+A flight's own figures are :mod:`horizon_plugin.figures.flight_plots`' (re-exported here). Every
+function takes plain result objects and a path; matplotlib is imported lazily
+(:mod:`horizon_plugin.figures.style`). Angles in degrees, except the paper's reproduction (the
+paper's mrad and urad); each ``draw_*`` returns the open figure, each ``*_figure`` writes it.
 """
 
 from __future__ import annotations

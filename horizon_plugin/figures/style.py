@@ -1,5 +1,7 @@
-"""What every figure shares: matplotlib (imported lazily, on Agg), the one angle unit, c's unit, the
-marker at 1 s after the roll-in start, legends kept out of the data, saving.
+"""What every figure shares: matplotlib on Agg, the angle and c units, the 1 s marker, legends, saving.
+
+matplotlib is imported lazily; the marker is at 1 s after the roll-in start; legends are kept out
+of the data.
 
 Angles are drawn in degrees in every figure of the study, ``compare`` and ``sweep`` (the paper's
 reproduction, ``horizon paper``, keeps the paper's mrad and urad: its tilts are micro-radians).

@@ -1,5 +1,8 @@
-"""The aircraft as a run flies it: a copy carrying the exported gyro-horizon system (or one without
-it), and the files a run's log attaches (the script, its initialization file, the aircraft's)."""
+"""The aircraft as a run flies it, and the files a run's log attaches.
+
+A copy carrying the exported gyro-horizon system (or one without it); the attachments are the
+script, its initialization file and the aircraft's.
+"""
 
 from __future__ import annotations
 

@@ -1,6 +1,7 @@
-"""A script flown as JSBSim's own runner flies it: loaded with its initial condition and the trim
-it asks for, its ``<output>`` files kept inside the run's folder; and the checks of the options
-that set a flight's speed, altitude and roll-in start.
+"""A script flown as JSBSim's own runner flies it, and the checks of the flight options.
+
+Loaded with its initial condition and the trim it asks for, its ``<output>`` files kept inside the
+run's folder; the options checked are those that set a flight's speed, altitude and roll-in start.
 """
 
 from __future__ import annotations

@@ -1,5 +1,7 @@
-"""Scenarios and where their files are: the names of :mod:`.script`, :mod:`.search` and
-:mod:`.run_size` in one place."""
+"""Scenarios and where their files are: the names of script, search and run_size in one place.
+
+See :mod:`.script`, :mod:`.search` and :mod:`.run_size`.
+"""
 
 from __future__ import annotations
 

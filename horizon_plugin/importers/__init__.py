@@ -1,5 +1,6 @@
-"""Real flights through the instrument: PX4 ULog and ROS 2 MCAP IMU recordings imported
-as ordinary logs of this project (``horizon import``; ``docs/import.md``).
+"""Real flights through the instrument: PX4 ULog and ROS 2 MCAP recordings imported as logs.
+
+The IMU recordings become ordinary logs of this project (``horizon import``; ``docs/import.md``).
 
 Modules, one job each: :mod:`.attitude` (axes, quaternions, Euler angles: pure numpy),
 :mod:`.common` (the streams a reader hands on, their checks, gaps, segments and the resampling onto

@@ -1,5 +1,7 @@
-"""What every importer hands on, and what is done with it alike: checked streams, gaps, segments, and
-the instrument's inputs resampled onto a fixed step.
+"""What every importer hands on: checked streams, gaps, segments, the inputs on a fixed step.
+
+What is done with it alike: the streams checked, the gaps and segments found, and the
+instrument's inputs resampled onto a fixed step.
 
 A format's reader (:mod:`.ulog`, :mod:`.rosbag`) returns a :class:`RecordedFlight`: the body rates
 and the specific force (FRD, accelerometer sign), the attitude (FRD -> NED quaternions) and,

@@ -1,5 +1,6 @@
-"""ROS 2 recordings in MCAP: a ``sensor_msgs/msg/Imu`` topic and its attitude, decoded with
-``mcap`` and ``mcap-ros2-support`` (CDR, ``ros2msg`` schemas).
+"""ROS 2 recordings in MCAP: a ``sensor_msgs/msg/Imu`` topic and its attitude.
+
+Decoded with ``mcap`` and ``mcap-ros2-support`` (CDR, ``ros2msg`` schemas).
 
 ROS frames (REP-103, REP-145): the body ``base_link`` forward-left-up (FLU), the world
 east-north-up (ENU), ``geometry_msgs/Quaternion`` ``(x, y, z, w)`` (Hamilton) rotating FLU body

@@ -1,5 +1,8 @@
-"""Frames for Foxglove's 3D panel: the aircraft's and the gyro's attitude as quaternions in the ENU
-world frame, and the ``foxglove.FrameTransform`` message (JSON form) built from them."""
+"""Frames for Foxglove's 3D panel: the aircraft's and the gyro's attitude, and FrameTransform.
+
+The attitudes are quaternions in the ENU world frame; the ``foxglove.FrameTransform`` message (JSON
+form) is built from them.
+"""
 
 from __future__ import annotations
 

@@ -1,5 +1,7 @@
-"""The log's schema: topics, frames, the schema version, the JSON Schemas
-of each channel, the field lists and the ``horizon_plugin`` metadata record."""
+"""The log's schema: topics, frames, version, JSON Schemas, field lists, the metadata record.
+
+The JSON Schemas are each channel's; the metadata record is ``horizon_plugin``.
+"""
 
 from __future__ import annotations
 

@@ -1,6 +1,8 @@
-"""The study's answer in brief: a bullet per finding, each number from the rows it describes and
-each word that states a fact (under- or over-reads, a climb or a descent, lower or higher, keeps or
-grows) chosen by those numbers, so that no sentence can say what its rows do not show.
+"""The study's answer in brief: a bullet per finding, each number and word chosen by its rows.
+
+Each number comes from the rows it describes and each word that states a fact (under- or
+over-reads, a climb or a descent, lower or higher, keeps or grows) is chosen by those numbers, so
+that no sentence can say what its rows do not show.
 
 ``tests/test_report_pages.py`` checks every bullet against the study's CSV and JSON rows.
 """

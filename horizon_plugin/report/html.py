@@ -1,5 +1,6 @@
-"""The study as one self-contained HTML page (``report.html``), rendered with Jinja2 from the same
-:class:`~horizon_plugin.core.doc.Page` blocks as the markdown pages.
+"""The study as one self-contained HTML page (``report.html``), rendered with Jinja2.
+
+It renders the same :class:`~horizon_plugin.core.doc.Page` blocks as the markdown pages.
 
 The page needs nothing but itself: every figure, face and the animation is embedded as a
 ``data:`` URI, its style and its one small inline script are in it, and its Content-Security-Policy

@@ -1,6 +1,8 @@
-"""The study's pages: a first page that reads in two minutes (the answer, the summary table and
-figure, the horizon's faces, links) and a page per detail (the sensitivity, the options, the limit
-cycle, the accelerations, the flights on the instrument, the texts' pattern, one per scenario).
+"""The study's pages: a first page that reads in two minutes, and a page per detail.
+
+The first page: the answer, the summary table and figure, the horizon's faces, links. The
+details: the sensitivity, the options, the limit cycle, the accelerations, the flights on the
+instrument, the texts' pattern, one per scenario.
 
 Each page is a :class:`~horizon_plugin.core.doc.Page` of blocks made from the study's result objects;
 ``report.md`` and the detail pages are their markdown, ``report.html``

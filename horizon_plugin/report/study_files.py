@@ -1,5 +1,6 @@
-"""The study's report files: the horizon's faces and their animation drawn from the flights
-(:mod:`horizon_plugin.figures.pictures`), the markdown pages and the one HTML page.
+"""The study's report files: the horizon's faces and animation, the markdown pages, the HTML page.
+
+The faces and their animation are drawn from the flights (:mod:`horizon_plugin.figures.pictures`).
 
 Used by ``horizon study`` on the flights it holds in memory, and by ``horizon report`` on the
 same flights read back from the study's logs: both draw from a

@@ -1,6 +1,7 @@
-"""The files a sweep reads and writes: its config (a regular file of bounded size), the points'
-stored results (checked on resume: a damaged one is run again), ``results.csv``, and the bound on
-each point's steps, checked before any point runs.
+"""The files a sweep reads and writes: its config, the points' results, ``results.csv``.
+
+The config is a regular file of bounded size; the points' stored results are checked on resume (a
+damaged one is run again); the bound on each point's steps is checked before any point runs.
 """
 
 from __future__ import annotations
