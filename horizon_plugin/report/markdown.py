@@ -51,7 +51,7 @@ __all__ = [
     "verdict",
 ]
 
-#: The former private name of :func:`limit_cycle_lines`.
+#: :func:`limit_cycle_lines` under its private name, which tests/test_study.py calls.
 _limit_cycle_lines = limit_cycle_lines
 
 
