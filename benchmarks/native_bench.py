@@ -41,11 +41,7 @@ LEAVES = {"property", "value"}
 
 
 def counts(xml_text: str) -> dict[str, Any]:
-    """Components, property reads, operators and trig calls per frame of a ``<system>`` text.
-
-    A channel with ``execrate`` N runs its components every Nth frame; ``per_frame`` weights each
-    channel's counts by 1/N.
-    """
+    """Components, property reads, operators and trig calls per frame of a ``<system>`` text."""
     root = ET.fromstring(xml_text.split("\n", 1)[1] if xml_text.startswith("<?xml") else xml_text)
     out: dict[str, Any] = {"channels": []}
     tot = {"components": 0.0, "property_reads": 0.0, "operators": 0.0, "trig": 0.0}
@@ -152,8 +148,9 @@ def main() -> None:
         line = (
             f"  {name:>10}: median {v['median_us_per_step']:.3f} us/step (min {v['min_us_per_step']:.3f}, "
             f"max {v['max_us_per_step']:.3f}); ratio to bare: median {v['median_ratio_to_bare']:.3f}, "
-            f"min/min {v['min_ratio_to_bare']:.3f}, spread {v['ratio_spread'][0]:.3f}-{v['ratio_spread'][1]:.3f}; "
-            f"CPU time: median {v['median_cpu_us_per_step']:.3f} us/step, ratio {v['cpu_median_ratio_to_bare']:.3f}"
+            f"min/min {v['min_ratio_to_bare']:.3f}, spread "
+            f"{v['ratio_spread'][0]:.3f}-{v['ratio_spread'][1]:.3f}; CPU time: median "
+            f"{v['median_cpu_us_per_step']:.3f} us/step, ratio {v['cpu_median_ratio_to_bare']:.3f}"
         )
         print(line)
         if v["counts"] is not None:

@@ -3,7 +3,8 @@
 JSBSim's data (``jsbsim.get_default_root_dir()``) is copied into a folder as a user's JSBSim root
 would be; each script of its ``scripts/`` is flown by JSBSim's own runner (``python -m
 jsbsim.script``, at the script's own ``dt``) and by ``horizon run SCRIPT --root ROOT --json``, each
-in a subprocess with a time limit. The table (markdown on stdout, JSON with ``--json FILE``) gives each one's exit status
+in a subprocess with a time limit. The table (markdown on stdout, JSON with ``--json FILE``) gives each one's
+exit status
 and wall time, and for ``horizon run`` the flight's kind, the roll-in found, E at 1 s and the
 warnings.
 
@@ -84,10 +85,21 @@ def main() -> int:
                 ["--simulation-rate", run_el.get("dt", "")] if run_el is not None and run_el.get("dt") else []
             )
             rc_j, wall_j, cpu_j, _o, _e = _run(
-                [sys.executable, "-m", "jsbsim.script", "--root", str(root), "--script", str(script),
-                 "--outputpath", str(plain_out), "--nohighlight", *rate],
+                [
+                    sys.executable,
+                    "-m",
+                    "jsbsim.script",
+                    "--root",
+                    str(root),
+                    "--script",
+                    str(script),
+                    "--outputpath",
+                    str(plain_out),
+                    "--nohighlight",
+                    *rate,
+                ],
                 args.timeout_s,
-            )  # fmt: skip
+            )
             log = out / f"{script.stem}.mcap"
             rc_h, wall_h, cpu_h, so, se = _run(
                 [*horizon, "run", str(script), "--root", str(root), "--json", "--out", str(log)],
@@ -130,8 +142,9 @@ def main() -> int:
 
         e1 = r.get("E_1s_rad")
         print(
-            f"| {r['script']} | {r['jsbsim_rc']} | {r['jsbsim_cpu_s']} ({r['jsbsim_wall_s']}) | {r['horizon_rc']} | "
-            f"{r['horizon_cpu_s']} ({r['horizon_wall_s']}) | {r.get('kind') or r.get('error', '')} | {num(r.get('roll_in_start_s'), '.3f')} | "
+            f"| {r['script']} | {r['jsbsim_rc']} | {r['jsbsim_cpu_s']} ({r['jsbsim_wall_s']}) | "
+            f"{r['horizon_rc']} | {r['horizon_cpu_s']} ({r['horizon_wall_s']}) | "
+            f"{r.get('kind') or r.get('error', '')} | {num(r.get('roll_in_start_s'), '.3f')} | "
             f"{num(e1 * 1e3 if isinstance(e1, float) else None, '.3f')} | {r.get('warnings', '-')} |"
         )
     return 0

@@ -27,7 +27,7 @@ from horizon_plugin.core import properties as P
 from horizon_plugin.core.doc import Block, Bullet, Bullets, Table, blocks_markdown
 from horizon_plugin.core.errors import UserInputError
 
-from .metrics import Series
+from .series import Series
 
 __all__ = [
     "AFTER_ROLLOUT_S",
@@ -59,7 +59,7 @@ def flies_on_instrument(script_text: str) -> bool:
 
 
 def twin_script(script: Path, out_dir: Path) -> Path:
-    """The scenario with its loop on the true attitude (``ap/on-instrument`` set to 0), written to ``out_dir``.
+    """The scenario with its loop on the true attitude (``ap/on-instrument`` 0), written to ``out_dir``.
 
     Parameters
     ----------
@@ -210,27 +210,38 @@ def closed_loop_blocks(rows: list[ClosedLoopRow]) -> list[Block]:
         The table and a bullet per pair computed from it.
     """
     head = (
-        "scenario", "flown on", "bank flown (shown), deg", "pitch flown (shown), deg", "height at roll-out, m",
+        "scenario",
+        "flown on",
+        "bank flown (shown), deg",
+        "pitch flown (shown), deg",
+        "height at roll-out, m",
         f"height {AFTER_ROLLOUT_S:.0f} s later, m",
-        f"heading error at roll-out / {AFTER_ROLLOUT_S:.0f} s later, deg", "bank flown while 'level', deg",
-    )  # fmt: skip
+        f"heading error at roll-out / {AFTER_ROLLOUT_S:.0f} s later, deg",
+        "bank flown while 'level', deg",
+    )
     cells = []
     for r in rows:
         row = (
-            r.scenario, r.flown_on, f"{r.true_bank_deg:.1f} ({r.indicated_bank_deg:.1f})",
-            f"{r.true_pitch_deg:+.1f} ({r.indicated_pitch_deg:+.1f})", f"{r.altitude_change_rollout_m:+.0f}",
+            r.scenario,
+            r.flown_on,
+            f"{r.true_bank_deg:.1f} ({r.indicated_bank_deg:.1f})",
+            f"{r.true_pitch_deg:+.1f} ({r.indicated_pitch_deg:+.1f})",
+            f"{r.altitude_change_rollout_m:+.0f}",
             f"{r.altitude_change_after_m:+.0f}",
-            f"{r.heading_error_rollout_deg:+.1f} / {r.heading_error_after_deg:+.1f}", f"{r.true_bank_after_deg:+.2f}",
-        )  # fmt: skip
+            f"{r.heading_error_rollout_deg:+.1f} / {r.heading_error_after_deg:+.1f}",
+            f"{r.true_bank_after_deg:+.2f}",
+        )
         cells.append(row)
     bullets = [
         Bullet(
-            f"{on.scenario}: flown on the horizon the turn is banked {on.true_bank_deg - tw.true_bank_deg:+.1f} deg "
-            f"more and pitched {on.true_pitch_deg - tw.true_pitch_deg:+.1f} deg; it has "
+            f"{on.scenario}: flown on the horizon the turn is banked "
+            f"{on.true_bank_deg - tw.true_bank_deg:+.1f} deg more and pitched "
+            f"{on.true_pitch_deg - tw.true_pitch_deg:+.1f} deg; it has "
             f"{'lost' if on.altitude_change_rollout_m < tw.altitude_change_rollout_m else 'gained'} "
-            f"{abs(on.altitude_change_rollout_m - tw.altitude_change_rollout_m):.0f} m against the true-attitude "
-            f"flight at the roll-out and flies on banked {on.true_bank_after_deg:+.1f} deg with the wings shown "
-            f"level, {on.heading_error_after_deg:+.0f} deg off the intended heading a minute later."
+            f"{abs(on.altitude_change_rollout_m - tw.altitude_change_rollout_m):.0f} m against the "
+            f"true-attitude flight at the roll-out and flies on banked {on.true_bank_after_deg:+.1f} deg "
+            f"with the wings shown level, {on.heading_error_after_deg:+.0f} deg off the intended heading a "
+            "minute later."
         )
         for on, tw in zip(rows[::2], rows[1::2])
     ]

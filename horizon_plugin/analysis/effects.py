@@ -192,8 +192,9 @@ def options_blocks(rows: list[OptionRow]) -> list[Block]:
     ref = {r.scenario: r for r in rows if r.option == PAPER_INSTRUMENT}
     names = list(dict.fromkeys(r.option for r in rows if r.option != PAPER_INSTRUMENT))
     intro = (
-        "Each 25 deg flight's log replayed with one option of the instrument on (docs/instrument_options.md), "
-        "beside the paper's idealised instrument (a point at the CG whose frame turns with the heading rate)."
+        "Each 25 deg flight's log replayed with one option of the instrument on "
+        "(docs/instrument_options.md), beside the paper's idealised instrument (a point at the CG whose "
+        "frame turns with the heading rate)."
     )
     bullets = []
     for name in names:
@@ -212,9 +213,15 @@ def options_blocks(rows: list[OptionRow]) -> list[Block]:
             text += f"; roll error at the roll-out {min(dr):+.3f} to {max(dr):+.3f} deg"
         bullets.append(Bullet(text + "."))
     head = (
-        "scenario", "instrument", "E at 1 s (mrad)", "vs paper's", "tilt after 180 deg (deg)",
-        "vs paper's", "roll error at roll-out (deg)", "vs paper's (deg)",
-    )  # fmt: skip
+        "scenario",
+        "instrument",
+        "E at 1 s (mrad)",
+        "vs paper's",
+        "tilt after 180 deg (deg)",
+        "vs paper's",
+        "roll error at roll-out (deg)",
+        "vs paper's (deg)",
+    )
     out = []
     for r in rows:
         b = ref.get(r.scenario, r)

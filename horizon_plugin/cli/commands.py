@@ -1,4 +1,4 @@
-"""The ``horizon`` commands: each takes the parsed command line, calls the library, prints, returns the exit status.
+"""The ``horizon`` commands: each takes the parsed command line, calls the library, returns the exit status.
 
 :mod:`horizon_plugin.cli.main` owns the parser and the top-level error handling; this module owns what
 each command does with its arguments (outputs checked before anything is flown or written).
@@ -69,18 +69,7 @@ def emit(as_json: bool, obj: Any, text: Callable[[], str]) -> None:
 
 # -- commands -------------------------------------------------------------
 def cmd_paper(args: argparse.Namespace) -> int:
-    """``horizon paper``: reproduce the paper's Tables 2-4 and errors at 1 s (and write them with ``--out``).
-
-    Parameters
-    ----------
-    args
-        The parsed command line.
-
-    Returns
-    -------
-    int
-        The exit status.
-    """
+    """``horizon paper``: reproduce the paper's Tables 2-4 and errors at 1 s (written with ``--out``)."""
     from horizon_plugin.paper import report as paper_report
     from horizon_plugin.paper import tables as paper_tables
 
@@ -119,18 +108,7 @@ def instrument_params(args: argparse.Namespace) -> Any:
 
 
 def cmd_ramp(args: argparse.Namespace) -> int:
-    """``horizon ramp``: fly the paper's linear-ramp turn entry through the instrument and log it.
-
-    Parameters
-    ----------
-    args
-        The parsed command line.
-
-    Returns
-    -------
-    int
-        The exit status.
-    """
+    """``horizon ramp``: fly the paper's linear-ramp turn entry through the instrument and log it."""
     from horizon_plugin.paper import ramp
     from horizon_plugin.report.run_text import run_summary_text
 
@@ -164,18 +142,7 @@ def cmd_ramp(args: argparse.Namespace) -> int:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    """``horizon run``: one JSBSim co-simulation run of a scenario, the instrument resolved from the aircraft.
-
-    Parameters
-    ----------
-    args
-        The parsed command line.
-
-    Returns
-    -------
-    int
-        The exit status.
-    """
+    """``horizon run``: a JSBSim co-simulation of a scenario, the instrument resolved from the aircraft."""
     from horizon_plugin import flight
     from horizon_plugin.report.run_text import run_summary_text
 
@@ -219,21 +186,11 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
-    """``horizon compare``: realistic against linear-ramp runs: figures, tables, report.
-
-    Parameters
-    ----------
-    args
-        The parsed command line.
-
-    Returns
-    -------
-    int
-        The exit status.
-    """
+    """``horizon compare``: realistic against linear-ramp runs: figures, tables, report."""
     from horizon_plugin.analysis.compare import compare, output_files
     from horizon_plugin.figures import plots
-    from horizon_plugin.report.markdown import comparison_markdown, summary_rows, summary_text
+    from horizon_plugin.report.comparison import comparison_markdown
+    from horizon_plugin.report.summary import summary_rows, summary_text
 
     out = out_dir(args.out)
     refuse_existing(output_files(out, args.logs), args.force)
@@ -259,24 +216,13 @@ def cmd_compare(args: argparse.Namespace) -> int:
 
 
 def cmd_study(args: argparse.Namespace) -> int:
-    """``horizon study``: every scenario, its matched ramps, the sensitivity and options tables, the report.
-
-    Parameters
-    ----------
-    args
-        The parsed command line.
-
-    Returns
-    -------
-    int
-        The exit status.
-    """
+    """``horizon study``: every scenario, its matched ramps, the sensitivity and options tables, report."""
     import atexit
     import gc
 
     from horizon_plugin.flight import check_root, scenario_scripts
     from horizon_plugin.loop.manoeuvres import SPEED_CHANGES
-    from horizon_plugin.report.markdown import summary_text
+    from horizon_plugin.report.summary import summary_text
     from horizon_plugin.study.run import run_study
 
     # the flights in memory, numba, scipy and matplotlib are not scanned by the interpreter's last
@@ -339,18 +285,7 @@ def cmd_study(args: argparse.Namespace) -> int:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
-    """``horizon bench``: the plugin's speed against bare JSBSim, in one process.
-
-    Parameters
-    ----------
-    args
-        The parsed command line.
-
-    Returns
-    -------
-    int
-        The exit status.
-    """
+    """``horizon bench``: the plugin's speed against bare JSBSim, in one process."""
     from horizon_plugin.study import bench
 
     def progress(msg: str) -> None:
@@ -380,18 +315,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
-    """``horizon sweep``: many runs over a grid, on a local pool or Dask.
-
-    Parameters
-    ----------
-    args
-        The parsed command line.
-
-    Returns
-    -------
-    int
-        The exit status.
-    """
+    """``horizon sweep``: many runs over a grid, on a local pool or Dask."""
     from horizon_plugin.core.layout import find_shipped
     from horizon_plugin.flight import check_root
     from horizon_plugin.study.sweep import load_config, run_sweep
@@ -447,18 +371,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def cmd_export_system(args: argparse.Namespace) -> int:
-    """``horizon export-system``: the instrument as a JSBSim ``<system>`` file.
-
-    Parameters
-    ----------
-    args
-        The parsed command line.
-
-    Returns
-    -------
-    int
-        The exit status.
-    """
+    """``horizon export-system``: the instrument as a JSBSim ``<system>`` file."""
     from horizon_plugin.export.native import check_property_path, write_system
 
     out = file_out(args.out, args.force, f"e.g. {args.out}/gyro_horizon.xml")
@@ -474,18 +387,7 @@ def cmd_export_system(args: argparse.Namespace) -> int:
 
 
 def cmd_export_fmu(args: argparse.Namespace) -> int:
-    """``horizon export-fmu``: the instrument as an FMI 2.0 co-simulation FMU (:mod:`horizon_plugin.export.fmu`).
-
-    Parameters
-    ----------
-    args
-        The parsed command line.
-
-    Returns
-    -------
-    int
-        The exit status.
-    """
+    """``horizon export-fmu``: the instrument as an FMI 2.0 co-simulation FMU (:mod:`..export.fmu`)."""
     from horizon_plugin.export.fmu import check_fmu_out, export_fmu
 
     params = instrument_params(args)
@@ -499,18 +401,7 @@ def cmd_export_fmu(args: argparse.Namespace) -> int:
 
 #: A JSBSim property path: names of letters, digits, '_' and '-', joined by '/' (no '.', no '..').
 def cmd_compensate(args: argparse.Namespace) -> int:
-    """``horizon compensate``: the compensating tilt that best cancels a turn's error, from the model.
-
-    Parameters
-    ----------
-    args
-        The parsed command line.
-
-    Returns
-    -------
-    int
-        The exit status.
-    """
+    """``horizon compensate``: the compensating tilt that best cancels a turn's error, from the model."""
     from horizon_plugin.analysis.compensation import optimal_tilt
 
     params = instrument_params(args)
@@ -534,13 +425,13 @@ def cmd_compensate(args: argparse.Namespace) -> int:
     def text() -> str:
         d = math.degrees
         return (
-            f"compensating tilt for a {args.bank_deg:g} deg turn at {args.speed_kmh:g} km/h "
-            f"(turn rate {d(r.turn_rate_rad_s):.3f} deg/s): {d(r.optimal_tilt_rad):.3f} deg forward "
-            f"(small-angle eps*alpha/Omega: {d(r.small_angle_tilt_rad):.3f} deg)\n"
-            f"  largest tilt {d(r.max_tilt_uncompensated_rad):.3f} -> {d(r.max_tilt_rad):.3f} deg, "
-            f"E at 1 s {d(r.E_1s_uncompensated_rad):.4f} -> {d(r.E_1s_rad):.4f} deg, "
-            f"tilt after {args.turn_s:g} s {d(r.tilt_end_uncompensated_rad):.3f} -> {d(r.tilt_end_rad):.3f} deg\n"
-            f"  fly it with --compensating-tilt-deg {d(r.optimal_tilt_rad):.4f}\n"
+            f"compensating tilt for a {args.bank_deg:g} deg turn at {args.speed_kmh:g} km/h (turn rate "
+            f"{d(r.turn_rate_rad_s):.3f} deg/s): {d(r.optimal_tilt_rad):.3f} deg forward (small-angle "
+            f"eps*alpha/Omega: {d(r.small_angle_tilt_rad):.3f} deg)\n  largest tilt "
+            f"{d(r.max_tilt_uncompensated_rad):.3f} -> {d(r.max_tilt_rad):.3f} deg, E at 1 s "
+            f"{d(r.E_1s_uncompensated_rad):.4f} -> {d(r.E_1s_rad):.4f} deg, tilt after {args.turn_s:g} s "
+            f"{d(r.tilt_end_uncompensated_rad):.3f} -> {d(r.tilt_end_rad):.3f} deg\n  fly it with "
+            f"--compensating-tilt-deg {d(r.optimal_tilt_rad):.4f}\n"
         )
 
     emit(args.json, obj, text)

@@ -1,5 +1,8 @@
-"""The ``horizon report`` command: its options, and a short handler calling
-:func:`horizon_plugin.study.rebuild.rebuild_report` (the command line's part, beside ``cli.py``)."""
+"""The ``horizon report`` command: its options and a short handler.
+
+The handler calls :func:`horizon_plugin.study.rebuild.rebuild_report`; the parser is
+:mod:`horizon_plugin.cli.main`'s.
+"""
 
 from __future__ import annotations
 
@@ -27,8 +30,8 @@ def cmd_report(args: argparse.Namespace) -> int:
     b = res.get("browser")
     if b is not None:
         sys.stdout.write(
-            f"{b['chromium']}: {b['images_loaded']} of {b['images']} images loaded, {len(b['errors'])} page errors, "
-            f"{len(b['console'])} console lines; screenshot {b['screenshot']}\n"
+            f"{b['chromium']}: {b['images_loaded']} of {b['images']} images loaded, {len(b['errors'])} page "
+            f"errors, {len(b['console'])} console lines; screenshot {b['screenshot']}\n"
         )
         for line in b["errors"] + b["console"]:
             sys.stderr.write(f"horizon report: {line}\n")
@@ -58,7 +61,8 @@ def add_parsers(sub: Any) -> None:
     sp.add_argument(
         "--force",
         action="store_true",
-        help="write into the folder even where it holds files of the study's kinds that the study did not make",
+        help="write into the folder even where it holds files of the study's kinds that the study did not "
+        "make",
     )
     sp.add_argument("--json", action="store_true", help="print one JSON object on stdout (nothing else)")
     sp.set_defaults(func=cmd_report)

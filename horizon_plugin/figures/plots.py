@@ -1,8 +1,9 @@
-"""The study's figures (summary, sensitivity, sweep, the paper's reproduction); a flight's own
-figures are :mod:`horizon_plugin.figures.flight_plots`' (re-exported here). Every function takes plain result
-objects and a path; matplotlib is imported lazily (:mod:`horizon_plugin.figures.style`). Angles in
-degrees, except the paper's reproduction (the paper's mrad and urad); each ``draw_*`` returns the
-open figure, each ``*_figure`` writes it.
+"""The study's figures: the summary, the sensitivity, the sweep, the paper's reproduction.
+
+A flight's own figures are :mod:`horizon_plugin.figures.flight_plots`' (re-exported here). Every
+function takes plain result objects and a path; matplotlib is imported lazily
+(:mod:`horizon_plugin.figures.style`). Angles in degrees, except the paper's reproduction (the
+paper's mrad and urad); each ``draw_*`` returns the open figure, each ``*_figure`` writes it.
 """
 
 from __future__ import annotations
@@ -147,7 +148,7 @@ def draw_summary(rows: list[SummaryRow]) -> Any:
     Parameters
     ----------
     rows
-        The study's summary rows (:func:`horizon_plugin.report.markdown.summary_rows`).
+        The study's summary rows (:func:`horizon_plugin.report.summary.summary_rows`).
 
     Returns
     -------
@@ -207,7 +208,7 @@ def summary_figure(rows: list[SummaryRow], path: Path) -> Path:
     Parameters
     ----------
     rows
-        The study's summary rows (:func:`horizon_plugin.report.markdown.summary_rows`).
+        The study's summary rows (:func:`horizon_plugin.report.summary.summary_rows`).
     path
         The PNG file to write.
 

@@ -1,6 +1,7 @@
-"""A script flown as JSBSim's own runner flies it: loaded with its initial condition and the trim
-it asks for, its ``<output>`` files kept inside the run's folder; and the checks of the options
-that set a flight's speed, altitude and roll-in start.
+"""A script flown as JSBSim's own runner flies it, and the checks of the flight options.
+
+Loaded with its initial condition and the trim it asks for, its ``<output>`` files kept inside the
+run's folder; the options checked are those that set a flight's speed, altitude and roll-in start.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ from horizon_plugin.core.errors import UserInputError
 
 from .console import captured_output, last_jsbsim_message
 from .jsbsim_env import jsbsim
-from .scenario import prepared_script
+from .search import prepared_script
 
 __all__ = ["check_flight_options", "confine_outputs", "load_as_jsbsim", "load_script"]
 
@@ -51,13 +52,7 @@ def load_script(cosim: Any, fdm: Any, script: Path, console: Any) -> None:
 
 
 def trims_in_flight(script: Path) -> bool:
-    """Whether a script trims in one of its events (``simulation/do_simple_trim``).
-
-    Returns
-    -------
-    bool
-        True if an event sets the property.
-    """
+    """Whether a script trims in one of its events (``simulation/do_simple_trim``)."""
     import xml.etree.ElementTree as ET
 
     root = ET.parse(script).getroot()

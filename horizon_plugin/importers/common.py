@@ -1,5 +1,7 @@
-"""What every importer hands on, and what is done with it alike: checked streams, gaps, segments, and
-the instrument's inputs resampled onto a fixed step.
+"""What every importer hands on: checked streams, gaps, segments, the inputs on a fixed step.
+
+What is done with it alike: the streams checked, the gaps and segments found, and the
+instrument's inputs resampled onto a fixed step.
 
 A format's reader (:mod:`.ulog`, :mod:`.rosbag`) returns a :class:`RecordedFlight`: the body rates
 and the specific force (FRD, accelerometer sign), the attitude (FRD -> NED quaternions) and,
@@ -151,7 +153,7 @@ class Stream:
 
 @dataclass(frozen=True)
 class Dropout:
-    """Data the recorder itself says it lost (a ULog dropout message): when, on the file's clock, and how long."""
+    """Data the recorder says it lost (a ULog dropout message): when, on the file's clock, and how long."""
 
     t_s: float
     duration_s: float

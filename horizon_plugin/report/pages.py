@@ -1,6 +1,8 @@
-"""The study's pages: a first page that reads in two minutes (the answer, the summary table and
-figure, the horizon's faces, links) and a page per detail (the sensitivity, the options, the limit
-cycle, the accelerations, the flights on the instrument, the texts' pattern, one per scenario).
+"""The study's pages: a first page that reads in two minutes, and a page per detail.
+
+The first page: the answer, the summary table and figure, the horizon's faces, links. The
+details: the sensitivity, the options, the limit cycle, the accelerations, the flights on the
+instrument, the texts' pattern, one per scenario.
 
 Each page is a :class:`~horizon_plugin.core.doc.Page` of blocks made from the study's result objects;
 ``report.md`` and the detail pages are their markdown, ``report.html``
@@ -35,7 +37,9 @@ from horizon_plugin.loop.manoeuvres import SPEED_CHANGES
 
 from .acceleration import acceleration_blocks
 from .answer import answer_bullets, summary_paragraph
-from .markdown import ERRORS_EXPLAINED, long_turn_blocks, pair_blocks, summary_grid
+from .comparison import ERRORS_EXPLAINED, pair_blocks
+from .steady_turn import long_turn_blocks
+from .summary import summary_grid
 
 __all__ = [
     "FIRST_PAGE",
@@ -73,7 +77,8 @@ def intro_text(flights: list[dict[str, Any]]) -> str:
     Parameters
     ----------
     flights
-        Each scenario's flight record (``study_tasks.flight_record``: aircraft, ``tas_kmh``,
+        Each scenario's flight record (:func:`~horizon_plugin.study.tasks.flight_record`: aircraft,
+        ``tas_kmh``,
         ``altitude_m``).
 
     Returns
@@ -132,17 +137,22 @@ def flights_blocks(flights: list[dict[str, Any]]) -> list[Block]:
             return "-" if v is None else str(v)
 
         rows = tuple(
-            (text(f.get("name")), text(f.get("aircraft")), text(f.get("sentence")),
-             at(f.get("figures"), "_abs_roll_error"), at(f.get("figures"), "_abs_pitch_error"),
-             at(f.get("figures"), "_tilt"))
+            (
+                text(f.get("name")),
+                text(f.get("aircraft")),
+                text(f.get("sentence")),
+                at(f.get("figures"), "_abs_roll_error"),
+                at(f.get("figures"), "_abs_pitch_error"),
+                at(f.get("figures"), "_tilt"),
+            )
             for f in other
-        )  # fmt: skip
+        )
         out += [
             Heading("Flights with no manoeuvre to compare", anchor="flights"),
             Paragraph(
                 "These flights have no roll-in and no speed change or pull-up (found from each flight's own "
-                "numbers, or as its script declares): they are not compared with the paper's ramp; their whole "
-                "flight's largest errors are these."
+                "numbers, or as its script declares): they are not compared with the paper's ramp; their "
+                "whole flight's largest errors are these."
             ),
             Table(head, rows),
         ]
@@ -151,8 +161,8 @@ def flights_blocks(flights: list[dict[str, Any]]) -> list[Block]:
         out += [
             Heading("Not settled before the manoeuvre", anchor="settle"),
             Paragraph(
-                "Their error is not the manoeuvre's alone: the aircraft (or the gyro) was still moving when the "
-                "manoeuvre began."
+                "Their error is not the manoeuvre's alone: the aircraft (or the gyro) was still moving when "
+                "the manoeuvre began."
             ),
             Bullets(
                 tuple(
@@ -197,7 +207,8 @@ class StudyContent:
     faces: list[FaceShot] = field(default_factory=list)
     animation: str | None = None
     animation_note: str = ""
-    #: each scenario's flight record (``study_tasks.flight_record``: aircraft, speed, kind, settle)
+    #: each scenario's flight record (:func:`~horizon_plugin.study.tasks.flight_record`: aircraft, speed,
+    #: kind, settle)
     flights: list[dict[str, Any]] = field(default_factory=list)
 
 
@@ -285,8 +296,9 @@ def _detail_pages(c: StudyContent) -> list[tuple[Page, str]]:
         if c.loops:
             blocks += [
                 Paragraph(
-                    "Each scenario flown on the horizon's indication (ap/on-instrument) beside its twin flown on the "
-                    "true attitude; bank and pitch means over the steady turn, heights from the roll-in start."
+                    "Each scenario flown on the horizon's indication (ap/on-instrument) beside its twin "
+                    "flown on the true attitude; bank and pitch means over the steady turn, heights from "
+                    "the roll-in start."
                 ),
                 *closed_loop_blocks(c.loops),
             ]
@@ -294,15 +306,19 @@ def _detail_pages(c: StudyContent) -> list[tuple[Page, str]]:
             blocks += [
                 Heading("A vacuum failure in cloud"),
                 Paragraph(
-                    "The pump fails a minute into a turn flown on the horizon (rotor option on); beside it the same "
-                    "flight with the pump working. The error is the largest of the bank error, the pitch error and "
-                    "the tilt. The model has no slow-rotor wander (pendulosity, bearing friction): once the erection "
-                    "stops, the spin axis holds its direction, so the failed horizon keeps the tilt the turn had built."
+                    "The pump fails a minute into a turn flown on the horizon (rotor option on); beside it "
+                    "the same flight with the pump working. The error is the largest of the bank error, the "
+                    "pitch error and the tilt. The model has no slow-rotor wander (pendulosity, bearing "
+                    "friction): once the erection stops, the spin axis holds its direction, so the failed "
+                    "horizon keeps the tilt the turn had built."
                 ),
                 failure_grid(c.vacuum),
             ]
         names = sorted({r.scenario for r in c.loops} | {r.scenario for r in c.vacuum})
-        title = "Flying by the erring horizon in cloud (the autopilot on the indicated attitude), and a vacuum failure"
+        title = (
+            "Flying by the erring horizon in cloud (the autopilot on the indicated attitude), "
+            "and a vacuum failure"
+        )
         out.append((Page("closed_loop.md", title, [*blocks, _BACK]), ", ".join(names)))
     if c.book:
         title = "The textbooks' turn-error pattern beside the model's"
@@ -332,9 +348,9 @@ def _first_page(c: StudyContent, details: list[tuple[Page, str]], scenarios: lis
         blocks += [
             Heading("The horizon drawn: indicated beside true", anchor="faces"),
             Paragraph(
-                "Each picture shows the attitude indicator twice, drawn from the study's own logs: left what the "
-                "gyro indicates, right the aircraft's true attitude; under them the time, the bank indicated and "
-                "true and the errors (indicated - true)."
+                "Each picture shows the attitude indicator twice, drawn from the study's own logs: left "
+                "what the gyro indicates, right the aircraft's true attitude; under them the time, the bank "
+                "indicated and true and the errors (indicated - true)."
             ),
             *(
                 Image(f.src, f"{f.scenario} {f.label}", f"{f.scenario}, {f.title}: {f.caption}")

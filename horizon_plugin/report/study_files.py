@@ -1,8 +1,10 @@
-"""The study's report files: the horizon's faces and their animation drawn from the flights
-(:mod:`horizon_plugin.figures.pictures`), the markdown pages and the one HTML page.
+"""The study's report files: the horizon's faces and animation, the markdown pages, the HTML page.
+
+The faces and their animation are drawn from the flights (:mod:`horizon_plugin.figures.pictures`).
 
 Used by ``horizon study`` on the flights it holds in memory, and by ``horizon report`` on the
-same flights read back from the study's logs: both draw from a :class:`~horizon_plugin.analysis.metrics.Series`,
+same flights read back from the study's logs: both draw from a
+:class:`~horizon_plugin.analysis.metrics.Series`,
 so the two write the same files. Nothing is written through a link: a ``faces/`` or ``scenarios/``
 that is one is refused (one line), as the folder's owner refuses it before anything is written.
 """
@@ -15,7 +17,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from horizon_plugin.analysis.compare import Comparison, LongTurn, Pair, long_turn
-from horizon_plugin.analysis.metrics import Series
+from horizon_plugin.analysis.series import Series
 from horizon_plugin.core.doc import Image
 from horizon_plugin.core.errors import HorizonError
 from horizon_plugin.core.outputs import written_whole
@@ -202,9 +204,9 @@ def _animate(
     res = write_animation(track, plan, out_dir / rel, progress=False, size_px=GIF_SIZE_PX, dpi=GIF_DPI)
     record([out_dir / rel])
     note = (
-        f"{s.name} animated: t = {res.start_s - s.roll_in_start_s:+.0f} to {res.end_s - s.roll_in_start_s:+.0f} s "
-        f"from the roll-in start at {res.speed:g} times real time, {res.frames} frames at {res.fps} per second "
-        f"({res.playback_s:.0f} s), left indicated, right true."
+        f"{s.name} animated: t = {res.start_s - s.roll_in_start_s:+.0f} to "
+        f"{res.end_s - s.roll_in_start_s:+.0f} s from the roll-in start at {res.speed:g} times real time, "
+        f"{res.frames} frames at {res.fps} per second ({res.playback_s:.0f} s), left indicated, right true."
     )
     return rel, note
 

@@ -44,7 +44,8 @@ ROWS: dict[str, type] = {
 }
 #: The screenshot ``--screenshot`` keeps.
 SCREENSHOT = "report_screenshot.png"
-#: The strings of a flight record (``study_tasks.flight_record``) and its numbers (``None``: unknown).
+#: The strings of a flight record (:func:`~horizon_plugin.study.tasks.flight_record`) and its numbers
+#: (``None``: unknown).
 FLIGHT_TEXT = ("name", "aircraft", "kind", "source", "sentence")
 FLIGHT_NUMBERS = ("tas_kmh", "altitude_m")
 
@@ -99,20 +100,7 @@ def _object(v: Any, where: str) -> dict[str, Any]:
 
 
 def _file_name(v: Any, where: str) -> str:
-    """A name that becomes a file's (a scenario's, a figure's): no folder, not hidden, printable.
-
-    Parameters
-    ----------
-    v
-        The value read.
-    where
-        The field, for the message.
-
-    Returns
-    -------
-    str
-        The name.
-    """
+    """A name that becomes a file's (a scenario's, a figure's): no folder, not hidden, printable."""
     name = _text(v, where)
     assert name is not None
     if (
@@ -254,7 +242,7 @@ def _study_flights(folder: Path, names: list[str]) -> list[Any]:
 
 
 def rebuild_report(folder: str | Path, force: bool = False, screenshot: bool = False) -> dict[str, Any]:
-    """``horizon report DIR``: the report's pages and ``report.html`` again from a study folder, without flying.
+    """``horizon report DIR``: the report's pages and ``report.html`` again from a study folder, not flown.
 
     The rows come from ``study.json`` (:func:`study_rows`); the flights from ``logs/`` (their matched
     ramps are flown again in memory, as the study did, and the acceleration scenarios analysed
