@@ -1,3 +1,3 @@
-"""The instrument: its parameters, its mounting, the step's equations (compiled or plain Python), its record and the batch."""
+"""The instrument: parameters, mounting, the step's equations (compiled or not), its record, the batch."""
 
 __all__: list[str] = []

@@ -117,7 +117,8 @@ def integrate(
     h_s
         The step, s.
     w0_rad_s, ax0_rad, ay0_rad
-        The previous step's inputs (reset by the caller when the erection switched on or off): heading rate, apparent vertical's angles.
+        The previous step's inputs (reset by the caller when the erection switched on or off):
+        heading rate, apparent vertical's angles.
     w1_rad_s, ax1_rad, ay1_rad
         This step's inputs.
     erect, eps_per_s, alpha_rad, hx_rad_s, hy_rad_s, comp_cos, comp_sin, fore_aft

@@ -1,3 +1,3 @@
-"""The loop: a producer's samples through the instrument to the sinks, and the manoeuvres found in its columns."""
+"""The loop: a producer's rows through the instrument to the sinks; the manoeuvres found in its columns."""
 
 __all__: list[str] = []
