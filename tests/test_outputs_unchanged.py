@@ -13,6 +13,14 @@ from helpers import REPO, tool
 
 #: The last commit before the package was arranged in layer folders: the behaviour to keep.
 BASELINE = "cd9859360e6c82b10ee4507dcb9578867e34306d"
+#: The changes made on purpose since, each (old bytes, new bytes) in every output that holds them:
+#: the options page's title named the issue it came from.
+INTENDED = (
+    (
+        b"The instrument as it sits and spins (issue 16: replays with each option)",
+        b"The instrument as it sits and spins: replays with each option",
+    ),
+)
 
 
 def _baseline_tree(dest):
@@ -36,7 +44,7 @@ def _baseline_tree(dest):
 def test_every_output_is_byte_identical_to_the_baselines(tmp_path, study):
     hashes = tool("output_hashes")
     old_code = _baseline_tree(tmp_path / "baseline")
-    before = hashes.manifest(tmp_path / "before", old_code, study=study)
+    before = hashes.manifest(tmp_path / "before", old_code, study=study, replace=INTENDED)
     after = hashes.manifest(tmp_path / "after", REPO, study=study)
     assert len(after) >= (90 if study else 25), sorted(after)
     changed = sorted(k for k in before.keys() | after.keys() if before.get(k) != after.get(k))

@@ -131,8 +131,20 @@ def _untimed(stdout: bytes) -> bytes:
     return json.dumps(strip(obj), sort_keys=True).encode()
 
 
-def manifest(work: Path, code: Path | None = None, study: bool = True) -> dict[str, str]:
-    """Run every command in ``work`` (made empty) and hash what each wrote and printed."""
+def manifest(
+    work: Path, code: Path | None = None, study: bool = True, replace: tuple[tuple[bytes, bytes], ...] = ()
+) -> dict[str, str]:
+    """Run every command in ``work`` (made empty) and hash what each wrote and printed.
+
+    ``replace`` holds (old, new) byte strings substituted in every output before it is hashed: the
+    differences a change makes on purpose, so that the comparison states them and allows no other.
+    """
+
+    def digest(data: bytes) -> str:
+        for old, new in replace:
+            data = data.replace(old, new)
+        return hashlib.sha256(data).hexdigest()
+
     if work.exists():
         shutil.rmtree(work)
     (work / "scripts").mkdir(parents=True)
@@ -141,13 +153,13 @@ def manifest(work: Path, code: Path | None = None, study: bool = True) -> dict[s
     shutil.copy(REPO / "tests" / "data" / "flight_logs" / ULOG, work / "data" / ULOG)
     hashes: dict[str, str] = {}
     for name, args in (*COMMANDS, STUDY) if study else COMMANDS:
-        hashes[f"{name}: stdout"] = hashlib.sha256(_untimed(_run(code, work, args))).hexdigest()
+        hashes[f"{name}: stdout"] = digest(_untimed(_run(code, work, args)))
     for path in sorted(work.rglob("*")):
         if path.is_file() and path.name not in VOLATILE and path.parent.name != "__pycache__":
             rel = path.relative_to(work).as_posix()
             if rel.startswith(("scripts/", "data/")):
                 continue
-            hashes[rel] = hashlib.sha256(path.read_bytes()).hexdigest()
+            hashes[rel] = digest(path.read_bytes())
     return hashes
 
 

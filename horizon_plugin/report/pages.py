@@ -278,7 +278,7 @@ def _detail_pages(c: StudyContent) -> list[tuple[Page, str]]:
             )
         )
     if c.options:
-        title = "The instrument as it sits and spins (issue 16: replays with each option)"
+        title = "The instrument as it sits and spins: replays with each option"
         out.append(
             (Page("options.md", title, [*options_blocks(c.options), _BACK]), f"{len(c.options)} replays")
         )
