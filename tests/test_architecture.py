@@ -243,3 +243,13 @@ def test_numpydoc_parameters_match_signatures():
         if sorted(documented) != sorted(params):
             problems.append(f"{qual}: documents {documented}, signature has {params}")
     assert not problems, "\n".join(problems)
+
+
+def test_the_readmes_layout_table_is_the_packages():
+    from helpers import tool
+
+    readme = (REPO / "README.md").read_text()
+    begin, end = "<!-- layout table: begin -->\n", "<!-- layout table: end -->"
+    held = readme[readme.index(begin) + len(begin) : readme.index(end)]
+    made = tool("layout_table").table(LAYER_FOLDERS)
+    assert held == made, "README.md's layout table is not the package's: run python tools/layout_table.py"
