@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+import warnings
 from collections.abc import Callable
 from pathlib import Path
 from types import ModuleType
@@ -115,3 +116,60 @@ def rewrite_log(
         for md in res.metadata:
             w.add_metadata(md.name, {**md.metadata, **(meta_patch or {})})
         w.finish()
+
+
+#: The interpreter's warning filters as the test session started (a subprocess has its own).
+_WARNING_FILTERS = list(warnings.filters)
+
+
+def cli(*args: str) -> subprocess.CompletedProcess[str]:
+    """``horizon ARGS`` run in this process (:func:`horizon_plugin.cli.main.main`), as :func:`horizon`
+    would report it: the exit status, and stdout and stderr captured at the file descriptors (so the
+    output of JSBSim and of the study's worker processes is in them too). An exception the command
+    line does not handle is a traceback on stderr and status 1, as the interpreter would print it.
+    The working directory, the signal handlers and the warning filters are as they were after."""
+    import io
+    import os
+    import signal
+    import tempfile
+    import traceback
+
+    from horizon_plugin.cli.main import main
+
+    cwd = os.getcwd()
+    handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    streams = sys.stdout, sys.stderr
+    saved = os.dup(1), os.dup(2)
+    with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err, warnings.catch_warnings():
+        warnings.filters[:] = _WARNING_FILTERS
+        warnings.showwarning = lambda m, c, f, n, file=None, line=None: sys.stderr.write(
+            warnings.formatwarning(m, c, f, n, line)
+        )
+        for s in streams:
+            s.flush()
+        os.dup2(out.fileno(), 1)
+        os.dup2(err.fileno(), 2)
+        sys.stdout = io.TextIOWrapper(open(os.dup(1), "wb"), encoding="utf-8", write_through=True)
+        sys.stderr = io.TextIOWrapper(open(os.dup(2), "wb"), encoding="utf-8", write_through=True)
+        try:
+            status = main(list(args))
+        except SystemExit as exc:
+            status = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+        except Exception:
+            traceback.print_exc()
+            status = 1
+        finally:
+            for s in (sys.stdout, sys.stderr):
+                s.close()
+            sys.stdout, sys.stderr = streams
+            os.dup2(saved[0], 1)
+            os.dup2(saved[1], 2)
+            for fd in saved:
+                os.close(fd)
+            os.chdir(cwd)
+            for s, h in handlers.items():
+                signal.signal(s, h)
+        out.seek(0)
+        err.seek(0)
+        text = out.read().decode(), err.read().decode()
+    return subprocess.CompletedProcess(["horizon", *args], status, *text)

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import REPO, SCRIPTS, horizon
+from helpers import REPO, SCRIPTS, cli
 
 from horizon_plugin import flight
 from horizon_plugin import log as hlog
@@ -137,7 +137,7 @@ def test_the_log_says_what_was_flown_and_analyses_alike(accel_study):
     mine = _by_name(accel_study)["decel_level_300_200kmh"]
     assert again.marks == mine.marks and again.peak_pitch_error_rad == mine.peak_pitch_error_rad
     # and compare, which matches roll-ins with the paper's ramp, refuses it in one line
-    p = horizon("compare", str(accel_study.out / "logs" / "pullup_2g.mcap"), "--out", "cmp")
+    p = cli("compare", str(accel_study.out / "logs" / "pullup_2g.mcap"), "--out", "cmp")
     assert p.returncode == 2 and "no roll-in to match" in p.stderr and len(p.stderr.strip().splitlines()) == 1
 
 

@@ -12,24 +12,18 @@ from __future__ import annotations
 import json
 import math
 import shutil
-import subprocess
-import sys
 from pathlib import Path
 
 import jsbsim
 import numpy as np
 import pytest
-from helpers import user_script
+from helpers import cli, user_script
 
 from horizon_plugin.log import read_log
 from horizon_plugin.loop import manoeuvres as M
 
 STOCK = Path(jsbsim.get_default_root_dir())
 DT = 1 / 120
-
-
-def horizon(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "horizon_plugin", *args], capture_output=True, text=True)
 
 
 @pytest.fixture(scope="module")
@@ -101,7 +95,7 @@ def test_the_project_scripts_roll_in_is_found_where_it_declares_it(tmp_path):
 def _found_roll_in(tmp_path: Path) -> float:
     log = tmp_path / "b.mcap"
     assert (
-        horizon(
+        cli(
             "run", "scripts/turn_entry_25deg_1s_case_b.xml", "--duration-s", "12", "--out", str(log)
         ).returncode
         == 0
@@ -116,7 +110,7 @@ def test_a_users_own_script_with_no_project_property_flies_and_its_roll_in_is_fo
     script = tmp_path / "my_roll_in.xml"
     script.write_text(user_script(end=12, roll_s=4.9958, output=""))
     log = tmp_path / "mine.mcap"
-    p = horizon("run", str(script), "--root", str(user_root), "--json", "--out", str(log))
+    p = cli("run", str(script), "--root", str(user_root), "--json", "--out", str(log))
     assert p.returncode == 0, p.stderr
     obj = json.loads(p.stdout)
     assert obj["flight"]["kind"] == "turn entry" and obj["flight"]["source"] == "flight"
@@ -127,11 +121,11 @@ def test_a_users_own_script_with_no_project_property_flies_and_its_roll_in_is_fo
     # the log carries the found start (its run.json states none), so a replay counts from it
     lg = read_log(log)
     assert lg.run["roll_in_start_s"] is None and lg.roll_in_start_s == t_in
-    rp = horizon("replay", str(log), "--json")
+    rp = cli("replay", str(log), "--json")
     assert rp.returncode == 0, rp.stderr
     assert json.loads(rp.stdout)["E_1s_rad"] == obj["E_1s_rad"]
     # --roll-in-start-s overrides the flight's own
-    p2 = horizon("run", str(script), "--root", str(user_root), "--json", "--roll-in-start-s", "5.5")
+    p2 = cli("run", str(script), "--root", str(user_root), "--json", "--roll-in-start-s", "5.5")
     assert p2.returncode == 0, p2.stderr
     o2 = json.loads(p2.stdout)
     assert o2["roll_in_start_s"] == 5.5 and o2["flight"]["source"] == "option"
@@ -149,7 +143,7 @@ def test_a_users_own_script_with_no_project_property_flies_and_its_roll_in_is_fo
 def test_stock_scripts_fly_with_the_horizon_attached(tmp_path, user_root, name, kinds):
     log = tmp_path / "s.mcap"
     args = ["--duration-s", "300"] if name == "ball.xml" else []
-    p = horizon(
+    p = cli(
         "run", str(user_root / "scripts" / name), "--root", str(user_root), "--json", "--out", str(log), *args
     )
     assert p.returncode == 0, p.stderr
@@ -161,7 +155,7 @@ def test_stock_scripts_fly_with_the_horizon_attached(tmp_path, user_root, name, 
     assert lg.status == "complete" and json.loads(lg.metadata["flight"])["kind"] == obj["flight"]["kind"]
     if obj["flight"]["kind"] != "turn entry":
         assert obj["roll_in_start_s"] is None and obj["E_1s_rad"] is None  # no E(1 s) without a roll-in
-    text = horizon("run", str(user_root / "scripts" / name), "--root", str(user_root), *args)
+    text = cli("run", str(user_root / "scripts" / name), "--root", str(user_root), *args)
     assert text.returncode == 0 and "the flight:" in text.stdout and "over the flight:" in text.stdout
 
 
@@ -179,7 +173,7 @@ def test_a_scripts_output_directives_stay_inside_the_run(tmp_path, user_root):
     script = tmp_path / "writer.xml"
     script.write_text(user_script(end=2, roll_s=1.0, output=out))
     log = tmp_path / "w.mcap"
-    p = horizon("run", str(script), "--root", str(user_root), "--json", "--out", str(log))
+    p = cli("run", str(script), "--root", str(user_root), "--json", "--out", str(log))
     assert p.returncode == 0, p.stderr
     assert mine.read_text() == "my data" and not Path("/escaped.csv").exists()
     assert json.loads(p.stdout)["status"] == "complete"
@@ -197,7 +191,7 @@ def test_a_badly_settled_flight_is_a_warning_with_its_numbers(tmp_path, user_roo
             '<set name="simulation/do_simple_trim" value="1"/>', ""
         )
     )
-    p = horizon("run", str(hurried), "--root", str(user_root), "--json")
+    p = cli("run", str(hurried), "--root", str(user_root), "--json")
     assert p.returncode == 0, p.stderr
     obj = json.loads(p.stdout)
     st = obj["settle"]
@@ -206,7 +200,7 @@ def test_a_badly_settled_flight_is_a_warning_with_its_numbers(tmp_path, user_roo
     assert all(f"warning: {w}" in p.stderr for w in obj["warnings"])
     trimmed = tmp_path / "trimmed.xml"
     trimmed.write_text(user_script(end=8, roll_s=4.9958, output=""))
-    ok = json.loads(horizon("run", str(trimmed), "--root", str(user_root), "--json").stdout)
+    ok = json.loads(cli("run", str(trimmed), "--root", str(user_root), "--json").stdout)
     assert ok["settle"]["checked"] and abs(ok["settle"]["height_change_m"]) < M.SETTLE_HEIGHT_M
 
 
@@ -220,7 +214,7 @@ def test_a_badly_settled_flight_is_a_warning_with_its_numbers(tmp_path, user_roo
     ],
 )
 def test_bad_flight_options_are_one_line_errors(args, expected):
-    p = horizon("run", "scripts/turn_entry_25deg_1s_case_b.xml", *args)
+    p = cli("run", "scripts/turn_entry_25deg_1s_case_b.xml", *args)
     assert p.returncode == 2 and expected in p.stderr and len(p.stderr.strip().splitlines()) == 1, p.stderr
 
 
@@ -252,7 +246,7 @@ def test_a_study_of_a_users_own_flights_says_only_what_they_were(tmp_path, user_
         user_script(end=9, roll_s=4.9958).replace('<set name="simulation/do_simple_trim" value="1"/>', "")
     )
     out = tmp_path / "study"
-    p = horizon("study", "--root", str(user_root), "--scripts", str(scripts), "--out", str(out), "--json")
+    p = cli("study", "--root", str(user_root), "--scripts", str(scripts), "--out", str(out), "--json")
     assert p.returncode == 0, p.stderr
     obj = json.loads(p.stdout)
     kinds = {f["name"]: f["kind"] for f in obj["flights"]}
@@ -293,7 +287,7 @@ def test_output_directives_of_a_project_scenario_and_of_an_aircraft_stay_inside(
         shutil.copy(f, tmp_path / f.name)
     log = tmp_path / "run" / "turn.mcap"
     log.parent.mkdir()
-    p = horizon(
+    p = cli(
         "run", str(script), "--root", str(root), "--aircraft", "c172x", "--speed-kmh", "180", "--duration-s", "2",
         "--out", str(log),
     )  # fmt: skip
@@ -313,7 +307,7 @@ def test_study_and_sweep_fly_the_projects_turn_at_another_speed_and_altitude(tmp
     text = (repo / "scripts" / "turn_entry_25deg_1s_pilot.xml").read_text()
     (scripts / "short_pilot.xml").write_text(text.replace('end="70.0"', 'end="9.0"'))
     out = tmp_path / "study"
-    p = horizon(
+    p = cli(
         "study",
         "--scripts",
         str(scripts),
@@ -335,7 +329,7 @@ def test_study_and_sweep_fly_the_projects_turn_at_another_speed_and_altitude(tmp
         "altitude_m = [1200.0, 2500.0]\n"
     )
     sw = tmp_path / "sweep"
-    p = horizon("sweep", str(cfg), "--out", str(sw), "-j", "1", "--keep-logs", "--speed-kmh", "260", "--json")
+    p = cli("sweep", str(cfg), "--out", str(sw), "-j", "1", "--keep-logs", "--speed-kmh", "260", "--json")
     assert p.returncode == 0, p.stderr
     rows = json.loads(p.stdout)["rows"]
     heights = sorted(float(read_log(r["log"]).topic("/fdm")["altitude_m"][0]) for r in rows)
@@ -349,10 +343,8 @@ def test_native_on_a_script_that_trims_in_flight_says_what_that_does(user_root):
     # (the stock c1722.xml trims at 0.5 s): the native run says so; the Python instrument's does not
     script = str(user_root / "scripts" / "c1722.xml")
     native = json.loads(
-        horizon("run", script, "--root", str(user_root), "--native", "--json", "--duration-s", "2").stdout
+        cli("run", script, "--root", str(user_root), "--native", "--json", "--duration-s", "2").stdout
     )
-    python = json.loads(
-        horizon("run", script, "--root", str(user_root), "--json", "--duration-s", "2").stdout
-    )
+    python = json.loads(cli("run", script, "--root", str(user_root), "--json", "--duration-s", "2").stdout)
     assert any("inside the trim's iterations" in w for w in native["warnings"])
     assert not any("trim" in w for w in python["warnings"])

@@ -7,7 +7,7 @@ import argparse
 import json
 import shutil
 
-from helpers import INIT_FILE, REPO, SCRIPTS, horizon
+from helpers import INIT_FILE, REPO, SCRIPTS, cli
 
 from horizon_plugin import __version__
 from horizon_plugin import log as hlog
@@ -15,7 +15,7 @@ from horizon_plugin.cli.main import build_parser
 
 
 def test_version():
-    p = horizon("--version")
+    p = cli("--version")
     assert p.returncode == 0 and p.stdout.strip() == f"horizon_plugin {__version__}"
 
 
@@ -34,13 +34,11 @@ def test_every_option_of_every_command_has_help():
 
 def test_native_is_passed_on_by_the_cli(tmp_path):
     out = tmp_path / "native.mcap"
-    p = horizon(
-        "run", str(SCRIPTS / "turn_entry_25deg_1s_case_b.xml"), "--native", "--out", str(out), "--json"
-    )
+    p = cli("run", str(SCRIPTS / "turn_entry_25deg_1s_case_b.xml"), "--native", "--out", str(out), "--json")
     assert p.returncode == 0, p.stderr
     run = json.loads(hlog.read_log(out).attachments["run.json"])
     assert run["instrument_implementation"].startswith("native")
-    py = horizon("run", str(SCRIPTS / "turn_entry_25deg_1s_case_b.xml"), "--duration-s", "7", "--json")
+    py = cli("run", str(SCRIPTS / "turn_entry_25deg_1s_case_b.xml"), "--duration-s", "7", "--json")
     # the native system and the Python instrument: close, not the same code (test_native.py
     # holds the agreement bound); a --native flag that was dropped would give identical numbers
     e_native, e_py = json.loads(p.stdout)["E_1s_rad"], json.loads(py.stdout)["E_1s_rad"]
@@ -59,28 +57,28 @@ def test_root_flies_a_users_own_aircraft_and_script(tmp_path):
         .replace('aircraft="a5m4"', 'aircraft="myplane"')
     )
     (root / "scripts" / "mine.xml").write_text(text.replace('value="25"', 'value="15"'))
-    p = horizon("run", "scripts/mine.xml", "--root", str(root), "--json", "--duration-s", "8")
+    p = cli("run", "scripts/mine.xml", "--root", str(root), "--json", "--duration-s", "8")
     assert p.returncode == 0, p.stderr
     obj = json.loads(p.stdout)
     assert 14.0 < obj["bank_at_1s_deg"] < 16.5
-    s = horizon("study", "--root", str(root), "--out", str(tmp_path / "study"), "--json")
+    s = cli("study", "--root", str(root), "--out", str(tmp_path / "study"), "--json")
     assert s.returncode == 0, s.stderr
     assert [r["scenario"] for r in json.loads(s.stdout)["summary"]] == ["mine"]
-    bad = horizon("run", "scripts/mine.xml", "--root", str(tmp_path / "nope"))
+    bad = cli("run", "scripts/mine.xml", "--root", str(tmp_path / "nope"))
     assert bad.returncode == 2 and "--root" in bad.stderr and len(bad.stderr.strip().splitlines()) == 1
 
 
 def test_a_roll_in_that_never_happens_fails_in_one_line(tmp_path):
     # the bank-tracking scenarios act through the project's autopilot; a stock aircraft lacks it
     out = tmp_path / "t6.mcap"
-    p = horizon("run", "scripts/turn_entry_25deg_1s_case_b.xml", "--aircraft", "t6texan2", "--out", str(out))
+    p = cli("run", "scripts/turn_entry_25deg_1s_case_b.xml", "--aircraft", "t6texan2", "--out", str(out))
     assert p.returncode == 1
     line = p.stderr.strip()
     assert len(line.splitlines()) == 1 and "roll-in never happened" in line and "horizon_autopilot" in line
     log = hlog.read_log(out)
     assert log.status == "incomplete" and "roll-in never happened" in log.metadata["reason"]
     # the README's stock-aircraft example moves the controls itself, and flies
-    ok = horizon("run", "scripts/turn_entry_25deg_1s_pilot.xml", "--aircraft", "t6texan2", "--json")
+    ok = cli("run", "scripts/turn_entry_25deg_1s_pilot.xml", "--aircraft", "t6texan2", "--json")
     assert ok.returncode == 0, ok.stderr
     assert json.loads(ok.stdout)["bank_at_1s_deg"] > 10.0
 
@@ -88,7 +86,7 @@ def test_a_roll_in_that_never_happens_fails_in_one_line(tmp_path):
 def test_a_study_with_nothing_to_fly_fails(tmp_path):
     empty = tmp_path / "empty"
     empty.mkdir()
-    p = horizon("study", "--scripts", str(empty), "--out", str(tmp_path / "s"))
+    p = cli("study", "--scripts", str(empty), "--out", str(tmp_path / "s"))
     assert p.returncode == 2 and "no JSBSim scripts" in p.stderr
     assert not (tmp_path / "s").exists()
 
@@ -102,7 +100,7 @@ def test_a_script_with_its_own_initialization_file_beside_it(tmp_path):
         )
     )
     out = tmp_path / "s.mcap"
-    p = horizon("run", str(tmp_path / "s.xml"), "--out", str(out), "--duration-s", "2")
+    p = cli("run", str(tmp_path / "s.xml"), "--out", str(out), "--duration-s", "2")
     assert p.returncode == 0, p.stderr
     alt = hlog.read_log(out).topic("/fdm")["altitude_m"]
     assert abs(float(alt[0]) - 1000.0) < 5.0

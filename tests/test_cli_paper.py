@@ -6,11 +6,11 @@ import json
 import subprocess
 from pathlib import Path
 
-from helpers import horizon
+from helpers import cli
 
 
 def run(*args: str) -> subprocess.CompletedProcess[str]:
-    return horizon(*args, timeout=120)
+    return cli(*args)
 
 
 def test_paper_json_schema():

@@ -8,20 +8,21 @@ scenarios there).
 
 from __future__ import annotations
 
+import contextlib
 import json
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+from helpers import cli
 
 RAMP = ["ramp", "--c", "0.05", "--case", "b", "--bank-deg", "25", "--duration-s", "3"]
 
 
 def horizon(cwd: Path, *args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "horizon_plugin", *args], capture_output=True, text=True, cwd=cwd
-    )
+    """``horizon ARGS`` run from the folder ``cwd`` (in this process: :func:`helpers.cli`)."""
+    with contextlib.chdir(cwd):
+        return cli(*args)
 
 
 @pytest.fixture

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import SCRIPTS, horizon
+from helpers import SCRIPTS, cli
 
 from horizon_plugin.analysis import metrics
 from horizon_plugin.cli.main import main
@@ -28,7 +28,7 @@ def turn_log(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """The 25 deg 360 deg turn flown by JSBSim to 125 s: roll-in at 5 s, 90 and 180 deg of turn
     at ~34 s and ~62 s, back under 5 deg of bank at ~119 s."""
     out = tmp_path_factory.mktemp("faces") / "turn.mcap"
-    p = horizon("run", str(SCRIPTS / "turn_360_25deg.xml"), "--duration-s", "125", "--out", str(out))
+    p = cli("run", str(SCRIPTS / "turn_360_25deg.xml"), "--duration-s", "125", "--out", str(out))
     assert p.returncode == 0, p.stderr
     return out
 
@@ -37,9 +37,7 @@ def turn_log(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def ramp_log(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A 6 s linear ramp (roll-in at 2 s): it never turns 90 deg and never rolls out."""
     out = tmp_path_factory.mktemp("faces") / "ramp.mcap"
-    p = horizon(
-        "ramp", "--c", "0.1", "--case", "b", "--bank-deg", "25", "--duration-s", "6", "--out", str(out)
-    )
+    p = cli("ramp", "--c", "0.1", "--case", "b", "--bank-deg", "25", "--duration-s", "6", "--out", str(out))
     assert p.returncode == 0, p.stderr
     return out
 
@@ -128,7 +126,7 @@ def test_frames_writes_pngs_that_decode(turn_log, tmp_path):
     import matplotlib.image as mpimg
 
     out = tmp_path / "frames"
-    p = horizon("frames", str(turn_log), "--at", "1s,90deg,180deg,rollout", "--out", str(out))
+    p = cli("frames", str(turn_log), "--at", "1s,90deg,180deg,rollout", "--out", str(out))
     assert p.returncode == 0, p.stderr
     names = ["turn_1s.png", "turn_90deg.png", "turn_180deg.png", "turn_rollout.png"]
     assert sorted(f.name for f in out.iterdir()) == sorted(names)  # and no hidden temporary file
@@ -137,9 +135,9 @@ def test_frames_writes_pngs_that_decode(turn_log, tmp_path):
     assert all(im.shape[:2] == (360, 640) for im in imgs)
     assert not np.array_equal(imgs[0], imgs[3])  # banked at 1 s, level again at the roll-out
     # a second run is refused, and replaces the frames with --force
-    again = horizon("frames", str(turn_log), "--at", "1s", "--out", str(out))
+    again = cli("frames", str(turn_log), "--at", "1s", "--out", str(out))
     assert again.returncode == 2 and len(again.stderr.strip().splitlines()) == 1 and "--force" in again.stderr
-    assert horizon("frames", str(turn_log), "--at", "1s", "--out", str(out), "--force").returncode == 0
+    assert cli("frames", str(turn_log), "--at", "1s", "--out", str(out), "--force").returncode == 0
 
 
 def test_animate_writes_a_gif_of_the_expected_frames(turn_log, tmp_path):
@@ -147,7 +145,7 @@ def test_animate_writes_a_gif_of_the_expected_frames(turn_log, tmp_path):
 
     gif = tmp_path / "roll_in.gif"
     # 4 to 6 s of log (the roll-in at 5 s) at half speed, 5 fps: a frame every 0.1 s of log
-    p = horizon(
+    p = cli(
         "animate",
         str(turn_log),
         "--out",

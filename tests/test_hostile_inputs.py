@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import SCRIPTS, horizon, rewrite_log
+from helpers import SCRIPTS, cli, rewrite_log
 
 from horizon_plugin import log as hlog
 from horizon_plugin.instrument.gyro import HorizonParams
@@ -75,7 +75,7 @@ def test_log_whose_time_does_not_run_by_its_step_is_refused(seed, tmp_path, case
     with pytest.raises(hlog.LogError, match=needle):
         hlog.read_log(path)
     for cmd in (["info"], ["replay"], ["frames", "--at", "1", "--out", str(tmp_path / "frames")]):
-        _refused(horizon(cmd[0], str(path), *cmd[1:]), str(path), "t_s", needle)
+        _refused(cli(cmd[0], str(path), *cmd[1:]), str(path), "t_s", needle)
     assert not (tmp_path / "frames").exists()
 
 
@@ -100,7 +100,7 @@ def test_steps_within_the_tolerance_are_read(seed, tmp_path):
 def test_run_description_out_of_range_is_refused(seed, tmp_path, patch, needles):
     path = _rewrite(seed, tmp_path / "bad.mcap", run_patch=patch)
     for cmd in ("info", "replay"):
-        _refused(horizon(cmd, str(path)), "run.json", *needles)
+        _refused(cli(cmd, str(path)), "run.json", *needles)
 
 
 def test_fifo_and_device_are_refused_not_read(tmp_path):
@@ -108,7 +108,7 @@ def test_fifo_and_device_are_refused_not_read(tmp_path):
     os.mkfifo(fifo)
     for path in (fifo, Path("/dev/zero")):
         for cmd in ("info", "replay"):
-            _refused(horizon(cmd, str(path), timeout=60), str(path), "not a regular file")
+            _refused(cli(cmd, str(path)), str(path), "not a regular file")
 
 
 def test_valid_log_still_reads(seed):
@@ -120,9 +120,7 @@ def test_valid_log_still_reads(seed):
 def test_run_ending_before_its_roll_in_says_so(tmp_path):
     # the roll-in is at 5 s: a 4 s run flies none of it, and says so instead of figures at 1 s
     out = tmp_path / "short.mcap"
-    p = horizon(
-        "run", str(SCRIPTS / "turn_entry_25deg_1s_case_b.xml"), "--duration-s", "4", "--out", str(out)
-    )
+    p = cli("run", str(SCRIPTS / "turn_entry_25deg_1s_case_b.xml"), "--duration-s", "4", "--out", str(out))
     assert p.returncode == 0, p.stderr
     assert (
         "the roll-in at 5.000 s lies beyond the run, which ends at 3.992 s: no roll-in was flown" in p.stdout
@@ -141,27 +139,27 @@ def test_run_ending_before_its_roll_in_says_so(tmp_path):
     ],
 )
 def test_option_asking_for_no_answer_or_unbounded_work_is_refused(args, needles):
-    _refused(horizon(*args, timeout=60), *needles)
+    _refused(cli(*args), *needles)
 
 
 def test_compensate_bound_is_raised_by_max_steps():
-    p = horizon("compensate", "--turn-s", "120", "--max-steps", "1000")
+    p = cli("compensate", "--turn-s", "120", "--max-steps", "1000")
     _refused(p, "1.46e+04 steps", "limit of 1000")
 
 
 def test_animation_and_frames_are_bounded(seed, tmp_path):
     _refused(
-        horizon("animate", str(seed), "--speed", "5e-324", "--out", str(tmp_path / "a.gif")),
+        cli("animate", str(seed), "--speed", "5e-324", "--out", str(tmp_path / "a.gif")),
         "unboundedly many frames",
         "--max-frames",
     )
     at = ",".join(f"{1 + i / 1000:g}" for i in range(3000))
     _refused(
-        horizon("frames", str(seed), "--at", at, "--out", str(tmp_path / "f")),
+        cli("frames", str(seed), "--at", at, "--out", str(tmp_path / "f")),
         "--at: 3000 instants, more than the limit of 2000",
     )
     assert not (tmp_path / "a.gif").exists() and not (tmp_path / "f").exists()
-    p = horizon("frames", str(seed), "--at", "1,2", "--max-frames", "1", "--out", str(tmp_path / "f"))
+    p = cli("frames", str(seed), "--at", "1,2", "--max-frames", "1", "--out", str(tmp_path / "f"))
     _refused(p, "2 instants, more than the limit of 1")
 
 
@@ -176,8 +174,8 @@ def test_sweep_config_that_is_no_file_or_too_big_is_refused(tmp_path):
     big.write_text("# " + "x" * (1 << 20) + "\n" + RAMPS.format(d=3))
     out = tmp_path / "out"
     for cfg in ("/dev/zero", "/dev/urandom", str(fifo)):
-        _refused(horizon("sweep", cfg, "--out", str(out), timeout=60), cfg, "not a regular file")
-    _refused(horizon("sweep", str(big), "--out", str(out)), "more than 1048576 bytes")
+        _refused(cli("sweep", cfg, "--out", str(out)), cfg, "not a regular file")
+    _refused(cli("sweep", str(big), "--out", str(out)), "more than 1048576 bytes")
     assert not out.exists()
 
 
@@ -185,9 +183,7 @@ def test_sweep_point_over_the_step_bound_is_refused_before_any_runs(tmp_path):
     cfg = tmp_path / "long.toml"
     cfg.write_text(RAMPS.format(d=36000))
     out = tmp_path / "out"
-    _refused(
-        horizon("sweep", str(cfg), "--out", str(out)), "point 0: 36000 s", "4.32e+06 steps", "--max-steps"
-    )
+    _refused(cli("sweep", str(cfg), "--out", str(out)), "point 0: 36000 s", "4.32e+06 steps", "--max-steps")
     assert not out.exists()
 
 
@@ -195,19 +191,19 @@ def test_sweep_resume_runs_a_damaged_point_again(tmp_path):
     cfg = tmp_path / "s.toml"
     cfg.write_text(RAMPS.format(d=3))
     out = tmp_path / "out"
-    assert horizon("sweep", str(cfg), "--out", str(out), "-j", "1").returncode == 0
+    assert cli("sweep", str(cfg), "--out", str(out), "-j", "1").returncode == 0
     table = (out / "results.csv").read_bytes()
     cut, bad = sorted((out / "points").glob("*.json"))
     cut.write_bytes(cut.read_bytes()[:30])  # a point file cut mid-write
     obj = json.loads(bad.read_text())
     obj["result"]["max_tilt_rad"] = "evil"  # one damaged value
     bad.write_text(json.dumps(obj))
-    p = horizon("sweep", str(cfg), "--out", str(out), "-j", "1")
+    p = cli("sweep", str(cfg), "--out", str(out), "-j", "1")
     assert p.returncode == 0 and "Traceback" not in p.stderr, p.stderr
     assert f"{cut}: not valid JSON (cut or damaged); point" in p.stderr
     assert f"{bad}: max_tilt_rad = 'evil', expected a number or null; point" in p.stderr
     assert (out / "results.csv").read_bytes() == table  # both run again, the same table
-    p = horizon("sweep", str(cfg), "--out", str(out), "-j", "1")
+    p = cli("sweep", str(cfg), "--out", str(out), "-j", "1")
     assert p.returncode == 0 and "run again" not in p.stderr, p.stderr
 
 

@@ -28,7 +28,7 @@ from flight_files import (
     write_imu_mcap,
     write_ulog,
 )
-from helpers import REPO, SCRIPTS, horizon
+from helpers import REPO, SCRIPTS, cli
 
 from horizon_plugin import log as hlog
 
@@ -44,7 +44,7 @@ W_FRD = np.array([0.01, 0.02, 0.03])
 
 
 def _import(*args: str) -> tuple[dict, hlog.LogData]:
-    p = horizon("import", *args, "--json")
+    p = cli("import", *args, "--json")
     assert p.returncode == 0, p.stderr
     out = args[args.index("--out") + 1]
     return json.loads(p.stdout), hlog.read_log(out)
@@ -155,7 +155,7 @@ def test_ros_attitude_from_a_pose_topic(tmp_path):
     assert run["topics"]["attitude"] == "/pose pose orientation"
     # --attitude-topic names it explicitly; a topic of the wrong type is refused
     _import(str(src), "--out", str(tmp_path / "named.mcap"), "--attitude-topic", "/pose")
-    bad = horizon("import", str(src), "--out", str(tmp_path / "x.mcap"), "--attitude-topic", "/nope")
+    bad = cli("import", str(src), "--out", str(tmp_path / "x.mcap"), "--attitude-topic", "/nope")
     assert bad.returncode == 2 and "no topic '/nope'" in bad.stderr
 
 
@@ -187,7 +187,7 @@ def test_heading_rate_from_body_rates_and_from_the_attitude_agree_in_a_steady_tu
 
 def test_a_jsbsim_run_written_as_a_ros2_imu_log_imports_back_to_its_horizon(tmp_path):
     run_log = tmp_path / "jsb.mcap"
-    p = horizon(
+    p = cli(
         "run", str(SCRIPTS / "turn_entry_25deg_1s_case_b.xml"), "--duration-s", "12", "--out", str(run_log)
     )
     assert p.returncode == 0, p.stderr
@@ -210,13 +210,11 @@ def test_a_jsbsim_run_written_as_a_ros2_imu_log_imports_back_to_its_horizon(tmp_
     # the imported log replays bit-exactly; beside a replay with another erection constant it opens
     # in the study's comparison figures
     imported = tmp_path / "imported.mcap"
-    rep = horizon(
-        "replay", str(imported), "--out", str(tmp_path / "eps02.mcap"), "--eps-per-s", "0.2", "--json"
-    )
+    rep = cli("replay", str(imported), "--out", str(tmp_path / "eps02.mcap"), "--eps-per-s", "0.2", "--json")
     assert rep.returncode == 0, rep.stderr
-    same = horizon("replay", str(imported), "--json")
+    same = cli("replay", str(imported), "--json")
     assert json.loads(same.stdout)["max_abs_diff_rad"] == 0.0
-    cmp = horizon("compare", str(imported), str(tmp_path / "eps02.mcap"), "--out", str(tmp_path / "cmp"))
+    cmp = cli("compare", str(imported), str(tmp_path / "eps02.mcap"), "--out", str(tmp_path / "cmp"))
     assert cmp.returncode == 0, cmp.stderr
     assert {p.name for p in (tmp_path / "cmp").iterdir()} >= {"report.md", "eps02_whole.png", "eps02_xy.png"}
 
@@ -238,7 +236,7 @@ def test_a_gap_splits_the_flight_and_nothing_is_interpolated_across_it(tmp_path)
     s1, _ = _import(str(src), "--out", str(tmp_path / "second.mcap"), "--segment", "1")
     assert s1["segment"] == 1 and s1["steps"] == 399
     assert s1["start_time_s"] == pytest.approx(600 * 0.004 + 0.1)
-    bad = horizon("import", str(src), "--out", str(tmp_path / "x.mcap"), "--segment", "5")
+    bad = cli("import", str(src), "--out", str(tmp_path / "x.mcap"), "--segment", "5")
     assert bad.returncode == 2 and "--segment 5" in bad.stderr
 
 
@@ -253,7 +251,7 @@ def test_the_rate_option_and_the_cap(tmp_path):
     assert s["rate_hz"] == pytest.approx(250.0) and s["imu_rate_hz"] == pytest.approx(500.0)
     s, _ = _import(str(src), "--out", str(tmp_path / "b.mcap"), "--rate-hz", "100")
     assert s["dt_s"] == pytest.approx(0.01) and s["steps"] == 199
-    bad = horizon("import", str(src), "--out", str(tmp_path / "c.mcap"), "--rate-hz", "5")
+    bad = cli("import", str(src), "--out", str(tmp_path / "c.mcap"), "--rate-hz", "5")
     assert bad.returncode == 2 and "--rate-hz" in bad.stderr
 
 
@@ -266,11 +264,11 @@ def test_instrument_options_apply_and_replay(tmp_path):
     )
     inst = json.loads(log.attachments["run.json"])["instrument"]
     assert inst["position_m"] == [0.5, 0.0, -0.2] and inst["inertial_rotation"] is True
-    rep = horizon("replay", str(out), "--json")
+    rep = cli("replay", str(out), "--json")
     assert rep.returncode == 0 and json.loads(rep.stdout)["max_abs_diff_rad"] == 0.0
     # what only a flown aircraft resolves is refused in one line
     for args in (("--position", "HORIZON"), ("--inertial-rotation",)):
-        p = horizon("import", str(src), "--out", str(tmp_path / "x.mcap"), *args)
+        p = cli("import", str(src), "--out", str(tmp_path / "x.mcap"), *args)
         assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1, p.stderr
 
 
@@ -300,12 +298,12 @@ def test_the_real_px4_logs_import_replay_bit_exactly_and_open(tmp_path, name):
     if name == "sample_log_small.ulg":
         # a 0.16 s pause after the first sample of every topic, and the recorder's dropout
         assert any(g["split"] and g["duration_s"] > 0.15 for g in s["gaps"]) and s["dropouts"]
-    rep = horizon("replay", str(out), "--json")
+    rep = cli("replay", str(out), "--json")
     assert rep.returncode == 0, rep.stderr
     assert json.loads(rep.stdout)["max_abs_diff_rad"] == 0.0
-    info = horizon("info", str(out), "--json")
+    info = cli("info", str(out), "--json")
     assert info.returncode == 0 and json.loads(info.stdout)["source"] == "import"
-    frames = horizon("frames", str(out), "--at", "2", "--out", str(tmp_path / "faces"))
+    frames = cli("frames", str(out), "--at", "2", "--out", str(tmp_path / "faces"))
     assert frames.returncode == 0, frames.stderr
     # Foxglove's own reader and ROS 2 decoder (tools/mcap_validate) read every message
     validator = REPO / "tools" / "mcap_validate"
@@ -325,7 +323,7 @@ def test_the_real_px4_logs_import_replay_bit_exactly_and_open(tmp_path, name):
 def _refused(tmp_path: Path, src: Path, *expected: str, args: tuple[str, ...] = ()) -> None:
     out = tmp_path / "out" / "flight.mcap"
     out.parent.mkdir(exist_ok=True)
-    p = horizon("import", str(src), "--out", str(out), *args)
+    p = cli("import", str(src), "--out", str(out), *args)
     assert p.returncode == 2, (p.returncode, p.stderr)
     line = p.stderr.strip()
     assert len(line.splitlines()) == 1 and str(src) in line, line
@@ -365,9 +363,7 @@ def test_a_ulog_without_an_imu_or_an_attitude_is_refused(tmp_path):
 def test_an_mcap_without_an_imu_or_an_attitude_is_refused(tmp_path):
     # one of this project's own logs: MCAP, but no sensor_msgs/msg/Imu
     ramp = tmp_path / "ramp.mcap"
-    p = horizon(
-        "ramp", "--c", "0.05", "--case", "b", "--bank-deg", "20", "--duration-s", "3", "--out", str(ramp)
-    )
+    p = cli("ramp", "--c", "0.05", "--case", "b", "--bank-deg", "20", "--duration-s", "3", "--out", str(ramp))
     assert p.returncode == 0, p.stderr
     _refused(tmp_path, ramp, "no IMU", "sensor_msgs/msg/Imu", "/fdm")
     n = 50
@@ -471,7 +467,7 @@ def test_an_existing_output_is_refused_without_force_and_the_input_is_never_the_
     _known_ulog(src)
     out = tmp_path / "o.mcap"
     out.write_bytes(b"mine")
-    p = horizon("import", str(src), "--out", str(out))
+    p = cli("import", str(src), "--out", str(out))
     assert p.returncode == 2 and "--force" in p.stderr and out.read_bytes() == b"mine"
-    p = horizon("import", str(src), "--out", str(src), "--force")
+    p = cli("import", str(src), "--out", str(src), "--force")
     assert p.returncode == 2 and "must differ" in p.stderr

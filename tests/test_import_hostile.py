@@ -15,7 +15,7 @@ import time
 import numpy as np
 import pytest
 from flight_files import IMU_MSGDEF, POSE_MSGDEF, px4_flight, truth_to_px4, write_imu_mcap
-from helpers import horizon
+from helpers import cli
 from test_import import F_FRD, W_FRD, _constant, _known_ulog, _refused
 
 from horizon_plugin.core.errors import UserInputError
@@ -232,10 +232,10 @@ def test_a_file_above_the_size_limit_is_refused_before_it_is_read(tmp_path):
         flight_import.import_flight(small, tmp_path / "o.mcap", max_file_bytes=1000)
     assert not (tmp_path / "o.mcap").exists()
     # the message's fix, followed: the option raises the limit
-    p = horizon("import", str(small), "--out", str(tmp_path / "o.mcap"), "--max-file-bytes", "1000")
+    p = cli("import", str(small), "--out", str(tmp_path / "o.mcap"), "--max-file-bytes", "1000")
     assert p.returncode == 2 and "pass --max-file-bytes N" in p.stderr, p.stderr
     size = small.stat().st_size
-    ok = horizon("import", str(small), "--out", str(tmp_path / "o.mcap"), "--max-file-bytes", str(size))
+    ok = cli("import", str(small), "--out", str(tmp_path / "o.mcap"), "--max-file-bytes", str(size))
     assert ok.returncode == 0 and (tmp_path / "o.mcap").is_file(), ok.stderr
 
 
@@ -252,13 +252,13 @@ def test_a_killed_imports_partial_log_is_removed_and_said_so(tmp_path):
     out = tmp_path / "flight.mcap"
     left = tmp_path / f".flight.{_dead_pid()}.partial.mcap.partial"
     left.write_bytes(bytes(5000))
-    p = horizon("import", str(src), "--out", str(out))
+    p = cli("import", str(src), "--out", str(out))
     assert p.returncode == 0, p.stderr
     assert f"removed {left.name} (5000 bytes)" in p.stdout and not left.exists() and out.exists()
     # one whose process still runs is another import writing the same log now: refused
     live = tmp_path / f".flight.{os.getpid()}.partial.mcap.partial"
     live.write_bytes(b"x")
-    p = horizon("import", str(src), "--out", str(out), "--force")
+    p = cli("import", str(src), "--out", str(out), "--force")
     assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1, p.stderr
     assert f"process {os.getpid()} is writing it now" in p.stderr and live.exists()
 
@@ -279,6 +279,6 @@ def test_a_sigkilled_import_leaves_a_partial_the_next_import_removes(tmp_path):
     if not left:
         pytest.skip("the import finished before it could be killed")
     assert not out.exists()
-    p = horizon("import", str(src), "--out", str(out))
+    p = cli("import", str(src), "--out", str(out))
     assert p.returncode == 0, p.stderr
     assert "removed" in p.stdout and not list(tmp_path.glob(".flight.*.partial*"))

@@ -13,10 +13,9 @@ import textwrap
 import time
 from pathlib import Path
 
-import helpers
 import numpy as np
 import pytest
-from helpers import REPO, rewrite_log
+from helpers import REPO, cli, rewrite_log
 from mcap.reader import SeekingReader
 
 from horizon_plugin import log as hlog
@@ -30,10 +29,6 @@ from horizon_plugin.paper import ramp
 from horizon_plugin.paper import tables as paper_tables
 
 VALIDATOR = REPO / "tools" / "mcap_validate"
-
-
-def horizon(*args: str, timeout: float = 120) -> subprocess.CompletedProcess[str]:
-    return helpers.horizon(*args, timeout=timeout)
 
 
 @pytest.fixture(scope="module")
@@ -222,7 +217,7 @@ def test_ramp_cli_error_at_one_second_matches_paper_model(tmp_path):
     # issue #3: `horizon ramp --c 0.05 --case a --bank-deg 25` gives E at 1 s equal to the paper
     # model's (paper.solve, c = 0.05 case a) within 1 %.
     out = tmp_path / "r.mcap"
-    p = horizon(
+    p = cli(
         "ramp",
         "--c",
         "0.05",
@@ -245,7 +240,7 @@ def test_ramp_cli_error_at_one_second_matches_paper_model(tmp_path):
     assert obj["steps"] == 600 and obj["dt_s"] == pytest.approx(1 / 120)
     # bank at 1 s: eq. (5) at t = 1 s with c = 0.05 (the ramp reaches 25 deg at 1.044 s)
     assert obj["bank_at_1s_deg"] == pytest.approx(math.degrees(paper.bank_rad(1.0, 0.05, "a")), abs=1e-6)
-    info = horizon("info", str(out), "--json")
+    info = cli("info", str(out), "--json")
     assert info.returncode == 0, info.stderr
     d = json.loads(info.stdout)
     assert d["summary"]["E_1s_rad"] == obj["E_1s_rad"]
@@ -255,7 +250,7 @@ def test_ramp_cli_error_at_one_second_matches_paper_model(tmp_path):
 
 def test_ramp_minutes_and_left(tmp_path):
     out = tmp_path / "l.mcap"
-    p = horizon(
+    p = cli(
         "ramp",
         "--c",
         "0.04",
@@ -293,7 +288,7 @@ def test_replay_is_bit_exact(ramp_log, tmp_path):
 def test_replay_with_other_parameters(ramp_log, tmp_path):
     path, _, _ = ramp_log
     out = tmp_path / "alpha5.mcap"
-    p = horizon("replay", str(path), "--alpha-deg", "5", "--eps-per-s", "0.1", "--out", str(out), "--json")
+    p = cli("replay", str(path), "--alpha-deg", "5", "--eps-per-s", "0.1", "--out", str(out), "--json")
     assert p.returncode == 0, p.stderr
     obj = json.loads(p.stdout)
     assert obj["max_abs_diff_rad"] > 1e-3 and not obj["same_params"]
@@ -356,15 +351,15 @@ def test_cli_on_truncated_and_bad_files(ramp_log, tmp_path):
     cut = tmp_path / "cut.mcap"
     cut.write_bytes(path.read_bytes()[: path.stat().st_size * 2 // 3])
     for cmd in (("info", str(cut)), ("replay", str(cut))):
-        p = horizon(*cmd)
+        p = cli(*cmd)
         assert p.returncode == 2
         line = p.stderr.strip()
         assert len(line.splitlines()) == 1 and "Traceback" not in line
         assert "messages could be read" in line and "up to t =" in line
     fixed = tmp_path / "fixed.mcap"
-    p = horizon("recover", str(cut), "--out", str(fixed))
+    p = cli("recover", str(cut), "--out", str(fixed))
     assert p.returncode == 0 and "saved" in p.stdout
-    assert horizon("info", str(fixed)).returncode == 0
+    assert cli("info", str(fixed)).returncode == 0
 
     empty = tmp_path / "empty.mcap"
     empty.write_bytes(b"")
@@ -375,7 +370,7 @@ def test_cli_on_truncated_and_bad_files(ramp_log, tmp_path):
         (text, "not an MCAP file"),
         (tmp_path / "missing.mcap", "cannot open"),
     ):
-        p = horizon("info", str(f))
+        p = cli("info", str(f))
         assert p.returncode == 2 and expect in p.stderr and "Traceback" not in p.stderr
 
 
@@ -383,12 +378,12 @@ def test_newer_schema_and_missing_fdm_are_clear_errors(ramp_log, tmp_path):
     path, _, _ = ramp_log
     newer = tmp_path / "newer.mcap"
     rewrite_log(path, newer, run_patch={"schema_version": 99}, meta_patch={"schema_version": "99"})
-    p = horizon("info", str(newer))
+    p = cli("info", str(newer))
     assert p.returncode == 2 and "schema version 99 is newer" in p.stderr
     nofdm = tmp_path / "nofdm.mcap"
     rewrite_log(path, nofdm, drop_topic="/fdm")
     for cmd in ("info", "replay"):
-        p = horizon(cmd, str(nofdm))
+        p = cli(cmd, str(nofdm))
         assert p.returncode == 2 and "no /fdm messages" in p.stderr and "Traceback" not in p.stderr
 
 
@@ -459,7 +454,7 @@ def test_killed_writer_loses_at_most_the_last_second(tmp_path):
     reached = float(progress.read_text())
     assert not target.exists()  # never renamed: it was not finished
     partial = hlog.partial_path(target)
-    p = horizon("info", str(partial))
+    p = cli("info", str(partial))
     assert p.returncode == 2 and "truncated" in p.stderr
     rep = hlog.recover(partial, tmp_path / "fixed.mcap")
     assert rep.last_time_s >= reached - 1.0 - 2 / 120, (rep.last_time_s, reached)

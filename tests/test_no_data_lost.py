@@ -18,7 +18,7 @@ import time
 from pathlib import Path
 
 import pytest
-from helpers import INIT_FILE, SCRIPTS, horizon, rewrite_log
+from helpers import INIT_FILE, SCRIPTS, cli, rewrite_log
 
 from horizon_plugin import log as hlog
 from horizon_plugin.core import interrupts
@@ -97,7 +97,7 @@ def test_study_refuses_a_foreign_folder_and_deletes_nothing(tmp_path):
     (out / "logs").mkdir(parents=True)
     (out / "photo.png").write_bytes(b"\x89PNG my photo")
     (out / "logs" / "flight.mcap").write_bytes(b"my flight")
-    p = horizon("study", "--scripts", str(_failing_study_scripts(tmp_path)), "--out", str(out))
+    p = cli("study", "--scripts", str(_failing_study_scripts(tmp_path)), "--out", str(out))
     one_line(p, 2, "not made by horizon study")
     assert (out / "photo.png").read_bytes() == b"\x89PNG my photo"
     assert (out / "logs" / "flight.mcap").read_bytes() == b"my flight"
@@ -105,18 +105,18 @@ def test_study_refuses_a_foreign_folder_and_deletes_nothing(tmp_path):
 
 def test_study_rerun_replaces_only_its_own_files(tmp_path):
     scripts, out = _failing_study_scripts(tmp_path), tmp_path / "out"
-    p = horizon("study", "--scripts", str(scripts), "--out", str(out))
+    p = cli("study", "--scripts", str(scripts), "--out", str(out))
     assert p.returncode == 1 and "scenario quick failed" in p.stderr, p.stderr
     manifest = json.loads((out / ".horizon-study.json").read_text())
     assert manifest["state"] == "complete" and "report.md" in manifest["files"]
     (out / "notes.txt").write_text("mine")
-    p = horizon("study", "--scripts", str(scripts), "--out", str(out))
+    p = cli("study", "--scripts", str(scripts), "--out", str(out))
     assert p.returncode == 1, p.stderr
     assert (out / "notes.txt").read_text() == "mine" and (out / "report.md").is_file()
     # a user's file of a kind the study writes, put there later: refused, kept; --force keeps it too
     (out / "photo.png").write_bytes(b"mine")
-    one_line(horizon("study", "--scripts", str(scripts), "--out", str(out)), 2, "photo.png")
-    assert horizon("study", "--scripts", str(scripts), "--out", str(out), "--force").returncode == 1
+    one_line(cli("study", "--scripts", str(scripts), "--out", str(out)), 2, "photo.png")
+    assert cli("study", "--scripts", str(scripts), "--out", str(out), "--force").returncode == 1
     assert (out / "photo.png").read_bytes() == b"mine" and (out / "notes.txt").is_file()
 
 
@@ -125,8 +125,8 @@ def test_two_studies_on_one_folder_the_second_is_refused(tmp_path):
     out.mkdir()
     with open(out / ".horizon-study.lock", "ab") as lock:  # held as a running study holds it
         fcntl.flock(lock.fileno(), fcntl.LOCK_EX)
-        one_line(horizon("study", "--scripts", str(scripts), "--out", str(out)), 2, "another horizon study")
-    assert horizon("study", "--scripts", str(scripts), "--out", str(out)).returncode == 1
+        one_line(cli("study", "--scripts", str(scripts), "--out", str(out)), 2, "another horizon study")
+    assert cli("study", "--scripts", str(scripts), "--out", str(out)).returncode == 1
 
 
 def test_recover_refuses_a_path_a_live_run_is_writing(seed, tmp_path):
@@ -134,7 +134,7 @@ def test_recover_refuses_a_path_a_live_run_is_writing(seed, tmp_path):
     partial = hlog.partial_path(live)
     partial.write_bytes(seed.read_bytes()[:20_000])  # a run still writing LIVE
     before = partial.read_bytes()
-    one_line(horizon("recover", str(seed), "--out", str(live)), 2, "another run is writing it")
+    one_line(cli("recover", str(seed), "--out", str(live)), 2, "another run is writing it")
     assert partial.read_bytes() == before and not live.exists()
 
 
@@ -143,7 +143,7 @@ def test_recover_of_x_partial_into_x_never_touches_its_input(seed, tmp_path):
     src = hlog.partial_path(x)
     src.write_bytes(seed.read_bytes()[:30_000])
     before = src.read_bytes()
-    p = horizon("recover", str(src), "--out", str(x))
+    p = cli("recover", str(src), "--out", str(x))
     assert p.returncode == 0, p.stderr
     assert src.read_bytes() == before and hlog.read_log(x).status == "incomplete"
 
@@ -179,14 +179,14 @@ def test_killed_or_double_interrupted_recovery_loses_nothing(big_partial, tmp_pa
     assert "Traceback" not in err
     if x.exists():  # finished before the signal: then whole
         assert hlog.read_log(x).metadata["recovered_from"] == src.name
-    p = horizon("recover", str(src), "--out", str(tmp_path / "again.mcap"))
+    p = cli("recover", str(src), "--out", str(tmp_path / "again.mcap"))
     assert p.returncode == 0, p.stderr
 
 
 # -- overwrite --------------------------------------------------------------------------------
 def test_finished_outputs_are_refused_without_force(seed, tmp_path):
     log = tmp_path / "r.mcap"
-    assert horizon(*RAMP, "--duration-s", "3", "--out", str(log)).returncode == 0
+    assert cli(*RAMP, "--duration-s", "3", "--out", str(log)).returncode == 0
     first = log.read_bytes()
     cases = [
         ([*RAMP, "--duration-s", "4", "--out", str(log)], log),
@@ -195,38 +195,38 @@ def test_finished_outputs_are_refused_without_force(seed, tmp_path):
         (["recover", str(seed), "--out", str(log)], log),
     ]
     for args, path in cases:
-        one_line(horizon(*args), 2, "pass --force")
+        one_line(cli(*args), 2, "pass --force")
         assert path.read_bytes() == first, args
     sysf = tmp_path / "gyro.xml"
     sysf.write_text("mine")
-    one_line(horizon("export-system", "--out", str(sysf)), 2, "pass --force")
+    one_line(cli("export-system", "--out", str(sysf)), 2, "pass --force")
     assert sysf.read_text() == "mine"
-    assert horizon("export-system", "--out", str(sysf), "--force").returncode == 0
-    assert horizon("replay", str(seed), "--out", str(log), "--force").returncode == 0
+    assert cli("export-system", "--out", str(sysf), "--force").returncode == 0
+    assert cli("replay", str(seed), "--out", str(log), "--force").returncode == 0
     assert hlog.read_log(log).run["source"] == "replay"
-    assert horizon("paper", "--out", str(tmp_path / "p")).returncode == 0
-    one_line(horizon("paper", "--out", str(tmp_path / "p")), 2, "pass --force")
+    assert cli("paper", "--out", str(tmp_path / "p")).returncode == 0
+    one_line(cli("paper", "--out", str(tmp_path / "p")), 2, "pass --force")
     bench = tmp_path / "b.json"
     bench.write_text("mine")
-    one_line(horizon("bench", "--out", str(bench)), 2, "pass --force")
+    one_line(cli("bench", "--out", str(bench)), 2, "pass --force")
 
 
 def test_compare_names_each_logs_outputs_uniquely(seed, tmp_path):
     for d in ("x", "y"):
         (tmp_path / d).mkdir()
         bank = "25" if d == "x" else "20"
-        p = horizon("ramp", "--c", "0.05", "--case", "b", "--bank-deg", bank, "--duration-s", "4",
+        p = cli("ramp", "--c", "0.05", "--case", "b", "--bank-deg", bank, "--duration-s", "4",
                     "--out", str(tmp_path / d / "run.mcap"))  # fmt: skip
         assert p.returncode == 0, p.stderr
     logs = [str(tmp_path / "x" / "run.mcap"), str(tmp_path / "y" / "run.mcap")]
     out = tmp_path / "cmp"
-    p = horizon("compare", *logs, "--out", str(out))
+    p = cli("compare", *logs, "--out", str(out))
     assert p.returncode == 0, p.stderr
     assert (out / "y_run_first2s.png").is_file() and not (out / "run_first2s.png").exists()
     report = (out / "report.md").read_bytes()
-    one_line(horizon("compare", *logs, "--out", str(out)), 2, "pass --force")
+    one_line(cli("compare", *logs, "--out", str(out)), 2, "pass --force")
     assert (out / "report.md").read_bytes() == report
-    assert horizon("compare", *logs, "--out", str(out), "--force").returncode == 0
+    assert cli("compare", *logs, "--out", str(out), "--force").returncode == 0
 
 
 SWEEP = '[grid]\nkind = "ramp"\nbank_deg = [20, 25]\nduration_s = {d}\n'
@@ -237,14 +237,14 @@ def test_sweep_refuses_a_folder_of_another_sweep_or_other_files(tmp_path):
     a.write_text(SWEEP.format(d=3))
     b.write_text(SWEEP.format(d=4))
     out = tmp_path / "out"
-    assert horizon("sweep", str(a), "--out", str(out), "-j", "1").returncode == 0
+    assert cli("sweep", str(a), "--out", str(out), "-j", "1").returncode == 0
     table = (out / "results.csv").read_text()
-    one_line(horizon("sweep", str(b), "--out", str(out), "-j", "1"), 2, "another sweep")
+    one_line(cli("sweep", str(b), "--out", str(out), "-j", "1"), 2, "another sweep")
     assert (out / "results.csv").read_text() == table
-    assert horizon("sweep", str(a), "--out", str(out), "-j", "1").returncode == 0  # resume: its own
+    assert cli("sweep", str(a), "--out", str(out), "-j", "1").returncode == 0  # resume: its own
     (tmp_path / "other").mkdir()
     (tmp_path / "other" / "results.csv").write_text("mine")
-    one_line(horizon("sweep", str(a), "--out", str(tmp_path / "other")), 2, "not a sweep's folder")
+    one_line(cli("sweep", str(a), "--out", str(tmp_path / "other")), 2, "not a sweep's folder")
     assert (tmp_path / "other" / "results.csv").read_text() == "mine"
 
 
@@ -310,7 +310,7 @@ def test_unfinished_points_are_re_run_by_a_resume(tmp_path, how):
         assert proc.returncode == 1 and "not stored as failed" in err, err
     stored = _points(out)
     assert len(stored) < 4 and all(r["status"] == "ok" for r in stored)
-    p = horizon("sweep", str(cfg), "--out", str(out), "-j", "2", timeout=300)
+    p = cli("sweep", str(cfg), "--out", str(out), "-j", "2")
     assert p.returncode == 0, p.stderr
     assert len(_points(out)) == 4 and all(r["status"] == "ok" for r in _points(out))
 
@@ -363,7 +363,7 @@ def test_damaged_summaries_are_never_complete(seed, tmp_path):
         f.write_bytes(data)
         assert not hlog.scan(f).complete, name
         for args in (["info", str(f)], ["replay", str(f)], ["compare", str(f), "--out", str(tmp_path / "c")]):
-            p = horizon(*args)
+            p = cli(*args)
             one_line(p, 2, "damaged")
             assert "complete" not in p.stdout
 
@@ -400,7 +400,7 @@ def test_hostile_logs_get_one_line(seed, tmp_path):
             ["replay", str(f)],
             ["recover", str(f), "--out", str(tmp_path / "o.mcap")],
         ):
-            p = horizon(*args)
+            p = cli(*args)
             assert "Traceback" not in p.stderr and p.returncode in (0, 2), (f.name, args, p.stderr)
             if p.returncode:
                 one_line(p, 2)
@@ -442,7 +442,7 @@ def test_horizon_shorter_than_fdm_and_missing_dt(seed, tmp_path):
                 w.add_metadata(md.name, meta)
             w.finish()
         for args in (["info", str(f)], ["replay", str(f)], ["compare", str(f), "--out", str(tmp_path / "c")]):
-            one_line(horizon(*args), 2, "/horizon has" if name == "short" else "dt_s")
+            one_line(cli(*args), 2, "/horizon has" if name == "short" else "dt_s")
 
 
 def _http_server() -> tuple[http.server.HTTPServer, int]:
@@ -483,7 +483,7 @@ def test_the_44_tracebacks_are_one_line(tmp_path):
             (["sweep", str(cfg), "--out", "o", "--scheduler", f"tcp://127.0.0.1:{port}"], "not a Dask"),
         ]
         for args, needle in cases:
-            one_line(horizon(*args), 2, needle)
+            one_line(cli(*args), 2, needle)
     finally:
         srv.shutdown()
 
@@ -513,24 +513,22 @@ def test_unbounded_runs_are_refused_before_they_start_with_the_estimate(tmp_path
     ]
     for args, needle in cases:
         t0 = time.time()
-        one_line(horizon(*args), 2, needle)
+        one_line(cli(*args), 2, needle)
         assert time.time() - t0 < 30
     assert not Path("r.mcap").exists() and not Path("o").exists()
     # each bound is an option: a lower one refuses a small run, the default lets it run
-    one_line(horizon(*RAMP, "--duration-s", "3", "--out", "ok.mcap", "--max-steps", "100"), 2, "limit of 100")
-    assert horizon(*RAMP, "--duration-s", "3", "--out", "ok.mcap").returncode == 0
-    one_line(horizon("sweep", str(cfg), "--out", "o", "--max-points", "1"), 2, "--max-points")
+    one_line(cli(*RAMP, "--duration-s", "3", "--out", "ok.mcap", "--max-steps", "100"), 2, "limit of 100")
+    assert cli(*RAMP, "--duration-s", "3", "--out", "ok.mcap").returncode == 0
+    one_line(cli("sweep", str(cfg), "--out", "o", "--max-points", "1"), 2, "--max-points")
 
 
 def test_remote_scheduler_without_security_is_warned_about(tmp_path):
     cfg = tmp_path / "s.toml"
     cfg.write_text(SWEEP.format(d=3))
     # 0.0.0.0 is not a loopback address (nothing leaves this machine: the port is closed)
-    p = horizon("sweep", str(cfg), "--out", "o", "--scheduler", "tcp://0.0.0.0:1")
+    p = cli("sweep", str(cfg), "--out", "o", "--scheduler", "tcp://0.0.0.0:1")
     assert p.returncode == 2 and "warning" in p.stderr and "neither encrypted nor authenticated" in p.stderr
-    p = horizon(
-        "sweep", str(cfg), "--out", "o", "--scheduler", "tls://0.0.0.0:1", "--tls-ca-file", "nope.pem"
-    )
+    p = cli("sweep", str(cfg), "--out", "o", "--scheduler", "tls://0.0.0.0:1", "--tls-ca-file", "nope.pem")
     one_line(p, 2, "--tls-ca-file")
 
 
@@ -546,6 +544,6 @@ def test_a_real_scheduler_on_127_0_0_1_passes_the_checks(tmp_path):
         host="127.0.0.1",
         protocol="tcp",
     ) as cluster:
-        p = horizon("sweep", str(cfg), "--out", "o", "--scheduler", cluster.scheduler_address, "--json")
+        p = cli("sweep", str(cfg), "--out", "o", "--scheduler", cluster.scheduler_address, "--json")
     assert p.returncode == 0 and "warning" not in p.stderr, p.stderr
     assert json.loads(p.stdout)["points"] == 2

@@ -17,7 +17,7 @@ import time
 from pathlib import Path
 
 import pytest
-from helpers import INIT_FILE, SCRIPTS, horizon, rewrite_log
+from helpers import INIT_FILE, SCRIPTS, cli, rewrite_log
 
 from horizon_plugin.core.doc import Bullet, Bullets, Image, Link, Links, Page, Paragraph, Table, md_text
 from horizon_plugin.core.outputs import printable
@@ -126,7 +126,7 @@ def test_the_manifest_records_each_file_the_study_wrote_with_its_size_and_hash(s
 
 def test_the_next_study_keeps_a_file_written_while_the_last_ran(study, tmp_path):
     out = _copy(study, tmp_path)
-    p = horizon("study", "--scripts", str(_quick(tmp_path)), "--out", str(out))
+    p = cli("study", "--scripts", str(_quick(tmp_path)), "--out", str(out))
     assert p.returncode == 1 and "scenario quick failed" in p.stderr, p.stderr
     assert (out / "during.txt").read_text() == "written while the study ran"
     assert not (out / f"logs/{ENTRY}.mcap").exists()  # the study's own, unchanged: removed
@@ -138,7 +138,7 @@ def test_a_changed_file_is_kept_and_named(study, tmp_path):
         fh.write("\nmy notes on the result\n")
     kept = (out / "report.md").read_bytes()
     one_line(
-        horizon("study", "--scripts", str(_quick(tmp_path)), "--out", str(out)),
+        cli("study", "--scripts", str(_quick(tmp_path)), "--out", str(out)),
         2,
         "report.md is changed since horizon study wrote it",
     )
@@ -165,11 +165,11 @@ def test_a_killed_study_leaves_the_record_of_what_it_wrote(tmp_path):
     _add_user_files(out)
     # the killed run's unfinished log is not proven its own: refused, nothing removed
     quick = _quick(tmp_path)
-    one_line(horizon("study", "--scripts", str(quick), "--out", str(out)), 2, "logs/long.mcap.partial")
+    one_line(cli("study", "--scripts", str(quick), "--out", str(out)), 2, "logs/long.mcap.partial")
     _user_files_intact(out)
     assert (out / "logs/short.mcap").is_file()
     # with --force: what the killed run recorded is removed, everything else kept and named
-    p = horizon("study", "--scripts", str(quick), "--out", str(out), "--force")
+    p = cli("study", "--scripts", str(quick), "--out", str(out), "--force")
     assert p.returncode == 1, p.stderr
     _user_files_intact(out)
     assert (out / "during.txt").is_file() and (out / "logs/long.mcap.partial").is_file()
@@ -197,13 +197,13 @@ def test_report_writes_nothing_through_a_linked_folder(study, tmp_path, sub, min
     shutil.rmtree(out / sub)
     (out / sub).symlink_to(elsewhere)
     for force in ([], ["--force"]):
-        one_line(horizon("report", str(out), *force), 2, f"{sub} is a symbolic link")
+        one_line(cli("report", str(out), *force), 2, f"{sub} is a symbolic link")
     assert {p.name: p.read_bytes() for p in elsewhere.iterdir()} == mine
 
 
 def test_study_writes_nothing_through_a_link(tmp_path):
     quick, out = _quick(tmp_path), tmp_path / "out"
-    assert horizon("study", "--scripts", str(quick), "--out", str(out)).returncode == 1
+    assert cli("study", "--scripts", str(quick), "--out", str(out)).returncode == 1
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()
     (elsewhere / "quick.mcap").write_bytes(b"my flight")
@@ -212,14 +212,14 @@ def test_study_writes_nothing_through_a_link(tmp_path):
     (out / "logs").symlink_to(elsewhere)
     for force in ([], ["--force"]):
         one_line(
-            horizon("study", "--scripts", str(quick), "--out", str(out), *force), 2, "logs is a symbolic link"
+            cli("study", "--scripts", str(quick), "--out", str(out), *force), 2, "logs is a symbolic link"
         )
     (out / "logs").unlink()
     (out / "report.md").unlink()
     (out / "report.md").symlink_to(elsewhere / "notes.md")
     for force in ([], ["--force"]):
         one_line(
-            horizon("study", "--scripts", str(quick), "--out", str(out), *force), 2, "report.md is a symbolic"
+            cli("study", "--scripts", str(quick), "--out", str(out), *force), 2, "report.md is a symbolic"
         )
     assert (elsewhere / "quick.mcap").read_bytes() == b"my flight"
     assert (elsewhere / "notes.md").read_bytes() == b"my notes"
@@ -242,11 +242,11 @@ def test_report_reads_no_log_out_of_the_folder(study, tmp_path):
         data["summary"][0]["scenario"] = "../../../outside/evil"
 
     _patch(out, evil)
-    one_line(horizon("report", str(out)), 2, "summary", "a file name")
+    one_line(cli("report", str(out)), 2, "summary", "a file name")
     shutil.copy(study / "study.json", out / "study.json")
     (out / f"logs/{ENTRY}.mcap").unlink()
     (out / f"logs/{ENTRY}.mcap").symlink_to(outside / "evil.mcap")
-    one_line(horizon("report", str(out)), 2, f"logs/{ENTRY}.mcap is a symbolic link")
+    one_line(cli("report", str(out)), 2, f"logs/{ENTRY}.mcap is a symbolic link")
     (out / f"logs/{ENTRY}.mcap").unlink()
     shutil.copy(outside / "evil.mcap", out / f"logs/{ENTRY}.mcap")
 
@@ -254,7 +254,7 @@ def test_report_reads_no_log_out_of_the_folder(study, tmp_path):
         data["figures"][ENTRY] = ["../outside/x.png"]
 
     _patch(out, figure)
-    one_line(horizon("report", str(out)), 2, f"figures.{ENTRY}[0]")
+    one_line(cli("report", str(out)), 2, f"figures.{ENTRY}[0]")
     assert (out / ".horizon-study.json").read_bytes() == m_before  # refused before writing
 
 
@@ -305,7 +305,7 @@ TEXTBOOK_ROW = {
 def test_report_names_the_malformed_field(study, tmp_path, change, field):
     out = _copy(study, tmp_path)
     _patch(out, change)
-    one_line(horizon("report", str(out)), 2, "study.json", field)
+    one_line(cli("report", str(out)), 2, "study.json", field)
 
 
 # -- text from files, escaped -----------------------------------------------------------------
@@ -317,7 +317,7 @@ HOSTILE = (
 def test_a_failure_text_is_escaped_in_every_page(study, tmp_path):
     out = _copy(study, tmp_path)
     _patch(out, _set("failures", [["evil_one", HOSTILE]]))
-    p = horizon("report", str(out))
+    p = cli("report", str(out))
     assert p.returncode == 0, p.stderr
     md = (out / "report.md").read_text()
     assert "<script>" not in md and "<img" not in md and "[x](javascript:" not in md and "**b**" not in md
@@ -383,7 +383,7 @@ def test_info_prints_a_logs_strings_escaped(tmp_path):
         meta_patch={"title\x1b]2;x\x07": "\x1b[2J\x1b[Hcleared\r", "note": "\u202etxt.exe"},
         extra_attachments=[("evil\x1b[2J.txt", b"x")],
     )
-    p = horizon("info", str(bad))
+    p = cli("info", str(bad))
     assert p.returncode == 0, p.stderr
     for raw in ("\x1b", "\x07", "\r", "\u202e"):
         assert raw not in p.stdout + p.stderr
@@ -398,11 +398,11 @@ def test_force_replaces_a_killed_runs_unfinished_log_of_a_scenario_it_flies(tmp_
     scripts.mkdir()
     _script(scripts, "short.xml", 'end="70.0"', 'end="8.0"')
     out = tmp_path / "out"
-    assert horizon("study", "--scripts", str(scripts), "--out", str(out)).returncode == 0
+    assert cli("study", "--scripts", str(scripts), "--out", str(out)).returncode == 0
     stale = out / "logs" / "short.mcap.partial"
     stale.write_bytes(b"\x89MCAP0\r\n unfinished")
-    one_line(horizon("study", "--scripts", str(scripts), "--out", str(out)), 2, "logs/short.mcap.partial")
-    p = horizon("study", "--scripts", str(scripts), "--out", str(out), "--force")
+    one_line(cli("study", "--scripts", str(scripts), "--out", str(out)), 2, "logs/short.mcap.partial")
+    p = cli("study", "--scripts", str(scripts), "--out", str(out), "--force")
     assert p.returncode == 0, p.stderr
     assert "replaced the unfinished short.mcap.partial" in p.stderr
     assert not stale.exists() and (out / "logs" / "short.mcap").is_file()

@@ -13,7 +13,7 @@ import time
 from pathlib import Path
 
 import pytest
-from helpers import INIT_FILE, SCRIPTS, horizon, rewrite_log
+from helpers import INIT_FILE, SCRIPTS, cli, rewrite_log
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -117,7 +117,7 @@ def test_wrong_schema_messages_are_a_clear_error(small_log, tmp_path):
     for src, payload, needle in cases:
         path = tmp_path / "wrong.mcap"
         rewrite_log(src, path, payload={"/fdm": payload})
-        p = horizon("replay", str(path))
+        p = cli("replay", str(path))
         assert p.returncode == 2 and needle in p.stderr and "Traceback" not in p.stderr, p.stderr
 
 
@@ -133,8 +133,8 @@ def test_nothing_from_a_log_is_used_as_a_path(small_log, tmp_path):
         extra_attachments=[(str(target), b"owned")],
     )
     out = tmp_path / "out.mcap"
-    assert horizon("replay", str(path), "--out", str(out)).returncode == 0
-    assert horizon("recover", str(path), "--out", str(tmp_path / "rec.mcap")).returncode == 0
+    assert cli("replay", str(path), "--out", str(out)).returncode == 0
+    assert cli("recover", str(path), "--out", str(tmp_path / "rec.mcap")).returncode == 0
     assert not target.exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["evil.mcap", "out.mcap", "rec.mcap"]
 
@@ -239,7 +239,7 @@ def test_two_runs_on_the_same_path_never_interleave(tmp_path):
     deadline = time.time() + 60
     while time.time() < deadline and not partial.exists():
         time.sleep(0.05)
-    second = horizon(
+    second = cli(
         "ramp", "--c", "0.04", "--case", "a", "--bank-deg", "20", "--duration-s", "5", "--out", str(out)
     )
     assert second.returncode == 2 and "another run is writing it" in second.stderr
@@ -302,7 +302,7 @@ def test_study_reports_failed_scenarios_and_finishes_the_others(tmp_path):
         .replace('initialize="init_300kmh_2000m"', 'initialize="slow"')
     )
     (scripts / "slow.xml").write_text((INIT_FILE).read_text().replace("273.403325", "60.0"))
-    p = horizon("study", "--scripts", str(scripts), "--out", str(tmp_path / "out"))
+    p = cli("study", "--scripts", str(scripts), "--out", str(tmp_path / "out"))
     assert p.returncode == 1
     assert "ok" in p.stdout and "scenario stall failed" in p.stderr and "trim failed" in p.stderr
     report = (tmp_path / "out" / "report.md").read_text()
@@ -313,15 +313,13 @@ def test_study_reports_failed_scenarios_and_finishes_the_others(tmp_path):
 def test_same_inputs_give_byte_identical_logs_across_processes(tmp_path):
     a, b = tmp_path / "a.mcap", tmp_path / "b.mcap"
     for out in (a, b):
-        p = horizon(
-            "run", str(SCRIPTS / "turn_entry_25deg_1s_left.xml"), "--duration-s", "10", "--out", str(out)
-        )
+        p = cli("run", str(SCRIPTS / "turn_entry_25deg_1s_left.xml"), "--duration-s", "10", "--out", str(out))
         assert p.returncode == 0, p.stderr
     assert a.read_bytes() == b.read_bytes()
     # and the ramp, in this process and in another
     ramp.run_ramp(ramp.RampSpec(0.05, "a", 25.0, duration_s=5.0), HorizonParams(), tmp_path / "r1.mcap")
     assert (
-        horizon(
+        cli(
             "ramp",
             "--c",
             "0.05",

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import INIT_FILE, SCRIPTS, horizon
+from helpers import INIT_FILE, SCRIPTS, cli
 
 from horizon_plugin import log as hlog
 from horizon_plugin.analysis import compare, metrics
@@ -55,7 +55,7 @@ def study(tmp_path_factory: pytest.TempPathFactory) -> Path:
     )
     shutil.copy(SCRIPTS / f"{TURN}.xml", scripts)
     out = d / "out"
-    p = horizon("study", "--scripts", str(scripts), "--out", str(out))
+    p = cli("study", "--scripts", str(scripts), "--out", str(out))
     assert p.returncode == 0, p.stderr
     return out
 
@@ -254,7 +254,7 @@ def test_report_rebuilds_the_same_bytes_without_flying(study, tmp_path):
     logs = {p: p.stat().st_mtime_ns for p in (copy / "logs").glob("*.mcap")}
     for f in ("report.md", "report.html", "options.md", f"scenarios/{TURN}.md", f"faces/{TURN}_90deg.png"):
         (copy / f).unlink()
-    p = horizon("report", str(copy))
+    p = cli("report", str(copy))
     assert p.returncode == 0, p.stderr
     assert p.stdout.startswith("wrote 8 pages; report.html is ")
     after = {p.relative_to(copy): p.read_bytes() for p in copy.rglob("*") if p.is_file()}
@@ -268,7 +268,7 @@ def test_report_rebuilds_the_same_bytes_without_flying(study, tmp_path):
 def test_report_refuses_a_folder_that_is_not_a_study(tmp_path):
     (tmp_path / "notes.txt").write_text("mine")
     for folder in (tmp_path, tmp_path / "missing"):
-        p = horizon("report", str(folder))
+        p = cli("report", str(folder))
         assert p.returncode == 2 and p.stdout == ""
         assert len(p.stderr.strip().splitlines()) == 1 and "not a study folder" in p.stderr, p.stderr
     assert sorted(x.name for x in tmp_path.iterdir()) == ["notes.txt"]
@@ -359,7 +359,7 @@ def test_the_page_in_headless_chromium_loads_and_shows_the_summary_and_a_face(st
     from PIL import Image as PILImage
 
     _chromium_or_skip()
-    p = horizon("report", str(study), "--screenshot", "--json")
+    p = cli("report", str(study), "--screenshot", "--json")
     assert p.returncode == 0, p.stderr
     check = json.loads(p.stdout)["browser"]
     html = (study / "report.html").read_text()

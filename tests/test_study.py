@@ -6,13 +6,11 @@ import csv
 import json
 import math
 import shutil
-import subprocess
 from pathlib import Path
 
-import helpers
 import numpy as np
 import pytest
-from helpers import INIT_FILE, SCRIPTS
+from helpers import INIT_FILE, SCRIPTS, cli
 
 from horizon_plugin import log as hlog
 from horizon_plugin.analysis import compare, matching, metrics
@@ -20,10 +18,6 @@ from horizon_plugin.instrument.gyro import GyroHorizon, HorizonParams
 from horizon_plugin.loop.runner import Collector, drive, instrument_step
 from horizon_plugin.paper import ramp
 from horizon_plugin.report import markdown as report
-
-
-def horizon(*args: str, timeout: float = 600) -> subprocess.CompletedProcess[str]:
-    return helpers.horizon(*args, timeout=timeout)
 
 
 @pytest.fixture(scope="module")
@@ -109,7 +103,7 @@ def short_study(tmp_path_factory: pytest.TempPathFactory) -> Path:
     )
     shutil.copy(SCRIPTS / "turn_360_25deg.xml", scripts)
     out = d / "out"
-    p = horizon("study", "--scripts", str(scripts), "--out", str(out))
+    p = cli("study", "--scripts", str(scripts), "--out", str(out))
     assert p.returncode == 0, p.stderr
     assert "entry" in p.stdout and "holds" in p.stdout
     return out
@@ -196,7 +190,7 @@ def test_study_owns_its_files_through_its_manifest(short_study):
 
 
 def test_compare_cli_on_a_jsbsim_log(short_study, tmp_path):
-    p = horizon("compare", str(short_study / "logs" / "entry.mcap"), "--out", str(tmp_path / "cmp"), "--json")
+    p = cli("compare", str(short_study / "logs" / "entry.mcap"), "--out", str(tmp_path / "cmp"), "--json")
     assert p.returncode == 0, p.stderr
     obj = json.loads(p.stdout)
     assert obj["summary"][0]["scenario"] == "entry"
@@ -310,5 +304,5 @@ def test_scenario_sets_partition_the_project_scenarios():
     assert {"pullup_2g", "turn_360_25deg_on_instrument", "vacuum_failure_in_turn_on_instrument"} <= {
         p.stem for p in beyond
     }
-    p = horizon("study", "--set", "nope", "--out", "x")
+    p = cli("study", "--set", "nope", "--out", "x")
     assert p.returncode == 2 and "--set" in p.stderr
