@@ -22,7 +22,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import INIT_FILE, SCRIPTS, cli
+from conftest import STUDY_ENTRY as ENTRY
+from conftest import STUDY_TURN as TURN
+from helpers import cli
 
 from horizon_plugin import log as hlog
 from horizon_plugin.analysis import compare, metrics
@@ -37,27 +39,15 @@ from horizon_plugin.report.html import render_html
 from horizon_plugin.report.markdown import summary_grid
 from horizon_plugin.report.pages import sensitivity_grid
 
-ENTRY = "turn_entry_25deg_1s_case_b"
-TURN = "turn_360_25deg"
 FIRST_PAGE_MAX_LINES = 150
 
 
 @pytest.fixture(scope="module")
-def study(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """`horizon study` on the 25 deg case-b entry (cut to 25 s, its own name kept: its face at 1 s
-    is drawn) and the 360 deg turn (its faces after 90 and 180 deg and at the roll-out, animated)."""
-    d = tmp_path_factory.mktemp("pages")
-    scripts = d / "scripts"
-    scripts.mkdir()
-    shutil.copy(INIT_FILE, scripts)
-    (scripts / f"{ENTRY}.xml").write_text(
-        (SCRIPTS / f"{ENTRY}.xml").read_text().replace('end="70.0"', 'end="25.0"')
-    )
-    shutil.copy(SCRIPTS / f"{TURN}.xml", scripts)
-    out = d / "out"
-    p = cli("study", "--scripts", str(scripts), "--out", str(out))
-    assert p.returncode == 0, p.stderr
-    return out
+def study(short_study: Path) -> Path:
+    """The session's study (conftest's ``short_study``): the 25 deg case-b entry (cut to 25 s, its own
+    name kept: its face at 1 s is drawn) and the 360 deg turn (its faces after 90 and 180 deg and at
+    the roll-out, animated)."""
+    return short_study
 
 
 def _csv(path: Path) -> list[dict[str, str]]:
@@ -355,10 +345,12 @@ def _share(img: np.ndarray, rect: list[int], rgb: tuple[int, int, int], tol: int
     return float(np.mean(np.all(np.abs(box - np.array(rgb)) <= tol, axis=-1)))
 
 
-def test_the_page_in_headless_chromium_loads_and_shows_the_summary_and_a_face(study):
+def test_the_page_in_headless_chromium_loads_and_shows_the_summary_and_a_face(short_study, tmp_path):
     from PIL import Image as PILImage
 
     _chromium_or_skip()
+    study = tmp_path / "study"  # the screenshot goes into the study's folder: into a copy of it
+    shutil.copytree(short_study, study, symlinks=True)
     p = cli("report", str(study), "--screenshot", "--json")
     assert p.returncode == 0, p.stderr
     check = json.loads(p.stdout)["browser"]

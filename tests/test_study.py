@@ -5,12 +5,12 @@ from __future__ import annotations
 import csv
 import json
 import math
-import shutil
 from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import INIT_FILE, SCRIPTS, cli
+from conftest import STUDY_ENTRY as ENTRY
+from helpers import cli
 
 from horizon_plugin import log as hlog
 from horizon_plugin.analysis import compare, matching, metrics
@@ -18,6 +18,7 @@ from horizon_plugin.instrument.gyro import GyroHorizon, HorizonParams
 from horizon_plugin.loop.runner import Collector, drive, instrument_step
 from horizon_plugin.paper import ramp
 from horizon_plugin.report import markdown as report
+from horizon_plugin.report.markdown import summary_text
 
 
 @pytest.fixture(scope="module")
@@ -91,22 +92,10 @@ def test_long_steady_turn_settles_on_the_limit_cycle():
     assert any("the orbit has settled on the limit cycle" in line for line in text), text
 
 
-@pytest.fixture(scope="module")
-def short_study(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """`horizon study` on a short scenario set: the 25 deg case-b entry cut to 25 s, and the 360 turn."""
-    d = tmp_path_factory.mktemp("study")
-    scripts = d / "scripts"
-    scripts.mkdir()
-    shutil.copy(INIT_FILE, scripts)
-    (scripts / "entry.xml").write_text(
-        (SCRIPTS / "turn_entry_25deg_1s_case_b.xml").read_text().replace('end="70.0"', 'end="25.0"')
-    )
-    shutil.copy(SCRIPTS / "turn_360_25deg.xml", scripts)
-    out = d / "out"
-    p = cli("study", "--scripts", str(scripts), "--out", str(out))
-    assert p.returncode == 0, p.stderr
-    assert "entry" in p.stdout and "holds" in p.stdout
-    return out
+def test_the_studys_summary_names_each_scenario_and_whether_its_ramp_holds(short_study_run):
+    # the summary `horizon study` prints (summary_text of the study's rows)
+    text = summary_text(short_study_run[1].summary)
+    assert ENTRY in text and "holds" in text
 
 
 def test_study_produces_every_file_it_promises(short_study):
@@ -118,7 +107,7 @@ def test_study_produces_every_file_it_promises(short_study):
         "options.md",
         "limit_cycle.md",
         "textbook.md",
-        "scenarios/entry.md",
+        f"scenarios/{ENTRY}.md",
         "scenarios/turn_360_25deg.md",
         "faces/turn_360_25deg_90deg.png",
         "faces/turn_360_25deg.gif",
@@ -127,16 +116,16 @@ def test_study_produces_every_file_it_promises(short_study):
         "study.json",
         "summary.png",
         "sensitivity.png",
-        "entry_first2s.png",
-        "entry_whole.png",
-        "entry_xy.png",
-        "entry_attitude.png",
+        f"{ENTRY}_first2s.png",
+        f"{ENTRY}_whole.png",
+        f"{ENTRY}_xy.png",
+        f"{ENTRY}_attitude.png",
         "turn_360_25deg_first2s.png",
         "turn_360_25deg_whole.png",
         "turn_360_25deg_xy.png",
         "turn_360_25deg_attitude.png",
         "first2s_all.png",
-        "logs/entry.mcap",
+        f"logs/{ENTRY}.mcap",
         "logs/turn_360_25deg.mcap",
     ):
         assert (out / f).is_file() and (out / f).stat().st_size > 0, f
@@ -149,22 +138,22 @@ def test_study_produces_every_file_it_promises(short_study):
     assert "fixed point" in turn and "small after 360 deg" in turn  # the 360 turn's pattern check
 
 
-def test_report_numbers_equal_those_from_the_reader_api(short_study):
+def test_report_numbers_equal_those_from_the_reader_api(short_study, tmp_path):
     out = short_study
     rows = {r["scenario"]: r for r in csv.DictReader(open(out / "summary.csv"))}
-    log = hlog.read_log(out / "logs" / "entry.mcap")
+    log = hlog.read_log(out / "logs" / f"{ENTRY}.mcap")
     m = metrics.run_metrics(metrics.series(log))
-    assert float(rows["entry"]["E_1s_real_rad"]) == m.E_1s_rad
-    assert float(rows["entry"]["max_tilt_rad"]) == m.max_tilt_rad
+    assert float(rows[ENTRY]["E_1s_real_rad"]) == m.E_1s_rad
+    assert float(rows[ENTRY]["max_tilt_rad"]) == m.max_tilt_rad
     # the matched ramp, flown again here from the flight's own log (the study flies it in memory):
     # its spec written as a ramp log and read back gives the summary's number exactly
     matched = matching.match(
         metrics.series(log), matching.METHOD_LSQ, duration_s=metrics.turn_end_s(metrics.series(log))
     )
-    ramp_log = out.parent / "entry_matched_ramp.mcap"
+    ramp_log = tmp_path / "entry_matched_ramp.mcap"
     ramp.run_ramp(matched.spec, HorizonParams(), ramp_log)
     rm = metrics.run_metrics(metrics.series(hlog.read_log(ramp_log)))
-    assert float(rows["entry"]["E_1s_ramp_rad"]) == rm.E_1s_rad
+    assert float(rows[ENTRY]["E_1s_ramp_rad"]) == rm.E_1s_rad
     assert not list((out / "logs").glob("*.ramp_*"))  # compare analyses in memory
     # and E at 1 s from the raw columns, independently of metrics.py: interpolate tilt at t0 + 1 s
     fdm, hor = log.topic("/fdm"), log.topic("/horizon")
@@ -173,7 +162,7 @@ def test_report_numbers_equal_those_from_the_reader_api(short_study):
     report = (out / "report.md").read_text()
     assert f"{m.E_1s_rad * 1e3:.3f} mrad" in report
     data = json.loads((out / "study.json").read_text())
-    assert {r["scenario"] for r in data["summary"]} == {"entry", "turn_360_25deg"}
+    assert {r["scenario"] for r in data["summary"]} == {ENTRY, "turn_360_25deg"}
 
 
 def test_study_owns_its_files_through_its_manifest(short_study):
@@ -186,22 +175,39 @@ def test_study_owns_its_files_through_its_manifest(short_study):
         if p.is_file() and not p.name.startswith(".horizon-study")
     }
     assert m["state"] == "complete" and set(m["files"]) == made and not m["foreign"]
-    assert "report.md" in made and "logs/entry.mcap" in made
+    assert "report.md" in made and f"logs/{ENTRY}.mcap" in made
 
 
 def test_compare_cli_on_a_jsbsim_log(short_study, tmp_path):
-    p = cli("compare", str(short_study / "logs" / "entry.mcap"), "--out", str(tmp_path / "cmp"), "--json")
+    p = cli("compare", str(short_study / "logs" / f"{ENTRY}.mcap"), "--out", str(tmp_path / "cmp"), "--json")
     assert p.returncode == 0, p.stderr
     obj = json.loads(p.stdout)
-    assert obj["summary"][0]["scenario"] == "entry"
-    d = obj["differences"]["entry"]["lsq_turn_rate"]["E_1s_rad"]
-    assert d["abs"] == pytest.approx(d["realistic"] - d["ramp"])
-    assert (tmp_path / "cmp" / "report.md").is_file() and (tmp_path / "cmp" / "entry_first2s.png").is_file()
+    assert obj["summary"][0]["scenario"] == ENTRY
+    d = obj["differences"][ENTRY]["lsq_turn_rate"]["E_1s_rad"]
+    # each side read back from a log's raw columns: the flight's tilt 1 s after its roll-in starts, and
+    # the tilt 1 s into the roll-in of its least-squares ramp (ending where the turn ends) logged here
+    log = hlog.read_log(short_study / "logs" / f"{ENTRY}.mcap")
+    e_real = float(
+        np.interp(log.roll_in_start_s + 1.0, log.topic("/fdm")["t_s"], log.topic("/horizon")["tilt_rad"])
+    )
+    s = metrics.series(log)
+    end_s = metrics.turn_end_s(s)
+    matched = matching.match(s, matching.METHOD_LSQ, duration_s=end_s if end_s < s.t_s[-1] else None)
+    ramp.run_ramp(matched.spec, HorizonParams(), tmp_path / "ramp.mcap")
+    rlog = hlog.read_log(tmp_path / "ramp.mcap")
+    e_ramp = float(
+        np.interp(rlog.roll_in_start_s + 1.0, rlog.topic("/fdm")["t_s"], rlog.topic("/horizon")["tilt_rad"])
+    )
+    assert d["realistic"] == e_real and d["ramp"] == pytest.approx(e_ramp, rel=1e-12, abs=0)
+    assert d["abs"] == pytest.approx(e_real - e_ramp, rel=1e-9) and d["abs"] != 0.0
+    assert (tmp_path / "cmp" / "report.md").is_file() and (
+        tmp_path / "cmp" / f"{ENTRY}_first2s.png"
+    ).is_file()
 
 
 def test_sensitivity_replays_differ_by_parameter(short_study):
     rows = list(csv.DictReader(open(short_study / "sensitivity.csv")))
-    e = {r["param_set"]: float(r["E_1s_rad"]) for r in rows if r["scenario"] == "entry"}
+    e = {r["param_set"]: float(r["E_1s_rad"]) for r in rows if r["scenario"] == ENTRY}
     # faster erection (30 deg in 1 min: eps = 1/6) tilts the gyro more in the first second; alpha 5 deg
     # saturates later and tilts it more too (eps alpha larger)
     assert (
@@ -265,7 +271,7 @@ def test_study_reports_the_instrument_options(short_study):
     from horizon_plugin.analysis.effects import PAPER_INSTRUMENT, option_effects, option_sets
 
     rows = list(csv.DictReader(open(short_study / "options.csv")))
-    assert {r["scenario"] for r in rows} == {"entry", "turn_360_25deg"}
+    assert {r["scenario"] for r in rows} == {ENTRY, "turn_360_25deg"}
     assert {r["option"] for r in rows} == set(option_sets())
     by = {(r["scenario"], r["option"]): r for r in rows}
     comp = next(name for name in option_sets() if name.startswith("compensating tilt"))
@@ -273,14 +279,14 @@ def test_study_reports_the_instrument_options(short_study):
     # after 180 deg and lowers the entry's E at 1 s (docs/instrument_options.md, section 4)
     tilt = {o: float(by["turn_360_25deg", o]["tilt_180_rad"]) for o in (comp, PAPER_INSTRUMENT)}
     assert tilt[comp] < 0.5 * tilt[PAPER_INSTRUMENT]
-    assert float(by["entry", comp]["E_1s_rad"]) < float(by["entry", PAPER_INSTRUMENT]["E_1s_rad"])
+    assert float(by[ENTRY, comp]["E_1s_rad"]) < float(by[ENTRY, PAPER_INSTRUMENT]["E_1s_rad"])
     panel = "location: the A5M4's panel (estimate)"
-    assert float(by["entry", panel]["E_1s_rad"]) > float(by["entry", PAPER_INSTRUMENT]["E_1s_rad"])
-    again = {r.option: r for r in option_effects([short_study / "logs" / "entry.mcap"])}
-    assert again[panel].E_1s_rad == float(by["entry", panel]["E_1s_rad"])
+    assert float(by[ENTRY, panel]["E_1s_rad"]) > float(by[ENTRY, PAPER_INSTRUMENT]["E_1s_rad"])
+    again = {r.option: r for r in option_effects([short_study / "logs" / f"{ENTRY}.mcap"])}
+    assert again[panel].E_1s_rad == float(by[ENTRY, panel]["E_1s_rad"])
     text = (short_study / "options.md").read_text()
     assert text.startswith("# The instrument as it sits and spins")
-    assert f"| entry | {panel} | {again[panel].E_1s_rad * 1e3:.3f} |" in text
+    assert f"| {ENTRY} | {panel} | {again[panel].E_1s_rad * 1e3:.3f} |" in text
     roll_out = float(by["turn_360_25deg", PAPER_INSTRUMENT]["rollout_roll_error_deg"])
     assert math.isfinite(roll_out)
 
