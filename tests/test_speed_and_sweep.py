@@ -90,17 +90,59 @@ def test_batch_fast_path_equals_the_recorded_replay(flight_log):
 
 
 def test_bench_reports_every_variant_and_the_ratios():
-    # a tiny bench (1 repeat, 3 s) to check the structure the closing note quotes
-    from horizon_plugin.study.bench import run_bench
+    # a tiny bench (1 repeat, 3 s at 120 Hz, batches of 1 and 10 sets over 50 steps): its structure,
+    # each figure consistent with the others, and each ratio the ratio of the steps/s it reports
+    import os
+    import platform
+
+    import numpy
+
+    from horizon_plugin.study.bench import run_bench, to_text
 
     res = run_bench(repeats=1, duration_s=3.0, batch_sizes=(1, 10), batch_steps=50)
-    for key in ("a_bare", "b_coupled", "c_logged", "d_jsbsim_csv", "e_ramp", "e_replay"):
-        assert res["variants"][key]["steps_per_s"] > 0
-    assert res["variants"]["d_jsbsim_csv"]["csv_bytes"] > 0  # JSBSim really wrote its CSV
-    for key in ("coupled_over_bare", "logged_over_bare", "logged_over_jsbsim_csv"):
-        assert res[key] > 0
+    v = res["variants"]
+    assert set(v) == {
+        "a_bare",
+        "b_coupled",
+        "c_logged",
+        "d_jsbsim_csv",
+        "g_native_bare",
+        "e_ramp",
+        "e_replay",
+    }
+    for key, r in v.items():
+        # 3 s of flight at 120 Hz (the ramp's samples hold both ends), timed once
+        assert r["steps"] == (361 if key == "e_ramp" else 360) and r["repeats"] == 1, key
+        assert r["median_s"] > 0 and math.isfinite(r["median_s"]), key
+        assert r["steps_per_s"] == pytest.approx(r["steps"] / r["median_s"], rel=1e-12), key
+        assert r["min_steps_per_s"] == r["steps_per_s"] == r["max_steps_per_s"], key  # one repeat
+    assert v["c_logged"]["log_bytes"] > 0 and v["d_jsbsim_csv"]["csv_bytes"] > 0  # both really wrote
+    a, b, c, d, g = (
+        v[k]["steps_per_s"] for k in ("a_bare", "b_coupled", "c_logged", "d_jsbsim_csv", "g_native_bare")
+    )
+    # the ratios are of run times (lower is faster): the inverse ratios of the steps/s
+    assert res["coupled_over_bare"] == a / b
+    assert res["logged_over_bare"] == a / c
+    assert res["logged_over_jsbsim_csv"] == d / c
+    assert res["native_over_bare"] == a / g
+    assert res["targets"] == {
+        "coupled_over_bare<=1.35": a / b <= 1.35,
+        "logged_over_bare<=2.2": a / c <= 2.2,
+        "logged_faster_than_jsbsim_csv": c > d,
+        "batch_10000_under_120ns": False,  # no batch of 10,000 sets was timed
+        "native_over_bare<=1.25": a / g <= 1.25,
+    }
     assert set(res["batch_replay"]) == {"1", "10"}
-    assert "cpus" in res["machine"]
+    for n, r in res["batch_replay"].items():
+        assert r["steps"] == 50 and r["repeats"] == 1, n
+        assert r["ns_per_set_step"] == pytest.approx(r["median_s"] / (int(n) * 50) * 1e9, rel=1e-12), n
+    assert res["duration_s"] == 3.0
+    m = res["machine"]
+    assert m["cpus"] == os.cpu_count() and m["python"] == platform.python_version()
+    assert m["numpy"] == numpy.__version__
+    assert m.get("cpu_model", "?") != ""  # where /proc/cpuinfo names it
+    text = to_text(res)
+    assert f"coupled/bare {a / b:.2f}" in text and f"logged/jsbsim-csv {d / c:.2f}" in text
 
 
 SWEEP = """
