@@ -1,4 +1,4 @@
-"""Acceleration errors (issue 17, item 1): the false climb on acceleration, the false descent on
+"""Acceleration errors: the false climb on acceleration, the false descent on
 deceleration and a pull-up, flown by JSBSim and held against the paper's fore-aft erection law.
 
 The analytic reference (PAPER_NOTES.md's model, the y equation with no turn): the gyro's fore-aft

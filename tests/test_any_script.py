@@ -38,11 +38,23 @@ def user_root(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def _columns(t: np.ndarray, roll: np.ndarray, **kw: np.ndarray) -> M.FlightColumns:
     z = np.zeros_like(t)
     base = dict(
-        t_s=t, roll_rad=roll, pitch_rad=z, heading_rad=z, p_rad_s=np.gradient(roll, t), q_rad_s=z, r_rad_s=z,
-        tas_m_s=z + 80.0, altitude_m=z + 1000.0, specific_force_z_m_s2=z - M.G_M_S2,
-        specific_force_norm_m_s2=z + M.G_M_S2, roll_error_rad=z, pitch_error_rad=z, tilt_rad=z, tumbled=z,
+        t_s=t,
+        roll_rad=roll,
+        pitch_rad=z,
+        heading_rad=z,
+        p_rad_s=np.gradient(roll, t),
+        q_rad_s=z,
+        r_rad_s=z,
+        tas_m_s=z + 80.0,
+        altitude_m=z + 1000.0,
+        specific_force_z_m_s2=z - M.G_M_S2,
+        specific_force_norm_m_s2=z + M.G_M_S2,
+        roll_error_rad=z,
+        pitch_error_rad=z,
+        tilt_rad=z,
+        tumbled=z,
         terrain_m=0.0,
-    )  # fmt: skip
+    )
     base.update(kw)
     return M.FlightColumns(**base)  # type: ignore[arg-type]
 
@@ -288,9 +300,19 @@ def test_output_directives_of_a_project_scenario_and_of_an_aircraft_stay_inside(
     log = tmp_path / "run" / "turn.mcap"
     log.parent.mkdir()
     p = cli(
-        "run", str(script), "--root", str(root), "--aircraft", "c172x", "--speed-kmh", "180", "--duration-s", "2",
-        "--out", str(log),
-    )  # fmt: skip
+        "run",
+        str(script),
+        "--root",
+        str(root),
+        "--aircraft",
+        "c172x",
+        "--speed-kmh",
+        "180",
+        "--duration-s",
+        "2",
+        "--out",
+        str(log),
+    )
     assert p.returncode == 0, p.stderr
     assert victim.read_text() == "keep me" and (tmp_path / "victim2.csv").read_text() == "keep me too"
     # the run description names the files as JSBSim wrote them: inside the run's work folder

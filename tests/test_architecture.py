@@ -1,4 +1,4 @@
-"""The house keeps its shape (#14): layers without back-arrows or cycles, jsbsim in the flight layer
+"""The house keeps its shape: layers without back-arrows or cycles, jsbsim in the flight layer
 alone, no reaching into private names, small modules, ``__all__`` on every public module, and
 numpydoc parameter sections that match the signatures."""
 

@@ -1,4 +1,4 @@
-"""The command line does what it says (#11): --version, help on every option, --native and --root
+"""The command line does what it says: --version, help on every option, --native and --root
 through the CLI, and a scenario whose roll-in never happens fails in one line."""
 
 from __future__ import annotations
@@ -7,7 +7,7 @@ import argparse
 import json
 import shutil
 
-from helpers import INIT_FILE, REPO, SCRIPTS, cli
+from helpers import INIT_FILE, REPO, SCRIPTS, cli, horizon
 
 from horizon_plugin import __version__
 from horizon_plugin import log as hlog
@@ -15,7 +15,8 @@ from horizon_plugin.cli.main import build_parser
 
 
 def test_version():
-    p = cli("--version")
+    # as a user runs it: ``python -m horizon_plugin`` in a process of its own
+    p = horizon("--version")
     assert p.returncode == 0 and p.stdout.strip() == f"horizon_plugin {__version__}"
 
 

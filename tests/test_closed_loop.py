@@ -1,4 +1,4 @@
-"""Flying by the horizon in cloud (issue 17, item 2): the autopilot on the indicated attitude.
+"""Flying by the horizon in cloud: the autopilot on the indicated attitude.
 
 Each on-instrument scenario is flown twice by JSBSim, on the indication and (its twin) on the
 true attitude. The checks are the closed loop's own consistency, with margins far outside the

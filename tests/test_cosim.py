@@ -70,7 +70,7 @@ def test_every_required_scenario_exists():
 
 @pytest.mark.parametrize("altitude_m", [1000.0, 2000.0, 3000.0])
 def test_aircraft_trims_straight_and_level_at_300_kmh(altitude_m, tmp_path):
-    # issue #4: trims at 300 km/h TAS between 1,000 and 3,000 m (the project's trim, flown level
+    # Trims at 300 km/h TAS between 1,000 and 3,000 m (the project's trim, flown level
     # by its autopilot: the trim must leave speed within 0.5 m/s, altitude within 5 m, and body
     # accelerations below 0.05 m/s^2 - settle() raises otherwise).
     init = tmp_path / "init.xml"
@@ -121,7 +121,7 @@ def test_uncoordinated_scenario_shows_more_sideslip(flights):
 
 def test_steady_turn_physics(flights):
     # Steady coordinated level turn: the specific force is tilted from the true vertical by the
-    # bank angle (within 0.2 deg, issue #4) and the heading rate is g tan(phi) / V (within 1 %).
+    # bank angle (within 0.2 deg) and the heading rate is g tan(phi) / V (within 1 %).
     f = flights["turn_entry_25deg_1s_case_b"]
     sl = slice(f.at(f.t0 + 30.0), None)
     from horizon_plugin.instrument.gyro import apparent_vertical
@@ -145,7 +145,7 @@ def test_level_lead_in_specific_force_is_minus_g(flights):
 
 
 def test_perfect_gyro_reproduces_jsbsim_attitude():
-    # issue #4: an instrument with eps = 0 reproduces JSBSim's own roll and pitch to 1e-9 rad.
+    # An instrument with eps = 0 reproduces JSBSim's own roll and pitch to 1e-9 rad.
     params = HorizonParams(eps_per_s=0.0, pitch_limit_rad=math.pi / 2, roll_limit_rad=math.pi)
     res = flight.run_script(
         SCRIPTS / "turn_entry_25deg_1s_case_b.xml", params=params, keep_all=True, duration_s=15.0
@@ -374,14 +374,14 @@ def _body_to_ned(
 
 
 def test_specific_force_is_paired_with_the_state_of_its_own_frame():
-    # Issue #13. JSBSim's FGFDMExec runs Propagate first, so after run() the total forces belong to
+    # JSBSim's FGFDMExec runs Propagate first, so after run() the total forces belong to
     # the new state. Reference: JSBSim's own body-velocity derivative of the frame
     # (accelerations/[uvw]dot, FGAccelerations: computed from that frame's forces and state),
     #     vdot_b = f + g_b(roll, pitch) - (omega_b/e + 2 Omega_earth) x v_b,
     # evaluated with the sample's specific force, attitude and body rates. Its residual, rotated
     # into north-east-down, is a constant (the Earth's centrifugal term, left out above) when the
     # pairing is right: measured spread 6e-6 m/s^2 over a 25 deg roll-in. Pairing the forces with
-    # the previous frame's state (the bug of issue #13) spreads it to 0.088 m/s^2 (g p dt during
+    # the previous frame's state (the wrong pairing) spreads it to 0.088 m/s^2 (g p dt during
     # the roll-in), so the bound 1e-3 m/s^2 fails for the wrong pairing by a factor of ~90.
     script = SCRIPTS / "turn_entry_25deg_1s_case_b.xml"
     n = 1800  # 15 s: the lead-in, the roll-in at 5 s and the first 9 s of the turn

@@ -1,4 +1,4 @@
-"""The horizon drawn (#18, item 1): the attitude-indicator face puts its horizon bar and bank
+"""The horizon drawn: the attitude-indicator face puts its horizon bar and bank
 pointer where the attitude says; ``horizon frames`` and ``horizon animate`` draw real logs (a
 JSBSim 360 deg turn cut after its roll-out, a short ramp) into PNGs and GIFs that decode to the
 expected size and frame count; bad input is refused in one line and leaves no file behind."""

@@ -1,4 +1,4 @@
-"""The figures (issue 18, item 3): a left turn drawn mirrored, the flight and its ramps alike; the line
+"""The figures: a left turn drawn mirrored, the flight and its ramps alike; the line
 at 1 s; c with its unit; the two ramps told apart; legends out of the data; degrees throughout; the
 indicated and true attitude; every flight's first two seconds with the paper's linear ramp. The
 facts are read from the figures the drawing functions return (their Line2D data and the legends'

@@ -1,4 +1,4 @@
-"""The gyro horizon as an FMI 2.0 co-simulation FMU (issue 19), checked with fmpy as a master.
+"""The gyro horizon as an FMI 2.0 co-simulation FMU, checked with fmpy as a master.
 
 A JSBSim flight's log (``horizon run``, 10 s, 1,200 samples) is fed to the FMU through fmpy's
 FMI 2.0 API one sample per step: the FMU runs the package's instrument, so it must give the

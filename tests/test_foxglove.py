@@ -1,5 +1,5 @@
 """The Foxglove layout against the logs the project writes, and the README's way of reading a log with
-the mcap Python library (issue 18, item 4).
+the mcap Python library.
 
 Every message path in ``foxglove/horizon_layout.json`` must name a topic of a flown log and a field of
 its messages: checked with the project's reader (the topic's columns) and with the ROS 2 decoder
@@ -28,7 +28,7 @@ FOXQL_SCALAR_FUNCTIONS = frozenset(
     {"abs", "acos", "asin", "atan", "ceil", "cos", "degrees", "log", "log1p", "log2", "log10", "negative"}
     | {"radians", "round", "sign", "sin", "sqrt", "tan", "trunc"}
 )
-#: The panels the layout must hold (issue 18: indicated and true attitude, errors, the 3-D frames).
+#: The panels the layout must hold (indicated and true attitude, errors, the 3-D frames).
 PANELS = {"Plot!roll", "Plot!pitch", "Plot!errors", "Plot!tilt", "3D!attitude"}
 
 

@@ -1,9 +1,10 @@
-"""``horizon import`` (issue 20): PX4 ULog and ROS 2 MCAP flights through the instrument.
+"""``horizon import``: PX4 ULog and ROS 2 MCAP flights through the instrument.
 
 Each format's frames and signs are checked with a known attitude and a known specific force
 written in that format's own convention (scipy's rotations, not the importer's quaternion code);
 a JSBSim run written as a ROS 2 Imu recording imports back to that run's /horizon within 1e-6 rad;
-the two real PX4 logs (tests/data/flight_logs, copied from the shared data with their licence) import and replay bit-exactly; bad input is refused in one
+the two real PX4 logs (tests/data/flight_logs, copied from the shared data with their licence)
+import and replay bit-exactly; bad input is refused in one
 line with exit status 2 and nothing left behind."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The plugin works where its users are: a wheel in a fresh venv, run from an unrelated folder (#11).
+"""The plugin works where its users are: a wheel in a fresh venv, run from an unrelated folder.
 
 The wheel is built from the checkout and installed with its dependencies (from the package
 registry, or pip's cache) into a new virtual environment, and every command of the README runs

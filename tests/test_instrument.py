@@ -37,7 +37,7 @@ def tilts(col: Collector) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 # -- against the paper's 2-D model ----------------------------------------------------
 @pytest.mark.parametrize(("c", "case"), paper.CASES)
 def test_general_instrument_matches_paper_model_at_one_second(c, case):
-    # Source: the paper's model (paper.solve). Tolerance 1 % (issue #2): the general instrument
+    # Source: the paper's model (paper.solve). Tolerance 1 %: the general instrument
     # at dt = 1/120 s with its exact spherical geometry; measured ~1e-5 relative.
     bank = 25.0 if c == 0.05 else 20.0
     spec = ramp.RampSpec(c, case, bank, duration_s=1.5, lead_in_s=0.0)
@@ -52,7 +52,7 @@ def test_general_instrument_matches_paper_model_at_one_second(c, case):
 
 def test_general_instrument_matches_paper_model_over_a_steady_turn():
     # Source: the paper's model continued into the steady turn (linear_ramp_model with a bank
-    # limit). Tolerance 2 % of the peak tilt over 120 s at 25 deg (issue #2): the 2-D model is a
+    # limit). Tolerance 2 % of the peak tilt over 120 s at 25 deg: the 2-D model is a
     # small-angle one; at tilts near 0.12 rad its error is O(tilt^2) ~ 1 %.
     spec = ramp.RampSpec(0.05, "b", 25.0, duration_s=120.0, lead_in_s=0.0)
     t, x, y = tilts(run_ramp(spec))

@@ -1,4 +1,4 @@
-"""The instrument's options (issue 16), each against an analytic figure; every option off by default.
+"""The instrument's options, each against an analytic figure; every option off by default.
 
 Sources of the figures: rigid-body kinematics (the acceleration of a point fixed in a rotating
 body, ``a = a_cg + w_dot x r + w x (w x r)``); the Earth's rotation rate 7.292115e-5 rad/s

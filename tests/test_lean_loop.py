@@ -1,4 +1,4 @@
-"""The co-simulation's lean loop (#15 item 2) against the general per-step loop, on real JSBSim runs.
+"""The co-simulation's lean loop against the general per-step loop, on real JSBSim runs.
 
 The lean loop (``flight/lean.py``, ``row_step.py``) must be a faster way of doing the same thing:
 every number it logs or keeps is the general loop's, bit for bit, and its log file is the same
@@ -165,7 +165,7 @@ def test_a_failing_sink_stops_the_run_and_the_others_keep_whole_steps_once() -> 
 @pytest.mark.parametrize("logged", [False, True])
 def test_a_diverging_flight_is_one_line_whether_logged_or_not(tmp_path, logged) -> None:
     """A NaN the lite step does not read (the wind, so TAS and alpha) still ends the run as the
-    general loop ends it: 'the flight diverged', one line, exit 1 (the review of #15's lean loop)."""
+    general loop ends it: 'the flight diverged', one line, exit 1."""
     from helpers import INIT_FILE, horizon
 
     src = SCRIPT.read_text()

@@ -76,7 +76,7 @@ def test_round_trip_of_every_field(ramp_log):
     np.testing.assert_array_equal(
         fdm["specific_force_body_m_s2"], [s.specific_force_body_m_s2 for s in col.fdm]
     )
-    assert "controls.aileron" not in fdm  # absent for ramps (DESIGN.md)
+    assert "controls.aileron" not in fdm  # absent for runs without an FDM (the log schema's /fdm controls)
     for name in hlog.HORIZON_FLOAT_FIELDS:
         np.testing.assert_array_equal(hor[name], [getattr(o, name) for o in col.out], err_msg=name)
     assert list(hor["regime"]) == [o.regime for o in col.out]
@@ -214,7 +214,7 @@ def test_independent_reader_refuses_a_truncated_file(ramp_log, tmp_path):
 
 
 def test_ramp_cli_error_at_one_second_matches_paper_model(tmp_path):
-    # issue #3: `horizon ramp --c 0.05 --case a --bank-deg 25` gives E at 1 s equal to the paper
+    # `horizon ramp --c 0.05 --case a --bank-deg 25` gives E at 1 s equal to the paper
     # model's (paper.solve, c = 0.05 case a) within 1 %.
     out = tmp_path / "r.mcap"
     p = cli(
@@ -440,12 +440,11 @@ def test_killed_writer_loses_at_most_the_last_second(tmp_path):
     progress = tmp_path / "progress"
     child = subprocess.Popen([sys.executable, "-c", CHILD, str(target), str(progress)])
     try:
-        deadline = time.time() + 60
-        while time.time() < deadline:
-            time.sleep(0.2)
-            if progress.exists() and progress.read_text().strip() and float(progress.read_text()) > 8.0:
-                break
-        time.sleep(0.7)
+        # killed once it has written 8.7 s of steps (past eight 1 s chunks, inside the ninth)
+        deadline = time.time() + 120
+        while not (progress.exists() and progress.read_text().strip() and float(progress.read_text()) > 8.7):
+            assert time.time() < deadline and child.poll() is None, "the writer never reached 8.7 s"
+            time.sleep(0.01)
         child.send_signal(signal.SIGKILL)
         child.wait(timeout=30)
     finally:

@@ -1,4 +1,4 @@
-"""The instrument as a JSBSim <system> (issue #8): agreement with the Python instrument, a stock
+"""The instrument as a JSBSim <system>: agreement with the Python instrument, a stock
 aircraft carrying it, the exported file."""
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from horizon_plugin import log as hlog
 from horizon_plugin.analysis.closed_loop import flies_on_instrument
 from horizon_plugin.export.native import DISPLAY_EXECRATE, system_xml
 
-#: The agreement bound, rad (issue #13: 2e-5). Measured after issue #15's leaner export over every
+#: The agreement bound, rad: 2e-5. Measured with the present export over every
 #: scenario: at most 1.7e-6 rad in indicated roll (turn_entry_25deg_1s_pilot, at the roll-in start;
 #: 1.2e-6 to 1.7e-6 on the others, all at the roll-in start) and 2.0e-7 rad in indicated pitch. The
 #: export integrates the spin axis with Adams-Bashforth 2 (JSBSim <pid> integrators) and reads the
@@ -25,11 +25,11 @@ from horizon_plugin.export.native import DISPLAY_EXECRATE, system_xml
 #: (turn_360_25deg, at its roll-out). The difference, dt^2/2 d2s/dt2, peaks where the apparent
 #: vertical swings fastest. Both implementations step the same frame's state, forces and heading
 #: rate; the remainder is the integration schemes' (second order, stepping over the kink of the
-#: saturation when a vane port opens or closes, against RK4 split at the regime switch). Before
-#: issue #13 it was 2.5e-5 to 9.1e-5 rad: the Python side paired the previous frame's attitude with
-#: the new forces, and the native side lagged its heading rate (FGAuxiliary's) and its erection
-#: feedback by a frame. 2e-5 rad is 12 times the measured remainder and 500 times finer than the
-#: half degree a pilot reads. The indicated roll and pitch and the tilt are compared on every frame;
+#: saturation when a vane port opens or closes, against RK4 split at the regime switch). Before the
+#: forces were paired with their own frame it was 2.5e-5 to 9.1e-5 rad: the Python side paired the
+#: previous frame's attitude with the new forces, and the native side lagged its heading rate
+#: (FGAuxiliary's) and its erection feedback by a frame. 2e-5 rad is 12 times the measured remainder
+#: and 500 times finer than the half degree a pilot reads. The indicated roll and pitch and the tilt are compared on every frame;
 #: the outputs the export computes every DISPLAY_EXECRATE-th frame (errors, axis tilts, the
 #: apparent-vertical tilt, regime) on the frames it computes them (measured: within 1.6e-6 rad, the
 #: apparent-vertical tilt within 3e-16, the regime equal on every one).
@@ -142,7 +142,7 @@ def test_system_xml_is_well_formed_for_default_parameters():
 
 
 def test_native_at_the_panel_agrees_with_python_instrument():
-    # the location option in both implementations (issue 16: "the native system does the same"):
+    # the location option in both implementations (the native system does the same):
     # the A5M4's panel, the 25 deg roll-in and 20 s of turn. Measured: 8.3e-6 rad in indicated roll
     # and tilt, 6.3e-7 in pitch, against a location effect of 1.0e-3 rad. Both difference the body
     # rates over a frame for w_dot; the remainder is the integration schemes' (as above), so the

@@ -129,7 +129,8 @@ def _fly(tmp_path: Path, *, end_s: float = 40.0, extra: str = "", suction_inhg: 
     directive = tmp_path / "log.xml"
     props = "".join(f"  <property> {name} </property>\n" for name in LOGGED)
     directive.write_text(
-        f'<?xml version="1.0"?>\n<output name="ai.csv" type="CSV" rate="{round(1 / DT_S)}">\n{props}</output>\n'
+        f'<?xml version="1.0"?>\n<output name="ai.csv" type="CSV" rate="{round(1 / DT_S)}">\n'
+        f"{props}</output>\n"
     )
     assert JSBSIM_PROGRAM.exists(), f"no JSBSim program at {JSBSIM_PROGRAM}"
     r = subprocess.run(

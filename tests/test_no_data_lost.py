@@ -1,4 +1,4 @@
-"""Issue 12, "no data lost, ever": commands write only what they create and delete nothing else,
+"""No data lost, ever: commands write only what they create and delete nothing else,
 refuse to overwrite finished outputs without --force, stop promptly on signals without storing
 interrupted work as failed, never call a damaged log complete, answer hostile input with one line
 and the documented exit status, and refuse unbounded runs before they start."""
@@ -167,7 +167,9 @@ def test_killed_or_double_interrupted_recovery_loses_nothing(big_partial, tmp_pa
     src = hlog.partial_path(x)
     src.write_bytes(big_partial)
     proc = _start("recover", str(src), "--out", str(x))
-    time.sleep(1.0)
+    # signalled as it writes its copy (or after it finished: then the copy must be whole)
+    copy = x.with_name(x.name + ".recovering.partial")
+    _wait_for(lambda: copy.exists() or proc.poll() is not None, 120)
     if how == "sigkill":
         proc.kill()
     else:
@@ -215,8 +217,19 @@ def test_compare_names_each_logs_outputs_uniquely(seed, tmp_path):
     for d in ("x", "y"):
         (tmp_path / d).mkdir()
         bank = "25" if d == "x" else "20"
-        p = cli("ramp", "--c", "0.05", "--case", "b", "--bank-deg", bank, "--duration-s", "4",
-                    "--out", str(tmp_path / d / "run.mcap"))  # fmt: skip
+        p = cli(
+            "ramp",
+            "--c",
+            "0.05",
+            "--case",
+            "b",
+            "--bank-deg",
+            bank,
+            "--duration-s",
+            "4",
+            "--out",
+            str(tmp_path / d / "run.mcap"),
+        )
         assert p.returncode == 0, p.stderr
     logs = [str(tmp_path / "x" / "run.mcap"), str(tmp_path / "y" / "run.mcap")]
     out = tmp_path / "cmp"
@@ -259,7 +272,7 @@ def test_a_signalled_sweep_stores_no_unfinished_point_and_leaves_no_worker(tmp_p
     cfg.write_text('[grid]\nkind = "ramp"\nbank_deg = [10, 15, 20, 25]\nduration_s = 3000\n')
     out = tmp_path / "out"
     proc = _start("sweep", str(cfg), "--out", str(out), "-j", "2")
-    time.sleep(4.0)  # the workers are flying their first points
+    _wait_flying(proc.pid)
     t0 = time.time()
     if how == "group_sigterm":
         os.killpg(proc.pid, signal.SIGTERM)
@@ -288,6 +301,21 @@ def _workers(sid: int, main: int) -> list[int]:
     return out
 
 
+def _cpu_s(pid: int) -> float:
+    """The CPU time a process has used, s (0 once it is gone)."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except OSError:
+        return 0.0
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def _wait_flying(main: int) -> None:
+    """Until the sweep's two workers are flying their points: each has used 3 s of CPU, more than its
+    start (the imports, the compiled instrument loaded) takes."""
+    _wait_for(lambda: len(w := _workers(main, main)) == 2 and all(_cpu_s(p) > 3.0 for p in w), 120)
+
+
 @pytest.mark.parametrize("how", ["group_sigterm", "worker_sigkill"])
 def test_unfinished_points_are_re_run_by_a_resume(tmp_path, how):
     # a group SIGTERM (systemd, docker, Slurm) or a worker killed (BrokenProcessPool): the
@@ -296,8 +324,7 @@ def test_unfinished_points_are_re_run_by_a_resume(tmp_path, how):
     cfg.write_text('[grid]\nkind = "ramp"\nbank_deg = [10, 15, 20, 25]\nduration_s = 600\n')
     out = tmp_path / "out"
     proc = _start("sweep", str(cfg), "--out", str(out), "-j", "2")
-    _wait_for(lambda: len(_workers(proc.pid, proc.pid)) == 2, 60)
-    time.sleep(1.5)
+    _wait_flying(proc.pid)
     if how == "group_sigterm":
         os.killpg(proc.pid, signal.SIGTERM)
     else:
@@ -322,8 +349,8 @@ def test_study_interrupted_leaves_no_unmarked_partial(tmp_path):
     _script(d, "b.xml", 'end="70.0"', 'end="3000.0"')
     out = tmp_path / "out"
     proc = _start("study", "--scripts", str(d), "--out", str(out))
-    _wait_for(lambda: list((out / "logs").glob("*.partial")) if (out / "logs").is_dir() else False, 120)
-    time.sleep(1.0)
+    # signalled once a flight is stepping: its unfinished log holds more than its header
+    _wait_for(lambda: any(f.stat().st_size > 200_000 for f in (out / "logs").glob("*.partial")), 120)
     proc.send_signal(signal.SIGTERM)
     _out, err = proc.communicate(timeout=60)
     assert proc.returncode == 143 and "Traceback" not in err, err

@@ -1,4 +1,4 @@
-"""The scenarios are JSBSim scripts: the jsbsim package's own runner flies them (issue #11).
+"""The scenarios are JSBSim scripts: the jsbsim package's own runner flies them.
 
 ``jsbsim --root <repo> --script scripts/<scenario>.xml`` runs in a subprocess with no
 horizon_plugin imported; the native gyro horizon the A5M4 carries publishes
@@ -207,7 +207,7 @@ def test_timed_events_fire_on_their_frame_in_plain_jsbsim(plain_flight, script, 
 
 
 def test_plain_jsbsim_flies_the_case_b_roll_in_with_the_native_horizon(tmp_path):
-    # issue #11's acceptance: bank from 2 to 20 deg within 1.2 s, altitude within 100 m,
+    # the acceptance: bank from 2 to 20 deg within 1.2 s, altitude within 100 m,
     # the native horizon's properties present and tilting
     d = fly_plain("turn_entry_25deg_1s_case_b.xml", tmp_path)
     t, bank_deg = d["t_s"], np.degrees(d["attitude/phi-rad"])

@@ -1,4 +1,4 @@
-"""Faults, interruptions and hostile input (issue #7): a clear message, nothing finished lost,
+"""Faults, interruptions and hostile input: a clear message, nothing finished lost,
 nothing half-written passed off as whole."""
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ import time
 from pathlib import Path
 
 import pytest
-from helpers import INIT_FILE, SCRIPTS, cli, rewrite_log
+from helpers import INIT_FILE, SCRIPTS, cli, horizon, rewrite_log
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -234,14 +234,15 @@ def test_interrupted_run_finishes_a_valid_log_marked_incomplete(tmp_path, sig):
 
 def test_two_runs_on_the_same_path_never_interleave(tmp_path):
     out = tmp_path / "same.mcap"
-    first = _start_ramp(out, 1800)  # long enough to outlast the second start (ramps got faster)
+    first = _start_ramp(out, 400)  # seconds of stepping: it outlasts the second's start (in this process)
     partial = hlog.partial_path(out)
     deadline = time.time() + 60
     while time.time() < deadline and not partial.exists():
-        time.sleep(0.05)
+        time.sleep(0.01)
     second = cli(
         "ramp", "--c", "0.04", "--case", "a", "--bank-deg", "20", "--duration-s", "5", "--out", str(out)
     )
+    assert first.poll() is None, "the first run ended before the second started"
     assert second.returncode == 2 and "another run is writing it" in second.stderr
     first.communicate(timeout=120)
     assert first.returncode == 0
@@ -311,27 +312,26 @@ def test_study_reports_failed_scenarios_and_finishes_the_others(tmp_path):
 
 
 def test_same_inputs_give_byte_identical_logs_across_processes(tmp_path):
+    # the same flight in this process and in another (a subprocess: its own interpreter and JSBSim)
     a, b = tmp_path / "a.mcap", tmp_path / "b.mcap"
-    for out in (a, b):
-        p = cli("run", str(SCRIPTS / "turn_entry_25deg_1s_left.xml"), "--duration-s", "10", "--out", str(out))
+    run = ["run", str(SCRIPTS / "turn_entry_25deg_1s_left.xml"), "--duration-s", "10"]
+    for p in (cli(*run, "--out", str(a)), horizon(*run, "--out", str(b))):
         assert p.returncode == 0, p.stderr
     assert a.read_bytes() == b.read_bytes()
     # and the ramp, in this process and in another
     ramp.run_ramp(ramp.RampSpec(0.05, "a", 25.0, duration_s=5.0), HorizonParams(), tmp_path / "r1.mcap")
-    assert (
-        cli(
-            "ramp",
-            "--c",
-            "0.05",
-            "--case",
-            "a",
-            "--bank-deg",
-            "25",
-            "--duration-s",
-            "5",
-            "--out",
-            str(tmp_path / "r2.mcap"),
-        ).returncode
-        == 0
+    p = horizon(
+        "ramp",
+        "--c",
+        "0.05",
+        "--case",
+        "a",
+        "--bank-deg",
+        "25",
+        "--duration-s",
+        "5",
+        "--out",
+        str(tmp_path / "r2.mcap"),
     )
+    assert p.returncode == 0, p.stderr
     assert (tmp_path / "r1.mcap").read_bytes() == (tmp_path / "r2.mcap").read_bytes()

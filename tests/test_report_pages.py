@@ -1,4 +1,4 @@
-"""The report that reads in two minutes (#18, item 2) and the study as one HTML page (#21).
+"""The report that reads in two minutes and the study as one HTML page.
 
 The first page holds the answer, the summary and the faces in under 150 lines; every link and
 image of every page resolves; each answer bullet is recomputed here from the study's CSV and JSON
@@ -129,7 +129,8 @@ def test_each_answer_bullet_is_what_its_rows_say(study):
     mm = m[name]
     (steady,) = _bullet(text, "The steady turn")
     assert (
-        f"up to {abs(mm.peak_roll_error_deg):.1f} deg of bank and {abs(mm.peak_pitch_error_deg):.1f} deg of pitch "
+        f"up to {abs(mm.peak_roll_error_deg):.1f} deg of bank and "
+        f"{abs(mm.peak_pitch_error_deg):.1f} deg of pitch "
         f"({name}, bank error largest {mm.peak_roll_error_t_s:.0f} s into the turn)" in steady
     )
     under = mm.peak_roll_error_deg * mm.steady_bank_deg < 0
@@ -169,9 +170,7 @@ def test_each_answer_bullet_is_what_its_rows_say(study):
     assert all(float(r["roll_error_deg"]) < 0 for r in both if r["agrees"] == "False")  # a right turn
     assert "(the bank stays under-read)" in pattern
     # the sentences under the summary table
-    opens = [
-        next(t for g, t in mm_.regime_history if g == "IV" and t >= 0) for mm_ in m.values()
-    ]  # fmt: skip
+    opens = [next(t for g, t in mm_.regime_history if g == "IV" and t >= 0) for mm_ in m.values()]
     assert f"regime IV, from {_span(min(opens), max(opens), '.2f')} s in these flights" in text
     assert "holds for every scenario flown" in text
 
@@ -387,11 +386,24 @@ def test_printing_unfolds_every_section(study, tmp_path):
     pdf = tmp_path / "report.pdf"
     with tempfile.TemporaryDirectory() as profile:
         subprocess.run(
-            [chromium, "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-             "--disable-component-update", "--disable-sync", "--no-first-run", f"--user-data-dir={profile}",
-             "--no-pdf-header-footer", f"--print-to-pdf={pdf}", (study / "report.html").as_uri()],
-            capture_output=True, timeout=120, check=False,
-        )  # fmt: skip
+            [
+                chromium,
+                "--headless",
+                "--no-sandbox",
+                "--disable-gpu",
+                "--disable-background-networking",
+                "--disable-component-update",
+                "--disable-sync",
+                "--no-first-run",
+                f"--user-data-dir={profile}",
+                "--no-pdf-header-footer",
+                f"--print-to-pdf={pdf}",
+                (study / "report.html").as_uri(),
+            ],
+            capture_output=True,
+            timeout=120,
+            check=False,
+        )
     pages = len(re.findall(rb"/Type\s*/Page[^s]", pdf.read_bytes()))
     # folded, the page prints on about four sheets; unfolded its 2 scenarios and 4 detail pages need more
     assert pages >= 12, pages

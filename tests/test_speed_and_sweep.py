@@ -1,4 +1,4 @@
-"""Batch replay, the benchmark's structure, and sweeps (issue #6). No timed assertions: speed is
+"""Batch replay, the benchmark's structure, and sweeps. No timed assertions: speed is
 measured by ``horizon bench``, not asserted here."""
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ def flight_log(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def test_batch_replay_equals_scalar_replay_for_every_set(flight_log):
-    # issue #6: the batch replay equals the scalar replay for every set to 1e-12 rad (the same
+    # The batch replay equals the scalar replay for every set to 1e-12 rad (the same
     # arithmetic over arrays; only transcendental functions may differ in the last bit).
     log = hlog.read_log(flight_log, topics=("/fdm", "/horizon"))
     samples = list(hlog.iter_fdm_samples(log))

@@ -1,4 +1,4 @@
-"""Matching, comparing and the study (issue #5)."""
+"""Matching, comparing and the study."""
 
 from __future__ import annotations
 
@@ -63,7 +63,7 @@ def test_steady_turn_analysis_of_a_long_ramp(tmp_path):
 
 
 def test_long_steady_turn_settles_on_the_limit_cycle():
-    # Issue #13's acceptance: a 1500 s steady 25 deg turn at 300 km/h; its last revolution spans
+    # The acceptance: a 1500 s steady 25 deg turn at 300 km/h; its last revolution spans
     # 4.9-8.0 deg of tilt within 0.15 deg. Analytic (metrics.LimitCycle's docstring): V = 1/2
     # |(x, y) - fixed point|^2 decreases in regime IV, so the orbit shrinks onto the circle of radius
     # eps alpha / Omega - alpha (1.56 deg) about x0 = y0 = eps alpha / Omega (4.56 deg); the tilt on
@@ -219,7 +219,7 @@ def test_sensitivity_replays_differ_by_parameter(short_study):
 
 
 def test_study_report_has_the_limit_cycle_section(short_study):
-    # issue #13: the study reports the long steady turn's limit cycle, every statement computed
+    # The study reports the long steady turn's limit cycle, every statement computed
     assert "](limit_cycle.md)" in (short_study / "report.md").read_text()
     text = (short_study / "limit_cycle.md").read_text()
     assert text.startswith("# The limit cycle of the steady turn")
@@ -266,7 +266,7 @@ def test_sensitivity_on_the_batch_replay_equals_replaying_each_set(short_study):
 
 
 def test_study_reports_the_instrument_options(short_study):
-    # issue 16: each 25 deg flight replayed with each option beside the paper's instrument; the
+    # Each 25 deg flight replayed with each option beside the paper's instrument; the
     # numbers in the table are the rows', and the replay with the panel position is the study's own
     from horizon_plugin.analysis.effects import PAPER_INSTRUMENT, option_effects, option_sets
 

@@ -1,4 +1,4 @@
-"""The texts' turn-error pattern against the model (issue 17, item 4), on the JSBSim 360 deg turn.
+"""The texts' turn-error pattern against the model, on the JSBSim 360 deg turn.
 
 Sources: the statements quoted in :data:`horizon_plugin.analysis.textbook.CLAIMS` (flying manuals' account
 of the air-driven horizon: a climb and an under-read bank after 90 deg, the bank right and the

@@ -1,4 +1,4 @@
-"""The air supply in a JSBSim flight: the A5M4's vacuum pump feeds the rotor option (issue 16, item 3).
+"""The air supply in a JSBSim flight: the A5M4's vacuum pump feeds the rotor option.
 
 The FlightGear-style cases, flown by JSBSim with the rotor option on:
 

@@ -1,4 +1,4 @@
-"""A vacuum failure in cloud (issue 17, item 3): the pump fails in a turn flown on the horizon.
+"""A vacuum failure in cloud: the pump fails in a turn flown on the horizon.
 
 Flown by JSBSim with the rotor option. The working twin differs only in that event. The rotor
 flags the gyro as unable to hold a vertical when the analytic run-down says it should
