@@ -3,6 +3,13 @@ that leaves files in the repository fails, and one short study serves every test
 
 from __future__ import annotations
 
+import os
+
+# JSBSim reads its verbosity once, as it is imported: quiet, as the package imports it
+# (horizon_plugin.flight.jsbsim_env), even when a test module imports jsbsim first; else the
+# commands run in this process (helpers.cli) would print JSBSim's event notices among their output
+os.environ.setdefault("JSBSIM_DEBUG", "0")
+
 import shutil
 from collections.abc import Iterator
 from pathlib import Path

@@ -123,11 +123,15 @@ _WARNING_FILTERS = list(warnings.filters)
 
 
 def cli(*args: str) -> subprocess.CompletedProcess[str]:
-    """``horizon ARGS`` run in this process (:func:`horizon_plugin.cli.main.main`), as :func:`horizon`
-    would report it: the exit status, and stdout and stderr captured at the file descriptors (so the
-    output of JSBSim and of the study's worker processes is in them too). An exception the command
-    line does not handle is a traceback on stderr and status 1, as the interpreter would print it.
-    The working directory, the signal handlers and the warning filters are as they were after."""
+    """``horizon ARGS`` run in this process (:func:`horizon_plugin.cli.main.main`), reported as
+    :func:`horizon` reports it: the exit status, and stdout and stderr captured at file descriptors
+    1 and 2, with ``sys.stdout`` and ``sys.stderr`` on those descriptors as in a process of its own
+    (so what the command keeps out of its output, JSBSim's console, stays out, and the output of
+    the study's worker processes is in). An exception the command line does not handle is a
+    traceback on stderr and status 1, as the interpreter would print it; warnings are printed under
+    the interpreter's filters. The working directory and the SIGINT and SIGTERM handlers are as they
+    were after."""
+    import ctypes
     import io
     import os
     import signal
@@ -136,21 +140,25 @@ def cli(*args: str) -> subprocess.CompletedProcess[str]:
 
     from horizon_plugin.cli.main import main
 
+    libc = ctypes.CDLL(None)
     cwd = os.getcwd()
     handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     streams = sys.stdout, sys.stderr
+    for s in streams:
+        s.flush()
+    libc.fflush(None)
     saved = os.dup(1), os.dup(2)
     with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err, warnings.catch_warnings():
         warnings.filters[:] = _WARNING_FILTERS
         warnings.showwarning = lambda m, c, f, n, file=None, line=None: sys.stderr.write(
             warnings.formatwarning(m, c, f, n, line)
         )
-        for s in streams:
-            s.flush()
         os.dup2(out.fileno(), 1)
         os.dup2(err.fileno(), 2)
-        sys.stdout = io.TextIOWrapper(open(os.dup(1), "wb"), encoding="utf-8", write_through=True)
-        sys.stderr = io.TextIOWrapper(open(os.dup(2), "wb"), encoding="utf-8", write_through=True)
+        sys.stdout = io.TextIOWrapper(open(1, "wb", closefd=False), encoding="utf-8")
+        sys.stderr = io.TextIOWrapper(
+            open(2, "wb", closefd=False), encoding="utf-8", errors="backslashreplace", line_buffering=True
+        )
         try:
             status = main(list(args))
         except SystemExit as exc:
@@ -160,7 +168,8 @@ def cli(*args: str) -> subprocess.CompletedProcess[str]:
             status = 1
         finally:
             for s in (sys.stdout, sys.stderr):
-                s.close()
+                s.flush()
+            libc.fflush(None)
             sys.stdout, sys.stderr = streams
             os.dup2(saved[0], 1)
             os.dup2(saved[1], 2)

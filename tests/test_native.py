@@ -29,8 +29,9 @@ from horizon_plugin.export.native import DISPLAY_EXECRATE, system_xml
 #: forces were paired with their own frame it was 2.5e-5 to 9.1e-5 rad: the Python side paired the
 #: previous frame's attitude with the new forces, and the native side lagged its heading rate
 #: (FGAuxiliary's) and its erection feedback by a frame. 2e-5 rad is 12 times the measured remainder
-#: and 500 times finer than the half degree a pilot reads. The indicated roll and pitch and the tilt are compared on every frame;
-#: the outputs the export computes every DISPLAY_EXECRATE-th frame (errors, axis tilts, the
+#: and 500 times finer than the half degree a pilot reads. The indicated roll and pitch and the tilt
+#: are compared on every frame; the outputs the export computes every DISPLAY_EXECRATE-th frame
+#: (errors, axis tilts, the
 #: apparent-vertical tilt, regime) on the frames it computes them (measured: within 1.6e-6 rad, the
 #: apparent-vertical tilt within 3e-16, the regime equal on every one).
 AGREEMENT_RAD = 2e-5
