@@ -13,16 +13,17 @@ import json
 import subprocess
 from pathlib import Path
 
+import helpers
 import pytest
-from helpers import cli
 
 RAMP = ["ramp", "--c", "0.05", "--case", "b", "--bank-deg", "25", "--duration-s", "3"]
 
 
-def horizon(cwd: Path, *args: str) -> subprocess.CompletedProcess[str]:
-    """``horizon ARGS`` run from the folder ``cwd`` (in this process: :func:`helpers.cli`)."""
+def horizon(cwd: Path, *args: str, process: bool = False) -> subprocess.CompletedProcess[str]:
+    """``horizon ARGS`` run from the folder ``cwd``: in this process (:func:`helpers.cli`), or in a
+    process of its own if ``process``."""
     with contextlib.chdir(cwd):
-        return cli(*args)
+        return helpers.horizon(*args) if process else helpers.cli(*args)
 
 
 @pytest.fixture
@@ -33,11 +34,11 @@ def ramp_log(tmp_path: Path) -> Path:
 
 
 def _fails_then_works(
-    cwd: Path, bad: list[str], hint: str, fixed: list[str]
+    cwd: Path, bad: list[str], hint: str, fixed: list[str], process: bool = False
 ) -> subprocess.CompletedProcess[str]:
     p = horizon(cwd, *bad)
     assert p.returncode in (1, 2) and hint in p.stderr and len(p.stderr.strip().splitlines()) == 1, p.stderr
-    ok = horizon(cwd, *fixed)
+    ok = horizon(cwd, *fixed, process=process)
     assert ok.returncode == 0, ok.stderr
     return ok
 
@@ -122,6 +123,7 @@ def test_an_fmu_needs_its_suffix(tmp_path):
         ["export-fmu", "--out", "x.zip"],
         "(e.g. gyro_horizon.fmu)",
         ["export-fmu", "--out", "gyro_horizon.fmu"],
+        process=True,  # pythonfmu imports the model's module by its name: a fresh interpreter's
     )
 
 

@@ -15,7 +15,7 @@ import time
 import numpy as np
 import pytest
 from flight_files import IMU_MSGDEF, POSE_MSGDEF, px4_flight, truth_to_px4, write_imu_mcap
-from helpers import cli
+from helpers import cli, horizon
 from test_import import F_FRD, W_FRD, _constant, _known_ulog, _refused
 
 from horizon_plugin.core.errors import UserInputError
@@ -255,10 +255,11 @@ def test_a_killed_imports_partial_log_is_removed_and_said_so(tmp_path):
     p = cli("import", str(src), "--out", str(out))
     assert p.returncode == 0, p.stderr
     assert f"removed {left.name} (5000 bytes)" in p.stdout and not left.exists() and out.exists()
-    # one whose process still runs is another import writing the same log now: refused
+    # one whose process still runs (this one) is another import writing the same log now: refused to
+    # an import in a process of its own
     live = tmp_path / f".flight.{os.getpid()}.partial.mcap.partial"
     live.write_bytes(b"x")
-    p = cli("import", str(src), "--out", str(out), "--force")
+    p = horizon("import", str(src), "--out", str(out), "--force")
     assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1, p.stderr
     assert f"process {os.getpid()} is writing it now" in p.stderr and live.exists()
 
