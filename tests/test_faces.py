@@ -11,7 +11,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import SCRIPTS, cli
+from conftest import STUDY_TURN
+from helpers import cli
 
 from horizon_plugin.analysis import metrics
 from horizon_plugin.cli.main import main
@@ -24,12 +25,11 @@ SIZE_PX = 400
 
 
 @pytest.fixture(scope="module")
-def turn_log(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """The 25 deg 360 deg turn flown by JSBSim to 125 s: roll-in at 5 s, 90 and 180 deg of turn
-    at ~34 s and ~62 s, back under 5 deg of bank at ~119 s."""
+def turn_log(short_study: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The 25 deg 360 deg turn flown by JSBSim (the session study's log, copied as ``turn.mcap``):
+    roll-in at 5 s, 90 and 180 deg of turn at ~34 s and ~62 s, back under 5 deg of bank at ~119 s."""
     out = tmp_path_factory.mktemp("faces") / "turn.mcap"
-    p = cli("run", str(SCRIPTS / "turn_360_25deg.xml"), "--duration-s", "125", "--out", str(out))
-    assert p.returncode == 0, p.stderr
+    shutil.copyfile(short_study / "logs" / f"{STUDY_TURN}.mcap", out)
     return out
 
 

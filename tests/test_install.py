@@ -79,8 +79,14 @@ def test_installed_package_is_not_the_checkout(installed, tmp_path):
     data_root = Path(p.stdout.strip())
     assert REPO not in data_root.parents and data_root.is_dir()
     assert (data_root / "scripts" / "turn_entry_25deg_1s_case_b.xml").is_file()
+    # every shipped scenario, as shipped (the slow study below flies them all from there)
+    shipped = sorted(f.name for f in (REPO / "scripts").glob("*.xml"))
+    assert sorted(f.name for f in (data_root / "scripts").glob("*.xml")) == shipped
+    for name in shipped:
+        assert (data_root / "scripts" / name).read_bytes() == (REPO / "scripts" / name).read_bytes(), name
 
 
+@pytest.mark.slow  # ~40 s; each scenario is flown in the default run by the tests of its kind
 def test_installed_study_flies_every_scenario(installed, tmp_path):
     p = _run(installed, tmp_path, "study", "--set", "all", "--out", "study", "--json")
     assert p.returncode == 0, p.stderr[-3000:]

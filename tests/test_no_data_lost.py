@@ -321,10 +321,12 @@ def test_unfinished_points_are_re_run_by_a_resume(tmp_path, how):
     # a group SIGTERM (systemd, docker, Slurm) or a worker killed (BrokenProcessPool): the
     # unfinished points are not stored, failed or otherwise; the same command runs them
     cfg = tmp_path / "s.toml"
-    cfg.write_text('[grid]\nkind = "ramp"\nbank_deg = [10, 15, 20, 25]\nduration_s = 600\n')
+    cfg.write_text('[grid]\nkind = "ramp"\nbank_deg = [10, 15, 20, 25]\nduration_s = 300\n')
     out = tmp_path / "out"
     proc = _start("sweep", str(cfg), "--out", str(out), "-j", "2")
-    _wait_flying(proc.pid)
+    # signalled once a point is stored: the others are flying or waiting (two workers, four points)
+    _wait_for(lambda: any((out / "points").glob("*.json")) or proc.poll() is not None, 120)
+    assert proc.poll() is None, "the sweep ended before it was signalled"
     if how == "group_sigterm":
         os.killpg(proc.pid, signal.SIGTERM)
     else:
