@@ -5,9 +5,10 @@ from __future__ import annotations
 
 import os
 
-# JSBSim reads its verbosity once, as it is imported: quiet, as the package imports it
-# (horizon_plugin.flight.jsbsim_env), even when a test module imports jsbsim first; else the
-# commands run in this process (helpers.cli) would print JSBSim's event notices among their output
+# JSBSim reads JSBSIM_DEBUG once, as it is imported; the flight layer sets it before its import
+# (horizon_plugin.flight.jsbsim_env), so a command's own process always has it. Set here too, so that
+# the commands run in this process (helpers.cli) find JSBSim as quiet when a test module imports
+# jsbsim before the flight layer does
 os.environ.setdefault("JSBSIM_DEBUG", "0")
 
 import shutil
