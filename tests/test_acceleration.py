@@ -1,4 +1,4 @@
-"""Acceleration errors (issue 17, item 1): the false climb on acceleration, the false descent on
+"""Acceleration errors: the false climb on acceleration, the false descent on
 deceleration and a pull-up, flown by JSBSim and held against the paper's fore-aft erection law.
 
 The analytic reference (PAPER_NOTES.md's model, the y equation with no turn): the gyro's fore-aft
@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import REPO, SCRIPTS, horizon
+from helpers import REPO, SCRIPTS, cli
 
 from horizon_plugin import flight
 from horizon_plugin import log as hlog
@@ -137,7 +137,7 @@ def test_the_log_says_what_was_flown_and_analyses_alike(accel_study):
     mine = _by_name(accel_study)["decel_level_300_200kmh"]
     assert again.marks == mine.marks and again.peak_pitch_error_rad == mine.peak_pitch_error_rad
     # and compare, which matches roll-ins with the paper's ramp, refuses it in one line
-    p = horizon("compare", str(accel_study.out / "logs" / "pullup_2g.mcap"), "--out", "cmp")
+    p = cli("compare", str(accel_study.out / "logs" / "pullup_2g.mcap"), "--out", "cmp")
     assert p.returncode == 2 and "no roll-in to match" in p.stderr and len(p.stderr.strip().splitlines()) == 1
 
 

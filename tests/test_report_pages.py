@@ -1,4 +1,4 @@
-"""The report that reads in two minutes (#18, item 2) and the study as one HTML page (#21).
+"""The report that reads in two minutes and the study as one HTML page.
 
 The first page holds the answer, the summary and the faces in under 150 lines; every link and
 image of every page resolves; each answer bullet is recomputed here from the study's CSV and JSON
@@ -22,7 +22,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import INIT_FILE, SCRIPTS, horizon
+from conftest import STUDY_ENTRY as ENTRY
+from conftest import STUDY_TURN as TURN
+from helpers import cli
 
 from horizon_plugin import log as hlog
 from horizon_plugin.analysis import compare, metrics
@@ -37,27 +39,15 @@ from horizon_plugin.report.html import render_html
 from horizon_plugin.report.markdown import summary_grid
 from horizon_plugin.report.pages import sensitivity_grid
 
-ENTRY = "turn_entry_25deg_1s_case_b"
-TURN = "turn_360_25deg"
 FIRST_PAGE_MAX_LINES = 150
 
 
 @pytest.fixture(scope="module")
-def study(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """`horizon study` on the 25 deg case-b entry (cut to 25 s, its own name kept: its face at 1 s
-    is drawn) and the 360 deg turn (its faces after 90 and 180 deg and at the roll-out, animated)."""
-    d = tmp_path_factory.mktemp("pages")
-    scripts = d / "scripts"
-    scripts.mkdir()
-    shutil.copy(INIT_FILE, scripts)
-    (scripts / f"{ENTRY}.xml").write_text(
-        (SCRIPTS / f"{ENTRY}.xml").read_text().replace('end="70.0"', 'end="25.0"')
-    )
-    shutil.copy(SCRIPTS / f"{TURN}.xml", scripts)
-    out = d / "out"
-    p = horizon("study", "--scripts", str(scripts), "--out", str(out))
-    assert p.returncode == 0, p.stderr
-    return out
+def study(short_study: Path) -> Path:
+    """The session's study (conftest's ``short_study``): the 25 deg case-b entry (cut to 25 s, its own
+    name kept: its face at 1 s is drawn) and the 360 deg turn (its faces after 90 and 180 deg and at
+    the roll-out, animated)."""
+    return short_study
 
 
 def _csv(path: Path) -> list[dict[str, str]]:
@@ -139,7 +129,8 @@ def test_each_answer_bullet_is_what_its_rows_say(study):
     mm = m[name]
     (steady,) = _bullet(text, "The steady turn")
     assert (
-        f"up to {abs(mm.peak_roll_error_deg):.1f} deg of bank and {abs(mm.peak_pitch_error_deg):.1f} deg of pitch "
+        f"up to {abs(mm.peak_roll_error_deg):.1f} deg of bank and "
+        f"{abs(mm.peak_pitch_error_deg):.1f} deg of pitch "
         f"({name}, bank error largest {mm.peak_roll_error_t_s:.0f} s into the turn)" in steady
     )
     under = mm.peak_roll_error_deg * mm.steady_bank_deg < 0
@@ -179,9 +170,7 @@ def test_each_answer_bullet_is_what_its_rows_say(study):
     assert all(float(r["roll_error_deg"]) < 0 for r in both if r["agrees"] == "False")  # a right turn
     assert "(the bank stays under-read)" in pattern
     # the sentences under the summary table
-    opens = [
-        next(t for g, t in mm_.regime_history if g == "IV" and t >= 0) for mm_ in m.values()
-    ]  # fmt: skip
+    opens = [next(t for g, t in mm_.regime_history if g == "IV" and t >= 0) for mm_ in m.values()]
     assert f"regime IV, from {_span(min(opens), max(opens), '.2f')} s in these flights" in text
     assert "holds for every scenario flown" in text
 
@@ -254,7 +243,7 @@ def test_report_rebuilds_the_same_bytes_without_flying(study, tmp_path):
     logs = {p: p.stat().st_mtime_ns for p in (copy / "logs").glob("*.mcap")}
     for f in ("report.md", "report.html", "options.md", f"scenarios/{TURN}.md", f"faces/{TURN}_90deg.png"):
         (copy / f).unlink()
-    p = horizon("report", str(copy))
+    p = cli("report", str(copy))
     assert p.returncode == 0, p.stderr
     assert p.stdout.startswith("wrote 8 pages; report.html is ")
     after = {p.relative_to(copy): p.read_bytes() for p in copy.rglob("*") if p.is_file()}
@@ -268,7 +257,7 @@ def test_report_rebuilds_the_same_bytes_without_flying(study, tmp_path):
 def test_report_refuses_a_folder_that_is_not_a_study(tmp_path):
     (tmp_path / "notes.txt").write_text("mine")
     for folder in (tmp_path, tmp_path / "missing"):
-        p = horizon("report", str(folder))
+        p = cli("report", str(folder))
         assert p.returncode == 2 and p.stdout == ""
         assert len(p.stderr.strip().splitlines()) == 1 and "not a study folder" in p.stderr, p.stderr
     assert sorted(x.name for x in tmp_path.iterdir()) == ["notes.txt"]
@@ -355,11 +344,13 @@ def _share(img: np.ndarray, rect: list[int], rgb: tuple[int, int, int], tol: int
     return float(np.mean(np.all(np.abs(box - np.array(rgb)) <= tol, axis=-1)))
 
 
-def test_the_page_in_headless_chromium_loads_and_shows_the_summary_and_a_face(study):
+def test_the_page_in_headless_chromium_loads_and_shows_the_summary_and_a_face(short_study, tmp_path):
     from PIL import Image as PILImage
 
     _chromium_or_skip()
-    p = horizon("report", str(study), "--screenshot", "--json")
+    study = tmp_path / "study"  # the screenshot goes into the study's folder: into a copy of it
+    shutil.copytree(short_study, study, symlinks=True)
+    p = cli("report", str(study), "--screenshot", "--json")
     assert p.returncode == 0, p.stderr
     check = json.loads(p.stdout)["browser"]
     html = (study / "report.html").read_text()
@@ -395,11 +386,24 @@ def test_printing_unfolds_every_section(study, tmp_path):
     pdf = tmp_path / "report.pdf"
     with tempfile.TemporaryDirectory() as profile:
         subprocess.run(
-            [chromium, "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-             "--disable-component-update", "--disable-sync", "--no-first-run", f"--user-data-dir={profile}",
-             "--no-pdf-header-footer", f"--print-to-pdf={pdf}", (study / "report.html").as_uri()],
-            capture_output=True, timeout=120, check=False,
-        )  # fmt: skip
+            [
+                chromium,
+                "--headless",
+                "--no-sandbox",
+                "--disable-gpu",
+                "--disable-background-networking",
+                "--disable-component-update",
+                "--disable-sync",
+                "--no-first-run",
+                f"--user-data-dir={profile}",
+                "--no-pdf-header-footer",
+                f"--print-to-pdf={pdf}",
+                (study / "report.html").as_uri(),
+            ],
+            capture_output=True,
+            timeout=120,
+            check=False,
+        )
     pages = len(re.findall(rb"/Type\s*/Page[^s]", pdf.read_bytes()))
     # folded, the page prints on about four sheets; unfolded its 2 scenarios and 4 detail pages need more
     assert pages >= 12, pages
