@@ -6,9 +6,9 @@ or matplotlib):
 - :class:`GyroHorizon`, :class:`HorizonParams`, :class:`HorizonOutput`: the instrument, its
   parameters and one step's indication (:mod:`horizon_plugin.instrument.gyro`);
 - :func:`attach`: the instrument on a user's own ``jsbsim.FGFDMExec``, one ``step()`` a frame
-  (:mod:`horizon_plugin.flight.attach`);
+  (:mod:`horizon_plugin.analysis.runs`);
 - :func:`run_script`: any JSBSim script flown with the instrument, its manoeuvre stated or found
-  from the flight (:mod:`horizon_plugin.flight.run`);
+  from the flight (:mod:`horizon_plugin.analysis.runs`);
 - :func:`read_log`: a log's run description and topics as numpy columns (:mod:`horizon_plugin.log`);
 - :func:`regime_name`: the Roman name of a regime number (1-4) for text.
 
@@ -30,10 +30,10 @@ _API = {
     "GyroHorizon": "horizon_plugin.instrument.gyro",
     "HorizonOutput": "horizon_plugin.instrument.gyro",
     "HorizonParams": "horizon_plugin.instrument.params",
-    "attach": "horizon_plugin.flight.attach",
+    "attach": "horizon_plugin.analysis.runs",
     "read_log": "horizon_plugin.log",
     "regime_name": "horizon_plugin.instrument.gyro",
-    "run_script": "horizon_plugin.flight.run",
+    "run_script": "horizon_plugin.analysis.runs",
 }
 
 __all__ = ["GyroHorizon", "HorizonOutput", "HorizonParams", "attach", "read_log", "regime_name", "run_script"]

@@ -298,17 +298,15 @@ def long_turn(
         The ramp's spec and series and :func:`metrics.limit_cycle` over its steady turn (from the
         end of the roll-in).
     """
-    from horizon_plugin.loop.runner import Collector, drive, instrument_step
-    from horizon_plugin.paper.ramp import run_description, samples
+    from horizon_plugin.loop.runner import Collector, drive
+    from horizon_plugin.paper.ramp import ramp_blocks, run_description
 
     inst = s.run.get("instrument")
     p = params if params is not None else (HorizonParams.from_dict(inst) if inst else HorizonParams())
     m = match(s, METHOD_LSQ, duration_s=duration_s)
     spec = replace(m.spec, dt_s=dt_s)
     col = Collector(keep_all=True)
-    from horizon_plugin.instrument.compiled import make_instrument
-
-    drive(samples(spec), instrument_step(make_instrument(p)), dt_s, [col])
+    drive(ramp_blocks(spec, p), [col])
     run = {**run_description(spec, p), **m.description(), "matched_to": s.name}
     rs = series_from_steps(f"{s.name} long ramp", "ramp", col.fdm, col.out, spec.lead_in_s, dt_s, run)
     start = spec.lead_in_s + spec.roll_in_time_s

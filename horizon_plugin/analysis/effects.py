@@ -22,7 +22,7 @@ from horizon_plugin.instrument.mounting import A5M4_EYEPOINT_M, A5M4_PANEL_M
 from horizon_plugin.log import iter_fdm_samples, read_log
 
 from .metrics import ANALYSIS_TOPICS, Series, rollout_index, run_metrics, series
-from .replay import output_columns
+from .replay import output_columns, replay_rows
 
 __all__ = [
     "FLIGHT_LATITUDE_RAD",
@@ -150,7 +150,7 @@ def option_effects_of(
     for name, params in sets.items():
         s = base
         if params != logged:
-            out = output_columns(samples, base.dt_s, params)
+            out = output_columns(replay_rows(samples, params, dt_s=base.dt_s))
             cols = {
                 f: out[f]
                 for f in ("tilt_rad", "tilt_x_rad", "tilt_y_rad", "roll_error_rad", "pitch_error_rad")

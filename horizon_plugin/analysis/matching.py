@@ -9,9 +9,9 @@ import numpy as np
 
 from horizon_plugin.core.errors import UserInputError
 from horizon_plugin.instrument.gyro import HorizonParams
-from horizon_plugin.loop.runner import Collector, drive, instrument_step
+from horizon_plugin.loop.runner import Collector, drive
 from horizon_plugin.paper import model as paper
-from horizon_plugin.paper.ramp import RampSpec, run_description, samples
+from horizon_plugin.paper.ramp import RampSpec, ramp_blocks, run_description
 
 from .metrics import Series, series_from_steps, steady_bank_rad, turn_end_s, value_at
 
@@ -179,12 +179,10 @@ def fly_matched(
     tuple of MatchedRamp and Series
         The ramp that was flown and its run, as a log of it would read.
     """
-    from horizon_plugin.instrument.compiled import make_instrument
-
     m = _matched(s, method)
     p = params if params is not None else HorizonParams()
     col = Collector(keep_all=True)
-    drive(samples(m.spec), instrument_step(make_instrument(p)), m.spec.dt_s, [col])
+    drive(ramp_blocks(m.spec, p), [col])
     run = {**run_description(m.spec, p), **m.description(), "matched_to": s.name}
     name = f"{s.name} ramp ({method})"
     return m, series_from_steps(name, "ramp", col.fdm, col.out, m.spec.lead_in_s, m.spec.dt_s, run)

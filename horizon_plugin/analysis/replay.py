@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import hashlib
 import math
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -13,7 +13,8 @@ import numpy as np
 
 from horizon_plugin.core.errors import UserInputError
 from horizon_plugin.core.samples import FdmSample
-from horizon_plugin.instrument.gyro import HorizonOutput, HorizonParams
+from horizon_plugin.instrument.gyro import REGIME_OF_INDEX, HorizonOutput, HorizonParams
+from horizon_plugin.instrument.rows import ROW, step_row
 from horizon_plugin.log import (
     HORIZON_FLOAT_FIELDS,
     TOPIC_FDM,
@@ -23,16 +24,25 @@ from horizon_plugin.log import (
     iter_fdm_samples,
     read_log,
 )
-from horizon_plugin.loop.runner import Collector, RollInSummary, StepSink, drive, instrument_step, summarize
+from horizon_plugin.loop.runner import (
+    BlockSink,
+    Collector,
+    RollInSummary,
+    drive,
+    instrument_step,
+    sample_blocks,
+    steps_per_block,
+    summarize,
+)
 
 __all__ = [
     "ReplayResult",
-    "instrument_outputs",
     "logged_params",
     "output_columns",
     "params_with",
     "replay",
-    "run_instrument",
+    "replay_blocks",
+    "replay_rows",
     "sha256",
 ]
 
@@ -125,96 +135,108 @@ def params_with(
         ) from None
 
 
-def run_instrument(
-    log: LogData, params: HorizonParams, sinks: Sequence[StepSink] = ()
-) -> list[HorizonOutput]:
-    """The instrument's outputs on the log's /fdm inputs, step by step as the run made them.
+def replay_rows(
+    source: LogData | Sequence[FdmSample],
+    params: HorizonParams,
+    sinks: Sequence[BlockSink] = (),
+    dt_s: float | None = None,
+) -> np.ndarray:
+    """The instrument re-run on recorded inputs (a log's /fdm columns, or samples held in memory).
+
+    The one replay: the producer (:func:`replay_blocks`) through the one loop, every block of rows
+    also to ``sinks`` (e.g. a log writer).
 
     Parameters
     ----------
-    log
-        A log read with its /fdm topic.
+    source
+        A log read with its /fdm topic, or one sample per step.
     params
         Instrument parameters.
     sinks
-        Further sinks of the loop (e.g. a log writer), after the collector.
-
-    Returns
-    -------
-    list of HorizonOutput
-        One output per /fdm message.
-    """
-    return instrument_outputs(iter_fdm_samples(log), log.dt_s, params, sinks)
-
-
-def instrument_outputs(
-    samples: Iterable[FdmSample], dt_s: float, params: HorizonParams, sinks: Sequence[StepSink] = ()
-) -> list[HorizonOutput]:
-    """The instrument's outputs on recorded inputs (a log's, or a flight's held in memory).
-
-    Parameters
-    ----------
-    samples
-        The inputs, one per step.
+        Further sinks of the loop, after the collector.
     dt_s
-        The step, s.
-    params
-        Instrument parameters.
-    sinks
-        Further sinks of the loop (e.g. a log writer), after the collector.
+        The step, s (a log's own where ``source`` is a log).
 
     Returns
     -------
-    list of HorizonOutput
-        One output per sample.
+    numpy.ndarray
+        One row per step (:data:`~horizon_plugin.instrument.rows.ROW_COLUMNS`); its outputs as
+        columns by :func:`output_columns`, as objects by :func:`~horizon_plugin.instrument.rows.outputs_from_rows`.
     """
-    from horizon_plugin.instrument.compiled import make_instrument
-
+    if isinstance(source, LogData):
+        samples, dt = list(iter_fdm_samples(source)), source.dt_s
+    else:
+        if dt_s is None:
+            raise ValueError("replay_rows: the step dt_s is needed for samples")
+        samples, dt = list(source), dt_s
     col = Collector(keep_all=True)
-    drive(samples, instrument_step(make_instrument(params)), dt_s, [col, *sinks])
-    return col.out
+    drive(replay_blocks(samples, dt, params), [col, *sinks])
+    return col.rows
 
 
-def _columns_of(outs: Sequence[HorizonOutput]) -> dict[str, np.ndarray]:
-    """Outputs as columns (:func:`output_columns`' layout)."""
-    n = len(outs)
-    cols = {
-        f: np.fromiter((getattr(o, f) for o in outs), dtype=float, count=n)
-        for f in HorizonOutput._fields
-        if f not in ("regime", "tumbled", "spin_axis")
-    }
-    cols["regime"] = np.array([o.regime for o in outs], dtype=np.int64)
-    cols["tumbled"] = np.array([o.tumbled for o in outs], dtype=bool)
-    cols["spin_axis"] = np.array([o.spin_axis for o in outs], dtype=float).reshape(n, 3)
-    return cols
+def replay_blocks(
+    samples: Sequence[FdmSample], dt_s: float, params: HorizonParams
+) -> Iterator[tuple[int, np.ndarray]]:
+    """A replay's producer: the recorded samples through the instrument, as blocks of rows.
+
+    The compiled instrument steps the whole flight in one compiled call
+    (:meth:`~horizon_plugin.instrument.compiled.CompiledGyroHorizon.run_flight`, equal value for
+    value to stepping it); where it is unavailable, or an input is refused (so that the sinks get
+    the steps before it, and the step loop's error), the instrument steps sample by sample
+    (:func:`~horizon_plugin.loop.runner.sample_blocks`).
+
+    Yields
+    ------
+    (int, numpy.ndarray)
+        The block's first step and its rows (a simulated second's).
+    """
+    from horizon_plugin.instrument.compiled import CompiledGyroHorizon, make_instrument
+
+    inst = make_instrument(params)
+    if isinstance(inst, CompiledGyroHorizon) and samples:
+        try:
+            cols = inst.run_flight(list(samples), dt_s)
+        except ValueError:
+            inst = make_instrument(params)
+        else:
+            rows = np.array([step_row(s, _NO_OUTPUT) for s in samples])
+            rows[:, _OUT_COLUMNS[:8]] = np.column_stack([cols[f] for f in _OUT_FLOAT_FIELDS])
+            rows[:, ROW["regime_index"]] = _REGIME_INDEX_OF[cols["regime"]]
+            rows[:, ROW["tumbled"]] = cols["tumbled"]
+            rows[:, [ROW["spin_x"], ROW["spin_y"], ROW["spin_z"]]] = cols["spin_axis"]
+            per = steps_per_block(dt_s)
+            for k0 in range(0, len(rows), per):
+                yield k0, rows[k0 : k0 + per]
+            return
+    yield from sample_blocks(samples, instrument_step(inst), dt_s)
 
 
-def output_columns(samples: Sequence[FdmSample], dt_s: float, params: HorizonParams) -> dict[str, np.ndarray]:
-    """The instrument's outputs on recorded inputs, as columns: the compiled flight loop where numba is.
+#: A placeholder output for the sample part of a row (its output columns are overwritten).
+_NO_OUTPUT = HorizonOutput(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, REGIME_OF_INDEX[0], False, (0.0, 0.0, 1.0))
+_OUT_FLOAT_FIELDS = HorizonOutput._fields[: HorizonOutput._fields.index("regime")]
+_OUT_COLUMNS = [ROW[f] for f in _OUT_FLOAT_FIELDS]
+_REGIME_INDEX_OF = np.zeros(max(REGIME_OF_INDEX) + 1)
+_REGIME_INDEX_OF[list(REGIME_OF_INDEX)] = np.arange(len(REGIME_OF_INDEX), dtype=float)
 
-    Equal, value for value, to :func:`instrument_outputs` (the same instrument stepped the same
-    way); the pure-Python reference steps where the compiled path is unavailable.
+
+def output_columns(rows: np.ndarray) -> dict[str, np.ndarray]:
+    """The outputs of rows as columns: :class:`~horizon_plugin.instrument.gyro.HorizonOutput`'s fields.
 
     Parameters
     ----------
-    samples
-        The inputs, one per step.
-    dt_s
-        The step, s.
-    params
-        Instrument parameters.
+    rows
+        ``(n, ROW_SIZE)`` rows (e.g. :func:`replay_rows`').
 
     Returns
     -------
     dict
-        :class:`~horizon_plugin.instrument.gyro.HorizonOutput`'s fields as arrays.
+        The float fields as arrays, ``regime`` (1-4) int64, ``tumbled`` bool, ``spin_axis`` ``(n, 3)``.
     """
-    from horizon_plugin.instrument.compiled import flight_outputs
-    from horizon_plugin.instrument.kernel import COMPILED
-
-    if COMPILED:
-        return flight_outputs(list(samples), dt_s, params)
-    return _columns_of(instrument_outputs(samples, dt_s, params))
+    cols = {f: rows[:, ROW[f]] for f in _OUT_FLOAT_FIELDS}
+    cols["regime"] = np.array(REGIME_OF_INDEX, dtype=np.int64)[rows[:, ROW["regime_index"]].astype(np.int64)]
+    cols["tumbled"] = rows[:, ROW["tumbled"]] != 0.0
+    cols["spin_axis"] = rows[:, [ROW["spin_x"], ROW["spin_y"], ROW["spin_z"]]]
+    return cols
 
 
 def sha256(path: Path) -> str:
@@ -283,7 +305,7 @@ def replay(
     if n_hor != n_fdm and (log.status == "complete" or abs(n_hor - n_fdm) > 1):
         raise UserInputError(f"{src}: /horizon has {n_hor} messages but /fdm has {n_fdm}")
     if out_path is None:
-        cols = output_columns(list(iter_fdm_samples(log)), log.dt_s, params)
+        cols = output_columns(replay_rows(log, params))
         written = None
     else:
         run = {k: v for k, v in log.run.items() if k != "schema_version"}
@@ -309,7 +331,7 @@ def replay(
             if name != "run.json"
         ]
         with LogWriter(out_path, run, atts) as w:
-            cols = _columns_of(run_instrument(log, params, [w]))
+            cols = output_columns(replay_rows(log, params, [w]))
         written = str(out_path)
     # an interrupted log may end inside its last step: compare the whole steps
     n = min(len(cols["tilt_rad"]), n_hor)

@@ -27,7 +27,7 @@ from horizon_plugin.core.samples import FdmSample
 from horizon_plugin.instrument.params import HorizonParams
 
 from .metrics import Series, index_after_heading, rollout_index
-from .replay import output_columns
+from .replay import output_columns, replay_rows
 
 __all__ = [
     "CLAIMS",
@@ -185,7 +185,7 @@ def textbook_pattern(
         raise ValueError(f"{base.name}: the flight never reaches {missing[0]} deg of turn (or rolls out)")
     rows = []
     for name, params in (sets if sets is not None else TEXTBOOK_SETS).items():
-        out = output_columns(samples, base.dt_s, params)
+        out = output_columns(replay_rows(samples, params, dt_s=base.dt_s))
         roll = np.degrees(out["roll_error_rad"])
         pitch = np.degrees(out["pitch_error_rad"])
         top = float(np.degrees(np.max(out["tilt_rad"])))

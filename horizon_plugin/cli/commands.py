@@ -149,7 +149,9 @@ def cmd_ramp(args: argparse.Namespace) -> int:
 
     check_steps("--duration-s / --dt-s", args.duration_s, args.dt_s, args.max_steps)
     out = log_out(args.out, args.force)
-    summary = ramp.run_ramp(spec, params, out)
+    from horizon_plugin.analysis.runs import log_ramp
+
+    summary = log_ramp(spec, params, out)
     obj = {
         "log": str(out),
         **summary.to_dict(),
@@ -176,7 +178,6 @@ def cmd_run(args: argparse.Namespace) -> int:
     int
         The exit status.
     """
-    from horizon_plugin import flight
     from horizon_plugin.report.run_text import run_summary_text
 
     choice = instrument_choice(args)
@@ -185,7 +186,9 @@ def cmd_run(args: argparse.Namespace) -> int:
 
     check_run_size(args.script, args.duration_s, args.max_steps, args.root)
     out = log_out(args.out, args.force) if args.out else None
-    res = flight.run_script(
+    from horizon_plugin.analysis.runs import run_script
+
+    res = run_script(
         args.script,
         out,
         aircraft=args.aircraft,

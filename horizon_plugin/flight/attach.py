@@ -1,74 +1,50 @@
 """The gyro horizon attached to a user's own JSBSim FDM: one :meth:`AttachedHorizon.step` a frame.
 
-:func:`attach` couples the instrument to an ``FGFDMExec`` the user loads and flies. Each
-:meth:`~AttachedHorizon.step`, called after ``fdm.run()``, reads the frame as the co-simulation
-does (:class:`~horizon_plugin.flight.tree.StateNodes`: after ``run()`` the state and the total
+:class:`AttachedHorizon` couples the instrument to an ``FGFDMExec`` the user loads and flies
+(``horizon_plugin.attach`` makes one, with its log). Each :meth:`~AttachedHorizon.step`, called
+after ``fdm.run()``, reads the frame as the co-simulation does
+(:meth:`~horizon_plugin.flight.tree.StateNodes.sample`: after ``run()`` the state and the total
 forces belong to the same instant, see :mod:`horizon_plugin.flight.cosim`), steps the instrument
-on it, publishes the indication under ``instrumentation/gyro-horizon/``
-(:class:`~horizon_plugin.flight.tree.PropertyTreeSink`) and, if asked, logs it
-(:class:`~horizon_plugin.log.LogWriter`).
+on it, publishes the indication under ``instrumentation/gyro-horizon/`` and, if a log is open,
+hands it the step's row.
 """
 
 from __future__ import annotations
 
-from pathlib import Path
+import math
+from collections.abc import Callable
 from typing import Any
+
+import numpy as np
 
 from horizon_plugin.core import properties as P
 from horizon_plugin.core.errors import RunFailedError, UserInputError
 from horizon_plugin.core.samples import FdmSample
 from horizon_plugin.instrument.gyro import HorizonOutput
 from horizon_plugin.instrument.params import HorizonParams
+from horizon_plugin.instrument.rows import ROW_SIZE, step_row
+from horizon_plugin.loop.row_step import published_row
 from horizon_plugin.loop.runner import instrument_step
 
+from .cosim import RunLog
 from .jsbsim_env import jsbsim
-from .tree import PropertyTreeSink, StateNodes
+from .tree import StateNodes
 
-__all__ = ["AttachedHorizon", "attach"]
+__all__ = ["AttachedHorizon"]
 
 
-def attach(fdm: Any, params: HorizonParams | None = None, log: str | Path | None = None) -> AttachedHorizon:
-    """Attach the gyro horizon to a loaded JSBSim FDM.
+class AttachedHorizon:
+    """The instrument attached to an FDM (made by ``horizon_plugin.attach``); a context manager.
 
     Parameters
     ----------
     fdm : jsbsim.FGFDMExec
-        The user's FDM, its aircraft loaded (``load_script`` or ``load_model``) and, usually,
-        ``run_ic()`` called.
+        The user's FDM, its aircraft loaded and, usually, ``run_ic()`` called.
     params
         The instrument's parameters; the paper's defaults if omitted.
-    log
-        Write an MCAP log of every step here (``None``: no log). The file appears when the
-        attachment is closed; an exception inside a ``with`` block closes it ``incomplete``.
-
-    Returns
-    -------
-    AttachedHorizon
-        Call its :meth:`~AttachedHorizon.step` once after every ``fdm.run()``.
-
-    Raises
-    ------
-    UserInputError
-        If ``fdm`` is not an ``FGFDMExec``, has no aircraft loaded, or already carries the
-        exported gyro-horizon system (which publishes the same properties), or the log cannot
-        be written there.
-
-    Examples
-    --------
-    >>> with attach(fdm, log="flight.mcap") as h:  # doctest: +SKIP
-    ...     while fdm.run():
-    ...         out = h.step()
-    """
-    return AttachedHorizon(fdm, params, log)
-
-
-class AttachedHorizon:
-    """The instrument attached to an FDM (made by :func:`attach`); a context manager.
-
-    Parameters
-    ----------
-    fdm, params, log
-        As :func:`attach`'s.
+    open_log
+        Opens the attachment's log from its run description (:meth:`run_description`); ``None``:
+        no log.
 
     Notes
     -----
@@ -77,7 +53,12 @@ class AttachedHorizon:
     Times in the log run from that first step.
     """
 
-    def __init__(self, fdm: Any, params: HorizonParams | None = None, log: str | Path | None = None) -> None:
+    def __init__(
+        self,
+        fdm: Any,
+        params: HorizonParams | None = None,
+        open_log: Callable[[dict[str, Any]], RunLog] | None = None,
+    ) -> None:
         if not isinstance(fdm, jsbsim.FGFDMExec):
             raise UserInputError(f"attach: expected a jsbsim.FGFDMExec, got {type(fdm).__name__}")
         if not fdm.get_model_name():
@@ -98,18 +79,16 @@ class AttachedHorizon:
         if not self.dt_s > 0.0:
             raise UserInputError(f"attach: the FDM's step dt = {self.dt_s!r} s, expected a positive step")
         self._nodes = StateNodes(fdm)
-        self._tree = PropertyTreeSink(self._nodes)
+        self._nodes.bind(self.dt_s, -math.inf)
+        self._publish = self._nodes.publisher()
+        self._row = np.zeros((1, ROW_SIZE))
         self._step = instrument_step(make_instrument(self.params))
         self._t0_s: float | None = None
         self._k = -1
         self._out: HorizonOutput | None = None
         self._sample: FdmSample | None = None
         self._closed = False
-        self._log = None
-        if log is not None:
-            from horizon_plugin.log import LogWriter
-
-            self._log = LogWriter(log, self.run_description())
+        self._log = open_log(self.run_description()) if open_log is not None else None
 
     def run_description(self) -> dict[str, Any]:
         """The log's run description (``run.json``): the source, aircraft, step and instrument.
@@ -181,14 +160,16 @@ class AttachedHorizon:
                 f"attach: frame {k} follows frame {self._k} in a logged attachment: call step() after every "
                 "fdm.run() when logging, or attach without a log to step over frames"
             )
-        s = self._nodes.sample(k * self.dt_s)
+        s, _status = self._nodes.sample(k)
         try:
             out = self._step(k, (k - self._k) * self.dt_s, s)
         except ValueError as exc:
             raise RunFailedError(f"attach: {exc}") from None
-        self._tree.write_step(k, s, out)
+        row = self._row
+        row[0] = step_row(s, out)
+        self._publish(published_row(row[0]))
         if self._log is not None:
-            self._log.write_step(k, s, out)
+            self._log.write_block(k, row)
         self._k, self._out, self._sample = k, out, s
         return out
 

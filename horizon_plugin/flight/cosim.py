@@ -37,9 +37,9 @@ from __future__ import annotations
 import math
 import tempfile
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -47,14 +47,14 @@ from horizon_plugin.core import properties as P
 from horizon_plugin.core.errors import HorizonError, RunFailedError, UserInputError
 from horizon_plugin.core.samples import FdmSample
 from horizon_plugin.instrument.gyro import HorizonOutput, HorizonParams
-from horizon_plugin.loop.runner import Collector, drive, instrument_step, roll_in_missing
+from horizon_plugin.loop.runner import BlockSink, Collector, drive, instrument_step, roll_in_missing
 
 from .aircraft_files import NATIVE_SYSTEM, attachments, prepare_aircraft
 from .as_jsbsim import check_flight_options, confine_outputs, load_as_jsbsim, load_script
 from .console import captured_output, last_jsbsim_message
 from .findings import analyse, manoeuvre_start_s, run_description, stated_roll_in_s
 from .jsbsim_env import JSBSIM_ROOT, jsbsim
-from .lean import lean_drive
+from .lean import compiled_blocks, step_blocks
 from .result import CosimResult
 from .scenario import (
     aircraft_search_path,
@@ -67,10 +67,28 @@ from .scenario import (
     resolve_script,
     script_ap_properties,
 )
-from .tree import NativeOutputs, PropertyTreeSink, StateNodes, create_output_properties
+from .tree import NativeOutputs, StateNodes, create_output_properties
 from .trim import SETTLE_S, TrimResult, engage_autopilot, jsbsim_trim, settle, trim_level
 
-__all__ = ["NATIVE_SYSTEM", "Cosim", "CosimResult", "check_flight_options", "confine_outputs"]
+__all__ = ["NATIVE_SYSTEM", "Cosim", "CosimResult", "RunLog", "check_flight_options", "confine_outputs"]
+
+
+class RunLog(BlockSink, Protocol):
+    """A sink that also records how the run ended (the application's log writer)."""
+
+    #: where the record is written (``None``: a stream)
+    path: Path | None
+
+    @property
+    def steps_written(self) -> int:
+        """The steps taken so far."""
+        ...
+
+    def close(self, status: str = "complete", reason: str | None = None, **extra: Any) -> None:
+        """Finish the record with the run's status, why it stopped, and the run's findings."""
+
+    def abort(self) -> None:
+        """Drop the record (a run that failed before its first step)."""
 
 
 class Cosim:
@@ -150,6 +168,8 @@ class Cosim:
         self.autopilot = False
         #: how the instrument's parameters were resolved from the aircraft (``flight.run``), if they were
         self.instrument_origin: dict[str, Any] = {}
+        #: when the run's work began (its first load), ``time.perf_counter()`` s
+        self.started_s: float | None = None
 
     def close(self) -> None:
         """Drop the FDM and remove the work folder (also on leaving a ``with`` block)."""
@@ -191,6 +211,8 @@ class Cosim:
 
         A script that declares no manoeuvre is loaded as JSBSim's own runner loads it
         (:meth:`load_as_jsbsim`)."""
+        if self.started_s is None:
+            self.started_s = time.perf_counter()
         if not self.scenario.declared:
             self.load_as_jsbsim()
             return
@@ -341,73 +363,71 @@ class Cosim:
 
     def run(
         self,
-        log_path: str | Path | None = None,
+        log: RunLog | None = None,
         keep_all: bool = False,
         progress: Callable[[float], None] | None = None,
         lean: bool = True,
         summary_only: bool = False,
     ) -> CosimResult:
-        """Fly the script with the instrument coupled every step.
+        """Fly the script with the instrument coupled every step, its blocks of rows to the sinks.
 
         Step k pairs JSBSim's state after k ``run()`` calls with the total forces of that same
         ``run()`` (frame 0: the trimmed state before the first ``run()``); see the module docstring
-        for the frame order and for which frame the published properties belong to.
+        for the frame order and for which frame the published properties belong to. The log is
+        the application's (``horizon_plugin.analysis.runs.fly`` opens one at a path): this layer
+        knows no log format, only a sink that is closed with the run's status and findings.
 
         Parameters
         ----------
-        log_path
-            Write the MCAP log here (none if ``None``).
+        log
+            A sink that also finishes the run's record (:class:`RunLog`; none if ``None``).
         keep_all
-            Keep every sample and output in the result's collector.
+            Keep every step's row in the result's collector.
         progress
-            Called with the simulated time every 600 steps (the lean loop: every simulated second).
+            Called with the simulated time after every block (a simulated second).
         lean
-            Fly the lean loop (:mod:`~horizon_plugin.flight.lean`) where it applies (the compiled
-            instrument without input options); ``False`` flies the general per-step loop.
+            Fly the compiled row step (:func:`~horizon_plugin.flight.lean.compiled_blocks`) where it
+            applies (the compiled instrument without input options); ``False`` steps the
+            instrument object (:func:`~horizon_plugin.flight.lean.step_blocks`).
         summary_only
-            Keep only the roll-in summary (the lean loop then reads only the instrument's inputs):
-            no flight analysis (kind, settle check, whole-flight figures; the speed bench's run).
+            Keep only the roll-in summary (the compiled step then reads only the instrument's
+            inputs): no flight analysis (kind, settle check, whole-flight figures; the speed
+            bench's run).
 
         Returns
         -------
         CosimResult
             The summary, the scenario, the trim, the status and (``keep_all``) the collector.
         """
-        from horizon_plugin.log import LogWriter
-
-        wall0 = time.perf_counter()
-        if self.fdm is None:
-            self.load()
-        fdm = self.fdm
-        nodes = StateNodes(fdm)
-        dt = float(fdm.get_delta_t())
-        col = Collector(keep_all=keep_all)
-        run = self.run_description()
-        log = LogWriter(log_path, run, self.attachments()) if log_path is not None else None
-        from horizon_plugin.instrument.compiled import CompiledGyroHorizon, make_instrument
-
-        instrument = None if self.native else make_instrument(self.params)
-        lean = lean and isinstance(instrument, CompiledGyroHorizon) and not self.params.transforms_inputs
-        native = _NativeStep(self, NativeOutputs(fdm)) if self.native else None
-        sinks: list[Any] = [] if self.native or lean else [PropertyTreeSink(nodes)]
-        if log is not None:
-            sinks.append(log)
-        sinks.append(col)
+        wall0 = self.started_s if self.started_s is not None else time.perf_counter()
         status, reason = "complete", None
-        terrain_m = nodes.terrain_elevation_m()
-        full = log is not None or keep_all or not summary_only
         try:
+            if self.fdm is None:
+                self.load()
+            fdm = self.fdm
+            nodes = StateNodes(fdm)
+            dt = float(fdm.get_delta_t())
+            col = Collector(keep_all=keep_all)
+            run = self.run_description()
+            from horizon_plugin.instrument.compiled import CompiledGyroHorizon, make_instrument
+
+            instrument = None if self.native else make_instrument(self.params)
+            lean = lean and isinstance(instrument, CompiledGyroHorizon) and not self.params.transforms_inputs
+            sinks: list[Any] = [log, col] if log is not None else [col]
+            terrain_m = nodes.terrain_elevation_m()
+            full = log is not None or keep_all or not summary_only
             with captured_output(not self.verbose):
                 try:
                     if lean:
                         # the common case: the compiled step without input options, no per-step objects
                         assert isinstance(instrument, CompiledGyroHorizon)
-                        lean_drive(self, nodes, instrument, sinks, progress, full=full)
+                        blocks = compiled_blocks(self, nodes, instrument, full=full)
+                    elif self.native:
+                        native = _NativeStep(self, NativeOutputs(fdm))
+                        blocks = step_blocks(self, nodes, native, native)
                     else:
-                        step: Callable[[int, float, FdmSample], HorizonOutput] = (
-                            native if native is not None else instrument_step(instrument)  # type: ignore[arg-type]
-                        )
-                        drive(self.samples(nodes, native), step, dt, sinks, progress)
+                        blocks = step_blocks(self, nodes, instrument_step(instrument))  # type: ignore[arg-type]
+                    drive(blocks, sinks, progress)
                 except HorizonError:
                     raise
                 except ValueError as exc:  # the instrument refused a step's inputs: the run failed
@@ -441,7 +461,7 @@ class Cosim:
             self.trim,
             status,
             reason,
-            str(log_path) if log_path is not None else None,
+            str(log.path) if log is not None else None,
             time.perf_counter() - wall0,
             col if keep_all else None,
             run,
@@ -500,42 +520,6 @@ class Cosim:
         except Exception as exc:
             dt = float(self.fdm.get_delta_t())
             raise self.jsbsim_error(exc, f"JSBSim failed at t = {k * dt:.3f} s") from None
-
-    def samples(self, nodes: StateNodes, native: _NativeStep | None = None) -> Iterator[FdmSample]:
-        """The producer: frame k's state and forces as one sample per step.
-
-        Frame k is JSBSim's state after k ``run()`` calls with the forces computed from that state
-        in the same ``run()`` (frame 0: the trim's last run()), i.e. one instant t_k. With the
-        native instrument, the next frame is run by the instrument's step (the system runs inside
-        it, on this frame's state and forces), so the producer does not run it again.
-
-        Parameters
-        ----------
-        nodes
-            The FDM's state nodes.
-        native
-            The native instrument's step (it runs the next frame), ``None`` for the Python instrument.
-
-        Returns
-        -------
-        Iterator of FdmSample
-            One sample per step; a NaN state or a ground strike raises :class:`RunFailedError`.
-        """
-        assert self.fdm is not None
-        dt = float(self.fdm.get_delta_t())
-        where = self.scenario.path
-        terrain_m = self.ground_floor_m(nodes)
-        alive = True
-        for k in range(self.n_steps()):
-            if k > 0 and native is None:
-                alive = self.run_frame(k)
-            s = nodes.sample(k * dt)
-            nodes.check(s, terrain_m, where)
-            yield s
-            if native is not None:
-                alive = native.alive
-            if not alive:
-                return
 
 
 class _NativeStep:

@@ -1,64 +1,48 @@
-"""The co-simulation's lean loop: JSBSim's state read through pre-bound getters, the compiled
-instrument step, the indication published through pre-bound setters, and each step's row written
-into a preallocated block that the sinks take a simulated second at a time.
+"""The co-simulation's producers: JSBSim stepped, the instrument coupled each step, blocks of rows yielded.
 
-It flies the Python instrument on the compiled step (:class:`~horizon_plugin.instrument.compiled.CompiledGyroHorizon`)
-without an option that transforms the step's inputs, the co-simulation's common case. It does per
-step what :meth:`Cosim.samples <horizon_plugin.flight.cosim.Cosim.samples>`, the instrument step,
-:class:`~horizon_plugin.flight.tree.PropertyTreeSink` and the sinks do in the general loop
-(:func:`horizon_plugin.loop.runner.drive`), in the same order and with the same arithmetic, so the two
-loops log the same numbers bit for bit (``tests/test_lean_loop.py``); only no
-:class:`~horizon_plugin.core.samples.FdmSample` or :class:`~horizon_plugin.instrument.gyro.HorizonOutput`
-is built. Interrupts and the progress callback are honoured between blocks (a simulated second,
-about 10 ms of wall time), so every sink still holds whole steps. The log writer closes its chunks
-where it always did (after the first step of each simulated second), each once the block holding
-that step is handed over: a run killed outright (SIGKILL, power) loses up to about two simulated
-seconds, against one in the general loop; an interrupt loses nothing.
+Each step reads JSBSim's frame through pre-bound getters, turns it into the step's sample row
+(:func:`~horizon_plugin.loop.row_step.sample_row`, the one SI conversion and state check), steps
+the instrument and publishes its indication into the property tree
+(:meth:`~horizon_plugin.flight.tree.StateNodes.publisher`) before the next ``run()``. The rows go
+into a preallocated block of a simulated second's steps, which the one loop
+(:func:`horizon_plugin.loop.runner.drive`) hands to the sinks: a run killed outright (SIGKILL,
+power) loses up to about two simulated seconds of its log; an interrupt loses nothing.
+
+:func:`compiled_blocks` is the common case: the compiled instrument without an option that
+transforms its inputs, the whole step in one compiled call (:func:`~horizon_plugin.loop.row_step.cosim_row`),
+no per-step Python object. :func:`step_blocks` is the per-step callback of the options and of
+``--native`` (the exported system runs inside JSBSim's next ``run()``): it builds the step's
+:class:`~horizon_plugin.core.samples.FdmSample` from the row, steps the instrument object on it and
+writes the same row. Both log the same numbers bit for bit (``tests/test_lean_loop.py``).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
-from typing import Any, Protocol
+from collections.abc import Callable, Iterator
+from typing import Any
 
 import numpy as np
 
-from horizon_plugin.core.interrupts import check as check_interrupt
+from horizon_plugin.core.samples import FdmSample
 from horizon_plugin.instrument.compiled import CompiledGyroHorizon
-from horizon_plugin.instrument.gyro import bad_input_message
-from horizon_plugin.instrument.rows import ROW_SIZE
-from horizon_plugin.loop.row_step import cosim_row, cosim_row_lite, set_scale
+from horizon_plugin.instrument.gyro import HorizonOutput, bad_input_message
+from horizon_plugin.instrument.rows import ROW_SIZE, samples_from_rows, step_row
+from horizon_plugin.loop.row_step import cosim_row, cosim_row_lite, published_row, set_scale
+from horizon_plugin.loop.runner import steps_per_block
 
 from .tree import StateNodes
 
-__all__ = ["BlockSink", "lean_drive"]
+__all__ = ["compiled_blocks", "step_blocks"]
+
+#: A producer's blocks: ``(first_step, rows)``.
+Blocks = Iterator[tuple[int, np.ndarray]]
 
 
-class BlockSink(Protocol):
-    """A sink that takes a block of consecutive steps' rows (:data:`~horizon_plugin.instrument.rows.ROW_COLUMNS`)."""
-
-    def write_block(self, first_step: int, rows: np.ndarray) -> None:
-        """Take the rows of steps ``first_step``, ``first_step + 1``, ... (copy what is kept).
-
-        Parameters
-        ----------
-        first_step
-            The index of the block's first step.
-        rows
-            ``(n, ROW_SIZE)`` rows; the buffer is reused after the call.
-        """
-
-
-def lean_drive(
-    cosim: Any,
-    nodes: StateNodes,
-    instrument: CompiledGyroHorizon,
-    sinks: Sequence[BlockSink],
-    progress: Callable[[float], None] | None = None,
-    full: bool = True,
-) -> int:
-    """Fly ``cosim``'s steps with the compiled instrument coupled, each block of rows to the sinks.
+def compiled_blocks(
+    cosim: Any, nodes: StateNodes, instrument: CompiledGyroHorizon, full: bool = True
+) -> Blocks:
+    """Fly ``cosim``'s steps with the compiled instrument coupled, a block of rows at a time.
 
     Parameters
     ----------
@@ -68,20 +52,16 @@ def lean_drive(
         The FDM's state and output nodes.
     instrument
         The compiled instrument, stepped in place.
-    sinks
-        Each gets ``write_block(first_step, rows)``; a failure mid-block still hands them the
-        whole steps before it.
-    progress
-        Called with the simulated time after every block.
     full
         Read and record everything (:func:`~horizon_plugin.loop.row_step.cosim_row`: for a log or a
         kept flight); ``False`` reads only the instrument's inputs and the height
         (:func:`~horizon_plugin.loop.row_step.cosim_row_lite`: the other columns are NaN).
 
-    Returns
-    -------
-    int
-        The number of steps run.
+    Yields
+    ------
+    (int, numpy.ndarray)
+        The block's first step and its rows (one buffer, reused); a failure mid-block first yields
+        the whole steps before it.
 
     Raises
     ------
@@ -93,17 +73,17 @@ def lean_drive(
     fdm = cosim.fdm
     dt = float(fdm.get_delta_t())
     where = cosim.scenario.path
-    per_block = max(1, int(round(1.0 / dt)))
+    per_block = steps_per_block(dt)
     block = np.zeros((per_block, ROW_SIZE))
     ws = instrument.workspace
     terrain_m = cosim.ground_floor_m(nodes)
     factors, ground_m = nodes.scale(terrain_m)
     set_scale(ws, factors, ground_m, dt, per_block)
+    scratch = np.zeros((per_block, ROW_SIZE))
     g0, g1, g2, g3, g4, g5, g6, g7, g8, g9, g10, g11, g12, g13, g14, g15, g16, g17, g18, g19 = nodes.raw
     l0, l1, l2, l3, l4, l5, l6, l7 = nodes.lite
     vac = nodes.suction
-    s0, s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12 = (n.set_double_value for n in nodes.out)
-    writers = tuple(s.write_block for s in sinks)
+    publish = nodes.publisher()
     run, row, row_lite = fdm.run, cosim_row, cosim_row_lite
     nan = math.nan
     k0 = i = 0
@@ -123,47 +103,110 @@ def lean_drive(
             else:
                 r = row_lite(ws, block, k, l0(), l1(), l2(), l3(), l4(), l5(), l6(), l7())
             if r[0] != 0.0:
-                _unusual(r[0], k, dt, block[i], nodes, terrain_m, where)
-            s0(r[1])
-            s1(r[2])
-            s2(r[3])
-            s3(r[4])
-            s4(r[5])
-            s5(r[6])
-            s6(r[7])
-            s7(r[8])
-            s8(r[9])
-            s9(r[10])
-            s10(r[11])
-            s11(r[12])
-            s12(r[13])
+                _unusual(r[0], k, dt, block[i], nodes, ws, scratch, where)
+            publish(r)
             i += 1
             if i == per_block:
-                first, k0, i = k0, k0 + i, 0  # before the writers: a writer's failure is not retried below
-                for w in writers:
-                    w(first, block)
-                check_interrupt()
-                if progress is not None:
-                    progress(k * dt)
+                first, k0, i = k0, k0 + i, 0
+                yield first, block
             if not alive:
                 break
-    finally:  # the whole steps not handed over yet, also those before a failure
+    except GeneratorExit:
+        raise
+    except BaseException:
+        if i:  # the whole steps not handed over yet
+            yield k0, block[:i]
+        raise
+    if i:
+        yield k0, block[:i]
+
+
+def step_blocks(
+    cosim: Any,
+    nodes: StateNodes,
+    step: Callable[[int, float, FdmSample], HorizonOutput],
+    native: Any = None,
+) -> Blocks:
+    """Fly ``cosim``'s steps with an instrument object (or the native system) coupled, a block at a time.
+
+    Step ``k`` reads the frame into its row, checks it, builds its sample, steps the instrument
+    (``step(k, dt_s, sample)``) and writes the same row; the Python instrument's indication is
+    published at once. With ``native`` the step runs JSBSim's next frame itself (the system runs
+    inside it, on this frame's state and forces), so the producer does not run it again, and the
+    system publishes its own outputs.
+
+    Parameters
+    ----------
+    cosim
+        The loaded :class:`~horizon_plugin.flight.cosim.Cosim`.
+    nodes
+        The FDM's state and output nodes.
+    step
+        The instrument's step, or the native one.
+    native
+        The native step (its ``alive`` says whether the script goes on), ``None`` for the Python instrument.
+
+    Yields
+    ------
+    (int, numpy.ndarray)
+        As :func:`compiled_blocks`.
+    """
+    fdm = cosim.fdm
+    dt = float(fdm.get_delta_t())
+    where = cosim.scenario.path
+    per_block = steps_per_block(dt)
+    block = np.zeros((per_block, ROW_SIZE))
+    ws = nodes.workspace(cosim.ground_floor_m(nodes), dt, per_block)
+    publish = None if native is not None else nodes.publisher()
+    k0 = i = 0
+    alive = True
+    try:
+        for k in range(cosim.n_steps()):
+            if k > 0 and native is None:
+                alive = cosim.run_frame(k)
+            nodes.check(nodes.read_row(ws, block, k), k * dt, where)
+            s = samples_from_rows(block[i : i + 1])[0]
+            out = step(k, dt, s)
+            row = block[i]
+            row[:] = step_row(s, out)
+            if publish is not None:
+                publish(published_row(row))
+            if native is not None:
+                alive = native.alive
+            i += 1
+            if i == per_block:
+                first, k0, i = k0, k0 + i, 0
+                yield first, block
+            if not alive:
+                break
+    except GeneratorExit:
+        raise
+    except BaseException:
         if i:
-            for w in writers:
-                w(k0, block[:i])
-    return k0 + i
+            yield k0, block[:i]
+        raise
+    if i:
+        yield k0, block[:i]
 
 
 def _unusual(
-    status: float, k: int, dt: float, row: np.ndarray, nodes: StateNodes, terrain_m: float, where: Any
+    status: float,
+    k: int,
+    dt: float,
+    row: np.ndarray,
+    nodes: StateNodes,
+    ws: np.ndarray,
+    scratch: np.ndarray,
+    where: Any,
 ) -> None:
     """Raise for a step ``row_step.cosim_row`` did not do; return for one done near the ground, clear of it.
 
-    The general loop's checks in its order (:meth:`StateNodes.check`: a state that is not finite,
-    then the ground) on the whole sample, read again (the lite step reads only part of the state:
-    a NaN it does not read reaches the forces a step later), then the inputs the instrument refused.
+    The run's checks in their order (:meth:`StateNodes.check`: a state that is not finite, then the
+    ground) on the whole frame, read again into ``scratch`` (the lite step reads only part of the
+    state: a NaN it does not read reaches the forces a step later), then the inputs the
+    instrument refused.
     """
-    nodes.check(nodes.sample(k * dt), terrain_m, where)
+    nodes.check(nodes.read_row(ws, scratch, k), k * dt, where)
     if status == 3.0:
         return
     h = dt if k else 0.0

@@ -1,21 +1,23 @@
 """One scenario flown as the command line asks: the instrument resolved from the aircraft, then the run.
 
 :func:`resolve_instrument` fills in what only the flown aircraft knows (a named location of its
-file, from the loaded CG; the initial latitude); :func:`run_script` resolves and flies.
+file, from the loaded CG; the initial latitude); :func:`fly_script` resolves and flies, handing
+its steps to the log the caller opens (``horizon_plugin.run_script`` opens one at a path).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 
 from horizon_plugin.core import properties as P
 from horizon_plugin.instrument.params import HorizonParams
 
-from .cosim import Cosim, CosimResult
+from .cosim import Cosim, CosimResult, RunLog
 from .locations import body_position, named_location
 
-__all__ = ["resolve_instrument", "run_script"]
+__all__ = ["fly_script", "resolve_instrument"]
 
 
 def resolve_instrument(
@@ -73,9 +75,9 @@ def resolve_instrument(
     return params, how
 
 
-def run_script(
+def fly_script(
     script: str | Path,
-    log_path: str | Path | None = None,
+    open_log: Callable[[Cosim], RunLog] | None = None,
     aircraft: str | None = None,
     params: HorizonParams | None = None,
     verbose: bool = False,
@@ -90,7 +92,7 @@ def run_script(
     altitude_m: float | None = None,
     max_steps: int | None = None,
 ) -> CosimResult:
-    """Load, trim and fly one script with the instrument coupled; log it if ``log_path`` is given.
+    """Load, trim and fly one script with the instrument coupled; log it if ``open_log`` is given.
 
     Parameters
     ----------
@@ -99,8 +101,10 @@ def run_script(
         JSBSim's console shown, the simulated time to stop after (s), the exported JSBSim system
         (``horizon export-system``) flown instead of the Python instrument (its outputs logged in
         the same format), and a user's JSBSim root.
-    log_path, keep_all
-        As :meth:`Cosim.run`'s: the MCAP log to write, and whether to keep every step.
+    open_log
+        Opens the run's log on the loaded run (its description and attachments); ``None``: no log.
+    keep_all
+        As :meth:`Cosim.run`'s: whether to keep every step.
     location_name, latitude_from_flight
         As :func:`resolve_instrument`'s: place the instrument at a named location of the
         aircraft's file, and take the inertial option's latitude from the initial condition; the
@@ -138,4 +142,8 @@ def run_script(
         max_steps,
     ) as c:
         c.instrument_origin = origin
-        return c.run(log_path, keep_all=keep_all)
+        log = None
+        if open_log is not None:
+            c.load()
+            log = open_log(c)
+        return c.run(log, keep_all=keep_all)

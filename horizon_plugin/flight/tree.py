@@ -1,9 +1,10 @@
 """The property tree as the co-simulation uses it: cached nodes for the state it reads, the
-indication it publishes (a sink of the loop), and the native system's outputs."""
+indication it publishes, and the native system's outputs."""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -11,10 +12,12 @@ import numpy as np
 from horizon_plugin.core import properties as P
 from horizon_plugin.core.errors import RunFailedError
 from horizon_plugin.core.samples import FdmSample
+from horizon_plugin.instrument.compiled import SCALE_OFFSET, SCALE_SIZE
 from horizon_plugin.instrument.gyro import HorizonOutput
-from horizon_plugin.loop.row_step import LITE_INPUTS, RAW_INPUTS
+from horizon_plugin.instrument.rows import ROW_SIZE, samples_from_rows
+from horizon_plugin.loop.row_step import LITE_INPUTS, RAW_INPUTS, sample_row, set_scale
 
-__all__ = ["NativeOutputs", "PropertyTreeSink", "StateNodes", "create_output_properties"]
+__all__ = ["NativeOutputs", "StateNodes", "create_output_properties"]
 
 
 class StateNodes:
@@ -80,39 +83,68 @@ class StateNodes:
         self._terrain = node(P.TERRAIN_ELEVATION.name).get_double_value
         self.out = [node(name, True) for name in P.OUT_PROPERTIES]
 
-    def sample(self, t_s: float) -> FdmSample:
-        """The state JSBSim holds now, with the forces of the same frame, as an SI sample at ``t_s``.
+    def read_row(self, ws: np.ndarray, block: np.ndarray, k: int) -> float:
+        """Step ``k``'s frame, read now, into the sample's columns of its row (:func:`~horizon_plugin.loop.row_step.sample_row`).
+
+        Parameters
+        ----------
+        ws
+            A workspace whose scale :meth:`bind` or ``row_step.set_scale`` set.
+        block
+            The block of rows (row ``k % rows`` is written).
+        k
+            The step.
 
         Returns
         -------
-        FdmSample
-            The sample (SI units, body axes FRD).
+        float
+            ``sample_row``'s status (1.0: not finite; 3.0: near the ground, see :meth:`check`).
         """
-        # unrolled: the hot loop's reads, each through its node and its Prop's SI factor
-        g, c = self._state, self._to_si
-        m_kg = self._mass() * self._mass_to_si
-        inv_m = self._force_to_si / m_kg if m_kg > 0 else math.nan
-        fx, fy, fz = self._forces
-        u = self._controls
+        g = self.raw
         vac = self._vac
-        return FdmSample(
-            t_s,
-            g[0]() * c[0],
-            g[1]() * c[1],
-            (g[2]() * c[2]) % _TWO_PI,
-            g[3]() * c[3],
-            g[4]() * c[4],
-            g[5]() * c[5],
-            g[6]() * c[6],
-            (fx() * inv_m, fy() * inv_m, fz() * inv_m),
-            g[7]() * c[7],
-            g[8]() * c[8],
-            g[9]() * c[9],
-            g[10]() * c[10],
-            g[11]() * c[11],
-            (u[0](), u[1](), u[2](), u[3]()),
+        return sample_row(
+            ws, block, k, g[0](), g[1](), g[2](), g[3](), g[4](), g[5](), g[6](), g[7](), g[8](), g[9](),
+            g[10](), g[11](), g[12](), g[13](), g[14](), g[15](), g[16](), g[17](), g[18](), g[19](),
             math.nan if vac is None else vac(),
-        )
+        )  # fmt: skip
+
+    def workspace(self, terrain_m: float, dt_s: float, rows: int) -> np.ndarray:
+        """A workspace holding only the input scale, for :meth:`read_row` into a block of ``rows``.
+
+        Parameters
+        ----------
+        terrain_m
+            The terrain elevation read at the run's start, m (minus infinity: no ground check).
+        dt_s
+            The step, s.
+        rows
+            The block's rows.
+
+        Returns
+        -------
+        numpy.ndarray
+            The workspace.
+        """
+        ws = np.zeros(SCALE_OFFSET + SCALE_SIZE)
+        factors, ground_m = self.scale(terrain_m)
+        set_scale(ws, factors, ground_m, dt_s, rows)
+        return ws
+
+    def bind(self, dt_s: float, terrain_m: float) -> None:
+        """Set up :meth:`sample`: the step, s, and the terrain elevation read at the run's start, m."""
+        self._ws = self.workspace(terrain_m, dt_s, 1)
+        self._one = np.zeros((1, ROW_SIZE))
+
+    def sample(self, k: int) -> tuple[FdmSample, float]:
+        """Step ``k``'s frame, read now, as an SI sample (after :meth:`bind`), and its status.
+
+        Returns
+        -------
+        (FdmSample, float)
+            The sample (SI units, body axes FRD, ``t_s = k * dt_s``) and :meth:`read_row`'s status.
+        """
+        status = self.read_row(self._ws, self._one, k)
+        return samples_from_rows(self._one)[0], status
 
     def scale(self, terrain_m: float) -> tuple[np.ndarray, float]:
         """The SI factors of :attr:`raw`'s first 16 values and the ground-check altitude (``row_step.set_scale``).
@@ -139,15 +171,19 @@ class StateNodes:
         """The ground's elevation below the aircraft, m (read once a run: see :meth:`below_ground`)."""
         return self._terrain() * P.TERRAIN_ELEVATION.to_si
 
-    def check(self, s: FdmSample, terrain_m: float, where: object) -> None:
-        """Refuse a sample whose state is not finite, then one below the ground (the run's checks).
+    def check(self, status: float, t_s: float, where: object) -> None:
+        """Refuse a frame whose state is not finite, then one below the ground (the run's checks).
+
+        JSBSim's height above ground costs a ground-model query (~3 us, a third of a frame), so it
+        is read only for a frame that :meth:`read_row` found within :data:`GROUND_CHECK_MARGIN_M`
+        of the terrain elevation read at the start (status 3.0).
 
         Parameters
         ----------
-        s
-            This frame's sample.
-        terrain_m
-            The terrain elevation read at the run's start, m.
+        status
+            :meth:`read_row`'s status for the frame.
+        t_s
+            The frame's time, s.
         where
             The scenario, for the message.
 
@@ -156,39 +192,40 @@ class StateNodes:
         RunFailedError
             The flight diverged (a NaN or infinite state) or the aircraft hit the ground.
         """
-        state_sum = (
-            s.roll_rad + s.pitch_rad + s.heading_rad + s.p_rad_s + s.q_rad_s + s.r_rad_s + s.turn_rate_rad_s
-        ) + (s.tas_m_s + s.altitude_m + s.alpha_rad + s.beta_rad + s.load_factor)
-        if not math.isfinite(state_sum):  # any NaN or infinity makes the sum one
-            raise RunFailedError(f"{where}: the flight diverged (NaN state) at t = {s.t_s:.3f} s")
-        if self.below_ground(s, terrain_m):
-            raise RunFailedError(f"{where}: the aircraft hit the ground at t = {s.t_s:.3f} s")
+        if status == 1.0:
+            raise RunFailedError(f"{where}: the flight diverged (NaN state) at t = {t_s:.3f} s")
+        if status == 3.0 and self.altitude_agl_m() < 0.0:
+            raise RunFailedError(f"{where}: the aircraft hit the ground at t = {t_s:.3f} s")
 
-    def below_ground(self, s: FdmSample, terrain_m: float) -> bool:
-        """Whether the aircraft of sample ``s`` is below the ground.
-
-        JSBSim's height above ground costs a ground-model query (~3 us, a third of a frame), so it
-        is read only within :data:`GROUND_CHECK_MARGIN_M` of the terrain elevation read at the
-        start; higher up the sample's altitude alone shows the aircraft is clear of it.
-
-        Parameters
-        ----------
-        s
-            This frame's sample.
-        terrain_m
-            The terrain elevation read at the run's start, m.
+    def publisher(self) -> Callable[[Sequence[float]], None]:
+        """The publishing of one step's indication, bound to the output nodes.
 
         Returns
         -------
-        bool
-            The aircraft is below the ground.
+        callable
+            ``publish(values)``: sets ``properties.OUT_PROPERTIES`` to ``values[1:14]``
+            (``row_step.cosim_row``'s or ``row_step.published_row``'s tuple).
         """
-        if s.altitude_m - terrain_m > GROUND_CHECK_MARGIN_M:
-            return False
-        return self.altitude_agl_m() < 0.0
+        s0, s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12 = (n.set_double_value for n in self.out)
+
+        def publish(r: Sequence[float]) -> None:
+            s0(r[1])
+            s1(r[2])
+            s2(r[3])
+            s3(r[4])
+            s4(r[5])
+            s5(r[6])
+            s6(r[7])
+            s7(r[8])
+            s8(r[9])
+            s9(r[10])
+            s10(r[11])
+            s11(r[12])
+            s12(r[13])
+
+        return publish
 
 
-_TWO_PI = 2.0 * math.pi
 #: Above the start's terrain elevation by more than this, m, the height above ground is not read.
 GROUND_CHECK_MARGIN_M = 300.0
 
@@ -252,41 +289,3 @@ def create_output_properties(fdm: Any) -> None:
     pm = fdm.get_property_manager()
     for name in P.OUT_PROPERTIES:
         pm.get_node(name, True).set_double_value(0.0)
-
-
-class PropertyTreeSink:
-    """A sink of the loop: writes each step's indication into ``instrumentation/gyro-horizon/*``."""
-
-    def __init__(self, nodes: StateNodes) -> None:
-        self._set = tuple(n.set_double_value for n in nodes.out)
-
-    def write_step(self, step: int, fdm: FdmSample, out: HorizonOutput) -> None:
-        """Publish ``out`` (degrees and radians, the regime as 1-4, tumbled and serviceable).
-
-        Parameters
-        ----------
-        step
-            The step's index (unused).
-        fdm
-            The step's sample (unused: the tree holds the state already).
-        out
-            The instrument's output to publish.
-        """
-        s = self._set
-        deg = _RAD_TO_DEG
-        s[0](out.indicated_roll_rad * deg)
-        s[1](out.indicated_pitch_rad * deg)
-        s[2](out.indicated_roll_rad)
-        s[3](out.indicated_pitch_rad)
-        s[4](out.roll_error_rad * deg)
-        s[5](out.pitch_error_rad * deg)
-        s[6](out.tilt_rad)
-        s[7](out.tilt_rad * deg)
-        s[8](out.tilt_x_rad)
-        s[9](out.tilt_y_rad)
-        s[10](float(out.regime))
-        s[11](1.0 if out.tumbled else 0.0)
-        s[12](0.0 if out.tumbled else 1.0)
-
-
-_RAD_TO_DEG = 1.0 / P.DEG_TO_RAD

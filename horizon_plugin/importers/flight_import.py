@@ -27,12 +27,14 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from horizon_plugin.core.errors import UserInputError
 from horizon_plugin.core.outputs import written_whole
-from horizon_plugin.core.samples import FdmSample
-from horizon_plugin.instrument.gyro import HorizonOutput, HorizonParams
+from horizon_plugin.instrument.gyro import HorizonParams
+from horizon_plugin.instrument.rows import ROW
 from horizon_plugin.log import RUN_ATTACHMENT, LogWriter
-from horizon_plugin.loop.runner import drive, instrument_step
+from horizon_plugin.loop.runner import drive, instrument_step, sample_blocks
 
 from .common import RecordedFlight, Resampled, resample
 from .rosbag import MCAP_MAGIC, read_mcap
@@ -211,29 +213,38 @@ class Peaks:
         self.pitch_error = (0.0, 0.0)
         self.roll = (0.0, 0.0)
 
-    def write_step(self, step: int, fdm: FdmSample, out: HorizonOutput) -> None:
-        """Take one step.
+    def write_block(self, first_step: int, rows: np.ndarray) -> None:
+        """Take a block of rows (the first largest value of each kept, as step by step).
 
         Parameters
         ----------
-        step
-            The step's index.
-        fdm
-            Its sample.
-        out
-            The instrument's output.
+        first_step
+            The block's first step.
+        rows
+            Its rows (:data:`~horizon_plugin.instrument.rows.ROW_COLUMNS`).
         """
-        t = fdm.t_s
-        self.steps = step + 1
-        self.last_t_s = t
-        if out.tilt_rad > self.tilt[0]:
-            self.tilt = (out.tilt_rad, t)
-        if abs(out.roll_error_rad) > abs(self.roll_error[0]):
-            self.roll_error = (out.roll_error_rad, t)
-        if abs(out.pitch_error_rad) > abs(self.pitch_error[0]):
-            self.pitch_error = (out.pitch_error_rad, t)
-        if abs(fdm.roll_rad) > abs(self.roll[0]):
-            self.roll = (fdm.roll_rad, t)
+        n = len(rows)
+        if not n:
+            return
+        t = rows[:, ROW["t_s"]]
+        self.steps = first_step + n
+        self.last_t_s = float(t[-1])
+        self.tilt = _larger(self.tilt, rows[:, ROW["tilt_rad"]], t, signed=False)
+        self.roll_error = _larger(self.roll_error, rows[:, ROW["roll_error_rad"]], t)
+        self.pitch_error = _larger(self.pitch_error, rows[:, ROW["pitch_error_rad"]], t)
+        self.roll = _larger(self.roll, rows[:, ROW["roll_rad"]], t)
+
+
+def _larger(
+    best: tuple[float, float], v: np.ndarray, t: np.ndarray, signed: bool = True
+) -> tuple[float, float]:
+    """``best`` or the block's first value beyond it (by size where ``signed``), with its time."""
+    size = np.abs(v) if signed else v
+    size = np.where(np.isnan(size), -np.inf, size)
+    i = int(np.argmax(size))
+    if size[i] > (abs(best[0]) if signed else best[0]):
+        return (float(v[i]), float(t[i]))
+    return best
 
 
 @dataclass(frozen=True)
@@ -417,7 +428,7 @@ def import_flight(
     cleared = clear_leftovers(dst)
     peaks = Peaks()
     with written_whole(dst) as tmp, LogWriter(tmp, run, atts) as w:
-        drive(res.samples, instrument_step(make_instrument(params)), res.dt_s, [w, peaks])
+        drive(sample_blocks(res.samples, instrument_step(make_instrument(params)), res.dt_s), [w, peaks])
     return ImportResult(
         log=str(dst),
         file=src.name,

@@ -4,7 +4,7 @@ file renamed into place when finished, and the guarded file that turns write err
 Writing goes to ``<name>.partial`` next to the requested path, created exclusively (a second writer
 aimed at the same path is refused), and is renamed to the requested path when finished. Chunks are
 closed at least once per simulated second, so a writer killed mid-way loses at most about a second
-(two in the co-simulation's lean loop, which hands its steps over a second at a time):
+(two where the producer hands its steps over a second at a time, as every producer does):
 ``horizon recover`` rebuilds a valid log from the ``.partial`` file. Only mcap's public API is used.
 """
 
@@ -28,7 +28,7 @@ from horizon_plugin import __version__
 from horizon_plugin.core.errors import RunFailedError, UserInputError
 from horizon_plugin.core.samples import FdmSample
 from horizon_plugin.instrument.gyro import HorizonOutput, regime_name
-from horizon_plugin.instrument.rows import outputs_from_rows, samples_from_rows, step_row
+from horizon_plugin.instrument.rows import outputs_from_rows, samples_from_rows
 
 from . import cdr
 from .frames import aircraft_quaternion, frame_transform, gyro_quaternion
@@ -179,7 +179,6 @@ class LogWriter:
         self._guard = GuardedFile(self._fh, str(self.path) if self.path else "log stream")
         self._buf = io.BufferedWriter(self._guard, buffer_size=1 << 16)
         self._next_flush_ns = NS_PER_S
-        self._pending: list[tuple[int, tuple[float, ...]]] = []
         self._pending_blocks: list[tuple[np.ndarray, np.ndarray]] = []
         self._pending_raw: list[tuple[int, int, bytes, int]] = []
         if encoding == "cdr":
@@ -232,7 +231,6 @@ class LogWriter:
 
     def _flush_cdr(self) -> None:
         """Encode the pending steps (or copied messages) as one chunk and write it."""
-        self._pend_steps()
         if self._pending_blocks:
             blocks, self._pending_blocks = self._pending_blocks, []
             steps = np.concatenate([b[0] for b in blocks])
@@ -256,11 +254,10 @@ class LogWriter:
         self._cw.write_chunk(memoryview(records).cast("B"), index, t0, t1)
 
     def write_block(self, first_step: int, rows: np.ndarray) -> None:
-        """Write a block of consecutive steps' rows (the co-simulation's lean loop).
+        """Write a block of consecutive steps' rows on every channel (log time ``step * dt_ns``).
 
-        The chunks close where :meth:`write_step`'s would (after the first step at or past each
-        simulated second), so a flight logged a block at a time and a step at a time give the
-        same file.
+        The chunks close after the first step at or past each simulated second, however the
+        blocks fall, so a flight gives the same file whatever its blocks.
 
         Parameters
         ----------
@@ -276,11 +273,10 @@ class LogWriter:
             raise ValueError(f"step {first_step} after step {self._last_step}: log time must grow")
         if self.encoding != "cdr":
             for j, (f, o) in enumerate(zip(samples_from_rows(rows), outputs_from_rows(rows))):
-                self.write_step(first_step + j, f, o)
+                self._json_step(first_step + j, f, o)
             return
         steps = np.arange(first_step, first_step + n, dtype=np.int64)
         t_ns = steps * self.dt_ns
-        self._pend_steps()
         j = 0
         while j < n:
             # the chunk closes after the first step at or past the next simulated second
@@ -293,13 +289,6 @@ class LogWriter:
             j = end + 1
         self._last_step = first_step + n - 1
         self._last_t_s = float(rows[-1, 0])
-
-    def _pend_steps(self) -> None:
-        """Move the steps pending one at a time (:meth:`write_step`) into the pending blocks, in order."""
-        if self._pending:
-            s, r = zip(*self._pending)
-            self._pending = []
-            self._pending_blocks.append((np.array(s, dtype=np.int64), np.array(r, dtype=np.float64)))
 
     def __enter__(self) -> LogWriter:
         return self
@@ -319,30 +308,10 @@ class LogWriter:
     def steps_written(self) -> int:
         return self._last_step + 1
 
-    def write_step(self, step: int, fdm: FdmSample, out: HorizonOutput) -> None:
-        """Write one step on every channel (log time ``step * dt_ns``).
-
-        Parameters
-        ----------
-        step
-            The step's index from the run's start; it must grow from call to call.
-        fdm
-            The truth and inputs the instrument consumed at this step (``/fdm``).
-        out
-            The instrument's output at this step (``/horizon`` and the gyro's frame on ``/tf``).
-        """
+    def _json_step(self, step: int, fdm: FdmSample, out: HorizonOutput) -> None:
+        """Write one step of a JSON log: its sample on ``/fdm``, the output on ``/horizon`` and ``/tf``."""
         spin_axis = out.spin_axis
-        if step <= self._last_step:
-            raise ValueError(f"step {step} after step {self._last_step}: log time must grow")
         t_ns = step * self.dt_ns
-        if self.encoding == "cdr":
-            self._pending.append((step, step_row(fdm, out)))
-            self._last_step = step
-            self._last_t_s = fdm.t_s
-            if t_ns >= self._next_flush_ns:
-                self._flush_cdr()
-                self._next_flush_ns = (t_ns // NS_PER_S + 1) * NS_PER_S
-            return
         f = fdm.specific_force_body_m_s2
         msg_fdm: dict[str, Any] = {
             "t_s": fdm.t_s,

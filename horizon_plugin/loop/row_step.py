@@ -1,16 +1,16 @@
-"""The co-simulation's compiled row step: JSBSim's raw values in, the instrument stepped, one row out.
+"""The co-simulation's compiled row step: JSBSim's raw values in SI, the instrument stepped, one row out.
 
-The lean loop (:mod:`horizon_plugin.flight.lean`) reads the property tree through pre-bound getters
-and hands the values, in JSBSim's units, to :func:`cosim_row` (everything a log or a kept flight
-records) or :func:`cosim_row_lite` (only the instrument's inputs and the height: a run that keeps
-nothing but its summary). Either turns them into SI exactly as
-:meth:`flight.tree.StateNodes.sample <horizon_plugin.flight.tree.StateNodes.sample>` does, checks
-them, steps :func:`~horizon_plugin.instrument.kernel.step_state` on the instrument's state, writes the step's
-row (:data:`~horizon_plugin.instrument.rows.ROW_COLUMNS`) into the block and returns what the property tree
-publishes, so that no per-step Python object is built. The instrument's state, parameters and the
-SI factors travel in one array (:attr:`CompiledGyroHorizon.workspace
-<horizon_plugin.instrument.compiled.CompiledGyroHorizon.workspace>`), because each array argument costs a
-compiled call about as much as five numbers.
+The co-simulation (:mod:`horizon_plugin.flight.lean`) reads the property tree through pre-bound
+getters and hands the values, in JSBSim's units, to :func:`cosim_row` (everything a log or a kept
+flight records) or :func:`cosim_row_lite` (only the instrument's inputs and the height: a run that
+keeps nothing but its summary). Both turn them into SI and check them with :func:`sample_row` (the
+one statement of that conversion and check; the per-step path of the options and ``--native``
+calls it alone), step :func:`~horizon_plugin.instrument.kernel.step_state` on the instrument's
+state, write the step's row (:data:`~horizon_plugin.instrument.rows.ROW_COLUMNS`) into the block
+and return what the property tree publishes (:func:`published_row`), so that no per-step Python
+object is built. The instrument's state, parameters and the SI factors travel in one array
+(:attr:`CompiledGyroHorizon.workspace <horizon_plugin.instrument.compiled.CompiledGyroHorizon.workspace>`),
+because each array argument costs a compiled call about as much as five numbers.
 
 This module imports nothing of JSBSim: the factors come from the one property table
 (:mod:`horizon_plugin.core.properties`) through ``StateNodes.scale``.
@@ -27,7 +27,15 @@ from horizon_plugin.instrument.compiled import SCALE_OFFSET, SCALE_SIZE
 from horizon_plugin.instrument.kernel import STATE_SIZE, check_layout, jit, step_state
 from horizon_plugin.instrument.rows import REGIME_NUMBERS, ROW_COLUMNS
 
-__all__ = ["LITE_INPUTS", "RAW_INPUTS", "cosim_row", "cosim_row_lite", "set_scale"]
+__all__ = [
+    "LITE_INPUTS",
+    "RAW_INPUTS",
+    "cosim_row",
+    "cosim_row_lite",
+    "published_row",
+    "sample_row",
+    "set_scale",
+]
 
 #: The raw property values :func:`cosim_row` takes after ``k``, in its argument order (JSBSim's
 #: units); ``flight.tree.StateNodes.raw`` holds their getters in this order.
@@ -98,14 +106,13 @@ def set_scale(workspace: np.ndarray, factors: np.ndarray, ground_m: float, dt_s:
 
 
 @jit()
-def _row(
+def _sample(
     ws: np.ndarray, block: np.ndarray, k: int, roll: float, pitch: float, heading: float, p: float,
     q: float, r: float, psi_dot: float, tas: float, altitude: float, alpha: float, beta: float,
     load_factor: float, fx: float, fy: float, fz: float, mass: float, aileron: float,
     elevator: float, rudder: float, throttle: float, suction_inhg: float,
-) -> tuple[float, ...]:  # fmt: skip
-    """The body of both row steps (see :func:`cosim_row`)."""
-    z = (0.0,) * 13
+) -> float:  # fmt: skip
+    """The raw state into SI, checked, into the sample's columns of row ``k % rows`` (see :func:`sample_row`)."""
     s = ws[_SCALE_OFFSET:]
     roll = roll * s[0]
     pitch = pitch * s[1]
@@ -119,17 +126,10 @@ def _row(
     alpha = alpha * s[9]
     beta = beta * s[10]
     load_factor = load_factor * s[11]
-    state_sum = (roll + pitch + heading + p + q + r + psi_dot) + (tas + altitude + alpha + beta + load_factor)
-    if not math.isfinite(state_sum):  # any NaN or infinity makes the sum one
-        return (1.0, *z)
     m_kg = mass * s[15]
     inv_m = s[12] / m_kg if m_kg > 0 else math.nan
-    fx = fx * inv_m
-    fy = fy * inv_m
-    fz = fz * inv_m
-    dt_s = s[_DT]
     row = block[k % int(s[_ROWS])]
-    row[0] = k * dt_s
+    row[0] = k * s[_DT]
     row[1] = roll
     row[2] = pitch
     row[3] = heading
@@ -137,9 +137,9 @@ def _row(
     row[5] = q
     row[6] = r
     row[7] = psi_dot
-    row[8] = fx
-    row[9] = fy
-    row[10] = fz
+    row[8] = fx * inv_m
+    row[9] = fy * inv_m
+    row[10] = fz * inv_m
     row[11] = tas
     row[12] = altitude
     row[13] = alpha
@@ -151,21 +151,89 @@ def _row(
     row[19] = throttle
     row[20] = 1.0
     row[21] = suction_inhg
+    state_sum = (roll + pitch + heading + p + q + r + psi_dot) + (tas + altitude + alpha + beta + load_factor)
+    if not math.isfinite(state_sum):  # any NaN or infinity makes the sum one
+        return 1.0
+    return 3.0 if altitude <= s[_GROUND] else 0.0
+
+
+@jit()
+def _published(status: float, row: np.ndarray) -> tuple[float, ...]:
+    """``status`` and a row's output as the property tree publishes it (see :func:`published_row`)."""
+    g = int(row[_OUT0 + 8])
+    regime = _R1 if g == 0 else (_R2 if g == 1 else (_R3 if g == 2 else _R4))
+    tumbled = row[_OUT0 + 9]
+    return (
+        status, row[_OUT0] * _DEG, row[_OUT0 + 1] * _DEG, row[_OUT0], row[_OUT0 + 1], row[_OUT0 + 2] * _DEG,
+        row[_OUT0 + 3] * _DEG, row[_OUT0 + 4], row[_OUT0 + 4] * _DEG, row[_OUT0 + 5], row[_OUT0 + 6],
+        regime, tumbled, 1.0 - tumbled,
+    )  # fmt: skip
+
+
+@jit()
+def _row(
+    ws: np.ndarray, block: np.ndarray, k: int, roll: float, pitch: float, heading: float, p: float,
+    q: float, r: float, psi_dot: float, tas: float, altitude: float, alpha: float, beta: float,
+    load_factor: float, fx: float, fy: float, fz: float, mass: float, aileron: float,
+    elevator: float, rudder: float, throttle: float, suction_inhg: float,
+) -> tuple[float, ...]:  # fmt: skip
+    """The body of both row steps (see :func:`cosim_row`)."""
+    z = (0.0,) * 13
+    status = _sample(ws, block, k, roll, pitch, heading, p, q, r, psi_dot, tas, altitude, alpha, beta,
+                     load_factor, fx, fy, fz, mass, aileron, elevator, rudder, throttle, suction_inhg)  # fmt: skip
+    if status == 1.0:
+        return (1.0, *z)
+    row = block[k % int(ws[_SCALE_OFFSET + _ROWS])]
     state = ws[:_STATE_SIZE]
     params = ws[_STATE_SIZE:_SCALE_OFFSET]
-    o = step_state(state, params, dt_s if k else 0.0, psi_dot, fx, fy, fz, roll, pitch, 0.0, 0.0)
+    dt_s = ws[_SCALE_OFFSET + _DT]
+    o = step_state(
+        state, params, dt_s if k else 0.0, row[7], row[8], row[9], row[10], row[1], row[2], 0.0, 0.0
+    )
     if o[0] != 0.0:
         return (2.0, *z)
     for j in range(13):
         row[_OUT0 + j] = o[1 + j]
-    g = int(o[9])
-    regime = _R1 if g == 0 else (_R2 if g == 1 else (_R3 if g == 2 else _R4))
-    tumbled = o[10]
-    return (
-        3.0 if altitude <= s[_GROUND] else 0.0,
-        o[1] * _DEG, o[2] * _DEG, o[1], o[2], o[3] * _DEG, o[4] * _DEG, o[5], o[5] * _DEG, o[6], o[7],
-        regime, tumbled, 1.0 - tumbled,
-    )  # fmt: skip
+    return _published(status, row)
+
+
+@jit("float64(float64[::1], float64[:, ::1], int64," + " float64," * 20 + " float64)")
+def sample_row(
+    ws: np.ndarray, block: np.ndarray, k: int, roll: float, pitch: float, heading: float, p: float,
+    q: float, r: float, psi_dot: float, tas: float, altitude: float, alpha: float, beta: float,
+    load_factor: float, fx: float, fy: float, fz: float, mass: float, aileron: float,
+    elevator: float, rudder: float, throttle: float, suction_inhg: float,
+) -> float:  # fmt: skip
+    """Step ``k``'s sample: JSBSim's raw state into SI, checked, into the sample's columns of its row.
+
+    The one statement of the co-simulation's SI conversion and its state check: the sample (SI,
+    the heading wrapped to [0, 2 pi), the specific force ``F_total / m``, the controls known) goes
+    into the first 22 columns of row ``k % rows`` of ``block``. The arguments after ``k`` are
+    :data:`RAW_INPUTS` in JSBSim's units and the suction, inHg (NaN where none is measured).
+
+    Returns
+    -------
+    float
+        1.0 for a state that is not finite (the flight diverged); 3.0 for a sample at or below
+        the scale's ground-check altitude (the caller asks JSBSim); else 0.0.
+    """
+    return _sample(ws, block, k, roll, pitch, heading, p, q, r, psi_dot, tas, altitude, alpha, beta,
+                   load_factor, fx, fy, fz, mass, aileron, elevator, rudder, throttle, suction_inhg)  # fmt: skip
+
+
+@jit("UniTuple(float64, 14)(float64[::1])")
+def published_row(row: np.ndarray) -> tuple[float, ...]:
+    """A row's output as the property tree publishes it, after a status 0.0 (:func:`cosim_row`'s shape).
+
+    The one statement of the publishing: ``properties.OUT_PROPERTIES``' values in order, degrees
+    where the property is named so, the regime 1-4, tumbled and serviceable 0/1.
+
+    Returns
+    -------
+    tuple of 14 floats
+        ``(0.0, *published)``.
+    """
+    return _published(0.0, row)
 
 
 @jit("UniTuple(float64, 14)(float64[::1], float64[:, ::1], int64," + " float64," * 20 + " float64)")

@@ -1,9 +1,17 @@
-"""The instrument loop shared by every producer: samples in, indications out, each step to a sink."""
+"""The one loop of every run: a producer's blocks of rows, the instrument stepped in them, to sinks.
+
+A producer (the JSBSim co-simulation, the ramp, a replay, an import) yields blocks of consecutive
+steps' rows (:data:`~horizon_plugin.instrument.rows.ROW_COLUMNS`), each step's sample and the
+instrument's output for it; :func:`drive` hands every block to every sink (:class:`BlockSink`: the
+log writer, the collector), honouring an interrupt between blocks. A producer that steps an
+instrument object on samples builds its blocks with :func:`sample_blocks` (the per-step callback
+that writes the same row); the co-simulation's compiled row step writes its rows directly.
+"""
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -19,14 +27,16 @@ from .manoeuvres import FlightColumns
 __all__ = [
     "ROLL_IN_MIN_BANK_RAD",
     "ROLL_IN_WINDOW_S",
+    "BlockSink",
+    "Blocks",
     "Collector",
     "Instrument",
     "InstrumentStep",
     "RollInSummary",
-    "StepSink",
     "drive",
     "instrument_step",
     "roll_in_missing",
+    "sample_blocks",
     "step_instrument",
     "summarize",
 ]
@@ -69,21 +79,24 @@ class Instrument(Protocol):
         ...
 
 
-class StepSink(Protocol):
-    """Anything that takes the steps of a run (the MCAP logger, a collector)."""
+class BlockSink(Protocol):
+    """Anything that takes a run's steps, a block of rows at a time (the log writer, a collector)."""
 
-    def write_step(self, step: int, fdm: FdmSample, out: HorizonOutput) -> None:
-        """Take one step of the run: its sample and the instrument's output for it.
+    def write_block(self, first_step: int, rows: np.ndarray) -> None:
+        """Take the rows of steps ``first_step``, ``first_step + 1``, ... (copy what is kept).
 
         Parameters
         ----------
-        step
-            The step's index, 0 for the initial sample.
-        fdm
-            The step's sample.
-        out
-            The instrument's output for it.
+        first_step
+            The index of the block's first step.
+        rows
+            ``(n, ROW_SIZE)`` rows (:data:`~horizon_plugin.instrument.rows.ROW_COLUMNS`); the
+            producer reuses the buffer after the call.
         """
+
+
+#: A producer's blocks: ``(first_step, rows)``, consecutive, in order.
+Blocks = Iterable[tuple[int, np.ndarray]]
 
 
 @dataclass(frozen=True)
@@ -197,50 +210,17 @@ def roll_in_missing(t_s: np.ndarray, roll_rad: np.ndarray, roll_in_start_s: floa
 class Collector:
     """A sink that keeps the few columns a summary needs (and optionally everything).
 
-    It takes steps one at a time (:meth:`write_step`, from :func:`drive`) or a block of rows at a
-    time (:meth:`write_block`, from the co-simulation's lean loop); with ``keep_all`` the samples
-    and outputs are there either way (:attr:`fdm`, :attr:`out`, built from the rows on first use,
-    and :attr:`rows`).
+    It takes a block of rows at a time (:meth:`write_block`); with ``keep_all`` the rows, and the
+    samples and outputs built from them on first use (:attr:`fdm`, :attr:`out`), are there.
     """
 
     def __init__(self, keep_all: bool = False) -> None:
-        self._steps: list[tuple[float, ...]] = []
         self.keep_all = keep_all
         self._fdm: list[FdmSample] = []
         self._out: list[HorizonOutput] = []
         self._blocks: list[np.ndarray] = []
         self._rows: np.ndarray | None = None
         self._flight: np.ndarray | None = None
-
-    def write_step(self, step: int, fdm: FdmSample, out: HorizonOutput) -> None:
-        """Keep the step's time, roll and tilt (and, with ``keep_all``, the sample and output).
-
-        Parameters
-        ----------
-        step
-            The step's index (unused: the collector keeps every step in order).
-        fdm
-            The step's sample.
-        out
-            The instrument's output for it.
-        """
-        if self._blocks:
-            raise ValueError("a collector takes steps or blocks of rows, not both")
-        self._rows = self._flight = None
-        f = fdm.specific_force_body_m_s2
-        self._steps.append(
-            (
-                *(getattr(fdm, name) for name in _FLIGHT_FDM_FIELDS),
-                f[0],
-                f[1],
-                f[2],
-                *(getattr(out, name) for name in _FLIGHT_OUT_FIELDS),
-                1.0 if out.tumbled else 0.0,
-            )
-        )
-        if self.keep_all:
-            self._fdm.append(fdm)
-            self._out.append(out)
 
     def write_block(self, first_step: int, rows: np.ndarray) -> None:
         """Keep a block of rows (:data:`~horizon_plugin.instrument.rows.ROW_COLUMNS`): all of them with
@@ -253,16 +233,14 @@ class Collector:
         rows
             ``(n, ROW_SIZE)`` rows (copied: the caller reuses the buffer).
         """
-        if self._steps:
-            raise ValueError("a collector takes steps or blocks of rows, not both")
         self._rows = self._flight = None
         self._blocks.append(np.array(rows if self.keep_all else rows[:, FLIGHT_COLUMNS]))
 
     def flight(self) -> np.ndarray:
         """The kept steps' :data:`FLIGHT_COLUMN_NAMES` columns, ``(n, len(FLIGHT_COLUMNS))``."""
-        if self._flight is None:  # built once until the next step (a long flight's columns are large)
+        if self._flight is None:  # built once until the next block (a long flight's columns are large)
             if not self._blocks:
-                self._flight = np.array(self._steps, dtype=float).reshape(-1, len(FLIGHT_COLUMNS))
+                self._flight = np.empty((0, len(FLIGHT_COLUMNS)))
             else:
                 b = np.concatenate(self._blocks)
                 self._blocks = [b]  # one copy of the steps kept, not two
@@ -314,25 +292,25 @@ class Collector:
     def rows(self) -> np.ndarray:
         """Every step kept as a row (``keep_all``), ``(n, ROW_SIZE)``."""
         if self._rows is None:
-            if self._blocks:
-                self._rows = np.concatenate(self._blocks) if self.keep_all else np.empty((0, ROW_SIZE))
+            if self._blocks and self.keep_all:
+                b = np.concatenate(self._blocks)
+                self._blocks = [b]
+                self._rows = b
             else:
-                self._rows = np.array([step_row(f, o) for f, o in zip(self._fdm, self._out)]).reshape(
-                    -1, ROW_SIZE
-                )
+                self._rows = np.empty((0, ROW_SIZE))
         return self._rows
 
     @property
     def fdm(self) -> list[FdmSample]:
         """The samples kept (``keep_all``)."""
-        if self._blocks and self.keep_all and len(self._fdm) != len(self.rows):
+        if self.keep_all and len(self._fdm) != len(self.rows):
             self._fdm = samples_from_rows(self.rows)
         return self._fdm
 
     @property
     def out(self) -> list[HorizonOutput]:
         """The outputs kept (``keep_all``)."""
-        if self._blocks and self.keep_all and len(self._out) != len(self.rows):
+        if self.keep_all and len(self._out) != len(self.rows):
             self._out = outputs_from_rows(self.rows)
         return self._out
 
@@ -453,18 +431,14 @@ def instrument_step(instrument: Instrument) -> InstrumentStep:
     return plain
 
 
-def drive(
-    samples: Iterable[FdmSample],
-    step: InstrumentStep,
-    dt_s: float,
-    sinks: Iterable[StepSink] = (),
-    progress: Callable[[float], None] | None = None,
-) -> int:
-    """The one loop: step the instrument on each sample and hand (sample, output) to every sink.
+def sample_blocks(
+    samples: Iterable[FdmSample], step: InstrumentStep, dt_s: float, per_block: int | None = None
+) -> Iterator[tuple[int, np.ndarray]]:
+    """A producer's blocks from its samples: the instrument stepped on each, the step's row written.
 
-    Producers (the JSBSim co-simulation, the ramp, replay) yield the samples; sinks are the log
-    writer, the property tree and the collector. An interrupt (Ctrl-C, SIGTERM) is honoured
-    between steps, so every sink holds whole steps.
+    The per-step callback of the one loop for an instrument object (the options, the reference):
+    ``step(k, dt_s, sample)`` gives the output and :func:`~horizon_plugin.instrument.rows.step_row`
+    the row. A failure mid-block first yields the whole steps before it, so the sinks hold them.
 
     Parameters
     ----------
@@ -474,24 +448,79 @@ def drive(
         ``step(k, dt_s, sample)`` returns the instrument's output for step ``k``.
     dt_s
         The step, s.
+    per_block
+        Rows a block (default: a simulated second's).
+
+    Yields
+    ------
+    (int, numpy.ndarray)
+        The block's first step and its rows (one buffer, reused).
+    """
+    n = per_block if per_block is not None else steps_per_block(dt_s)
+    block = np.zeros((n, ROW_SIZE))
+    k0 = i = 0
+    try:
+        for k, s in enumerate(samples):
+            block[i] = step_row(s, step(k, dt_s, s))
+            i += 1
+            if i == n:
+                yield k0, block
+                k0, i = k0 + n, 0
+    except GeneratorExit:
+        raise
+    except BaseException:
+        if i:
+            yield k0, block[:i]
+        raise
+    if i:
+        yield k0, block[:i]
+
+
+def steps_per_block(dt_s: float) -> int:
+    """The rows of a block: one simulated second of steps (at least one).
+
+    Returns
+    -------
+    int
+        ``round(1 / dt_s)``, at least 1.
+    """
+    return max(1, int(round(1.0 / dt_s)))
+
+
+def drive(
+    blocks: Blocks,
+    sinks: Iterable[BlockSink] = (),
+    progress: Callable[[float], None] | None = None,
+) -> int:
+    """The one loop: hand each of a producer's blocks of rows to every sink.
+
+    An interrupt (Ctrl-C, SIGTERM) is honoured between blocks, so every sink holds whole steps.
+
+    Parameters
+    ----------
+    blocks
+        ``(first_step, rows)`` pairs, consecutive (the producer's; it may reuse its buffer).
     sinks
-        Each gets ``write_step(k, sample, output)``.
+        Each gets ``write_block(first_step, rows)``.
     progress
-        Called with the sample's time every 600 steps.
+        Called with the simulated time of each block's last step.
 
     Returns
     -------
     int
         The number of steps run.
     """
-    writers = tuple(sink.write_step for sink in sinks)
+    writers = tuple(sink.write_block for sink in sinks)
     n = 0
-    for k, s in enumerate(samples):
-        check_interrupt()
-        out = step(k, dt_s, s)
+    t = _T
+    for first, rows in blocks:
+        n = first + len(rows)
         for write in writers:
-            write(k, s, out)
-        if progress is not None and k % 600 == 0:
-            progress(s.t_s)
-        n = k + 1
+            write(first, rows)
+        check_interrupt()
+        if progress is not None:
+            progress(float(rows[-1, t]))
     return n
+
+
+_T = ROW["t_s"]

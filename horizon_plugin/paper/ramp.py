@@ -12,14 +12,22 @@ the attitude (roll phi, pitch 0).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import asdict, dataclass
-from pathlib import Path
+
+import numpy as np
 
 from horizon_plugin.core.errors import UserInputError
 from horizon_plugin.core.samples import FdmSample
 from horizon_plugin.instrument.gyro import HorizonParams
-from horizon_plugin.loop.runner import Collector, RollInSummary, drive, instrument_step
+from horizon_plugin.loop.runner import (
+    BlockSink,
+    Collector,
+    RollInSummary,
+    drive,
+    instrument_step,
+    sample_blocks,
+)
 
 from . import model as paper
 
@@ -28,6 +36,7 @@ __all__ = [
     "DEFAULT_LEAD_IN_S",
     "RAMP_ALTITUDE_M",
     "RampSpec",
+    "ramp_blocks",
     "run_description",
     "run_ramp",
     "samples",
@@ -237,14 +246,8 @@ def run_description(spec: RampSpec, params: HorizonParams) -> dict[str, object]:
     }
 
 
-def run_ramp(
-    spec: RampSpec,
-    params: HorizonParams | None = None,
-    log_path: str | Path | None = None,
-    progress: Callable[[float], None] | None = None,
-    extra: dict[str, object] | None = None,
-) -> RollInSummary:
-    """Fly the ramp through the instrument (the one loop), logging every step to ``log_path`` (if given).
+def ramp_blocks(spec: RampSpec, params: HorizonParams | None = None) -> Iterator[tuple[int, np.ndarray]]:
+    """The ramp through the instrument as the loop's blocks of rows (the producer).
 
     Parameters
     ----------
@@ -252,28 +255,43 @@ def run_ramp(
         The ramp.
     params
         Instrument parameters (default: the paper's).
-    log_path
-        Write the MCAP log here (none if ``None``).
+
+    Returns
+    -------
+    Iterator of (int, numpy.ndarray)
+        :func:`~horizon_plugin.loop.runner.sample_blocks` over :func:`samples`.
+    """
+    from horizon_plugin.instrument.compiled import make_instrument
+
+    params = params if params is not None else HorizonParams()
+    return sample_blocks(samples(spec), instrument_step(make_instrument(params)), spec.dt_s)
+
+
+def run_ramp(
+    spec: RampSpec,
+    params: HorizonParams | None = None,
+    sinks: Sequence[BlockSink] = (),
+    progress: Callable[[float], None] | None = None,
+) -> RollInSummary:
+    """Fly the ramp through the instrument (the one loop), every block of rows to ``sinks``.
+
+    Parameters
+    ----------
+    spec
+        The ramp.
+    params
+        Instrument parameters (default: the paper's).
+    sinks
+        Further sinks (e.g. a log the caller opened with :func:`run_description`), before the
+        summary's collector.
     progress
-        Called with the simulated time every 600 steps.
-    extra
-        Fields added to the log's run description (e.g. how a matched ramp's c was chosen).
+        Called with the simulated time after every block (a simulated second).
 
     Returns
     -------
     RollInSummary
         Bank and tilt one second after the roll-in start, and the largest tilt.
     """
-    from horizon_plugin.log import LogWriter
-
-    params = params if params is not None else HorizonParams()
-    from horizon_plugin.instrument.compiled import make_instrument
-
-    step = instrument_step(make_instrument(params))
     col = Collector()
-    if log_path is None:
-        drive(samples(spec), step, spec.dt_s, [col], progress)
-    else:
-        with LogWriter(log_path, {**run_description(spec, params), **(extra or {})}) as log:
-            drive(samples(spec), step, spec.dt_s, [log, col], progress)
+    drive(ramp_blocks(spec, params), [*sinks, col], progress)
     return col.summary(spec.dt_s, spec.lead_in_s)

@@ -153,7 +153,8 @@ def run_bench(
         Variants' steps/s, the ratios of the command-line contract (``coupled_over_bare`` ...), ``batch_replay``,
         the targets and the machine.
     """
-    from horizon_plugin.analysis.replay import run_instrument
+    from horizon_plugin.analysis.replay import replay_rows
+    from horizon_plugin.analysis.runs import fly
     from horizon_plugin.flight import Cosim, captured_output
     from horizon_plugin.instrument.batch import prepare, replay_batch
     from horizon_plugin.instrument.gyro import HorizonParams
@@ -205,7 +206,7 @@ def run_bench(
                     else:
                         log = work / f"bench_{r}.mcap" if variant == "c_logged" else None
                         t0 = time.perf_counter()
-                        c.run(log, summary_only=variant == "b_coupled")
+                        fly(c, log, summary_only=variant == "b_coupled")
                         times[variant].append(time.perf_counter() - t0)
         for k, v in times.items():
             res["variants"][k] = _stats(v, steps)
@@ -222,7 +223,7 @@ def run_bench(
             run_ramp(spec, HorizonParams())
             t_ramp.append(time.perf_counter() - t0)
             t0 = time.perf_counter()
-            run_instrument(flight, HorizonParams())
+            replay_rows(flight, HorizonParams())
             t_replay.append(time.perf_counter() - t0)
         res["variants"]["e_ramp"] = _stats(t_ramp, spec.steps + 1)
         res["variants"]["e_replay"] = _stats(t_replay, len(flight.topic("/fdm")["t_s"]))

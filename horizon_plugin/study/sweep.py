@@ -276,8 +276,9 @@ def run_point(params: dict[str, Any], log_dir: str | None = None, root: str | No
                 eps_per_s=float(params["eps_per_s"]), alpha_rad=math.radians(params["alpha_deg"])
             )
             if params["kind"] == "ramp":
+                from horizon_plugin.analysis.runs import log_ramp
                 from horizon_plugin.paper import model as paper
-                from horizon_plugin.paper.ramp import RampSpec, run_ramp
+                from horizon_plugin.paper.ramp import RampSpec
 
                 c = paper.c_for_bank(
                     params["bank_deg"], params["roll_in_time_s"], params["case"], params["speed_kmh"] / 3.6
@@ -290,9 +291,9 @@ def run_point(params: dict[str, Any], log_dir: str | None = None, root: str | No
                     left=bool(params["left"]),
                     v_m_s=params["speed_kmh"] / 3.6,
                 )
-                run_ramp(spec, inst, log)
+                log_ramp(spec, inst, log)
             else:
-                from horizon_plugin.flight import run_script
+                from horizon_plugin.analysis.runs import run_script
 
                 root_dir = Path(root) if root is not None else None
                 script = _scenario_copy(params, work, root_dir)

@@ -133,9 +133,9 @@ def fly_series(
     (CosimResult, Series, numpy.ndarray)
         The result, the flight as a series, and its height at every step, m.
     """
-    from horizon_plugin import flight
+    from horizon_plugin.analysis.runs import run_script
 
-    res = flight.run_script(
+    res = run_script(
         script,
         log,
         aircraft=aircraft,
