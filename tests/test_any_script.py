@@ -85,7 +85,7 @@ def test_a_cruise_is_never_a_pull_up_and_a_pull_up_is():
 
 def test_the_project_scripts_roll_in_is_found_where_it_declares_it(tmp_path):
     # the declared roll-in (ap/roll-in-start-s = 5 s) against the one found from the same flight
-    from horizon_plugin.flight import run_script
+    from horizon_plugin import run_script
 
     res = run_script("scripts/turn_entry_25deg_1s_case_b.xml", duration_s=12.0)
     assert res.flight is not None and res.flight.kind == "turn entry" and res.flight.source == "declared"
@@ -225,7 +225,7 @@ def test_bad_flight_options_are_one_line_errors(args, expected):
 
 
 def test_speed_and_altitude_change_the_projects_turn_on_another_aircraft():
-    from horizon_plugin.flight import run_script
+    from horizon_plugin import run_script
 
     res = run_script(
         "scripts/turn_entry_25deg_1s_case_b.xml",

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 from helpers import INIT_FILE, REPO, SCRIPTS, horizon
 
+import horizon_plugin
 from horizon_plugin import flight
 from horizon_plugin import log as hlog
 from horizon_plugin.core import properties as P
@@ -48,7 +49,7 @@ def flights() -> dict[str, Flight]:
     """Every scenario of scripts/, flown once with the default aircraft (about 10 s in all)."""
     out = {}
     for script in flight.scenario_scripts(SCRIPTS):
-        out[script.stem] = Flight(flight.run_script(script, keep_all=True))
+        out[script.stem] = Flight(horizon_plugin.run_script(script, keep_all=True))
     return out
 
 
@@ -147,7 +148,7 @@ def test_level_lead_in_specific_force_is_minus_g(flights):
 def test_perfect_gyro_reproduces_jsbsim_attitude():
     # issue #4: an instrument with eps = 0 reproduces JSBSim's own roll and pitch to 1e-9 rad.
     params = HorizonParams(eps_per_s=0.0, pitch_limit_rad=math.pi / 2, roll_limit_rad=math.pi)
-    res = flight.run_script(
+    res = horizon_plugin.run_script(
         SCRIPTS / "turn_entry_25deg_1s_case_b.xml", params=params, keep_all=True, duration_s=15.0
     )
     c = res.collector
@@ -187,7 +188,7 @@ def test_script_event_reads_the_published_indication(tmp_path):
 def test_same_script_twice_gives_identical_logs(tmp_path):
     paths = [tmp_path / "a.mcap", tmp_path / "b.mcap"]
     for p in paths:
-        flight.run_script(SCRIPTS / "turn_entry_25deg_1s_case_b.xml", p, duration_s=12.0)
+        horizon_plugin.run_script(SCRIPTS / "turn_entry_25deg_1s_case_b.xml", p, duration_s=12.0)
     a, b = (hlog.scan(p) for p in paths)
     topic = {cid: ch.topic for cid, ch in a.channels.items()}
     for name in ("/fdm", "/horizon"):
@@ -198,7 +199,7 @@ def test_same_script_twice_gives_identical_logs(tmp_path):
 
 def test_stock_t6texan2_flies_a_scenario(tmp_path):
     out = tmp_path / "t6.mcap"
-    res = flight.run_script(
+    res = horizon_plugin.run_script(
         SCRIPTS / "turn_entry_25deg_1s_pilot.xml", out, aircraft="t6texan2", duration_s=20.0
     )
     assert res.aircraft == "t6texan2" and res.status == "complete"
@@ -385,7 +386,7 @@ def test_specific_force_is_paired_with_the_state_of_its_own_frame():
     # the roll-in), so the bound 1e-3 m/s^2 fails for the wrong pairing by a factor of ~90.
     script = SCRIPTS / "turn_entry_25deg_1s_case_b.xml"
     n = 1800  # 15 s: the lead-in, the roll-in at 5 s and the first 9 s of the turn
-    res = flight.run_script(script, keep_all=True, duration_s=n / 120.0)
+    res = horizon_plugin.run_script(script, keep_all=True, duration_s=n / 120.0)
     c = res.collector
     assert c is not None and len(c.fdm) == n
     # JSBSim alone, the same trim (deterministic), frame k = the state after k run()s

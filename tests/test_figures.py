@@ -16,7 +16,7 @@ from helpers import SCRIPTS
 from matplotlib.text import Text
 from PIL import Image
 
-from horizon_plugin import flight
+import horizon_plugin
 from horizon_plugin import log as hlog
 from horizon_plugin.analysis import compare
 from horizon_plugin.analysis.compare import Comparison, SensitivityRow, SummaryRow
@@ -44,7 +44,7 @@ def _close_figures():
 def left(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, compare.Pair]:
     """The left-turn scenario flown for 20 s (15 s of turn), logged, read back and compared."""
     path = tmp_path_factory.mktemp("left") / "turn_entry_25deg_1s_left.mcap"
-    flight.run_script(SCRIPTS / "turn_entry_25deg_1s_left.xml", path, duration_s=20.0)
+    horizon_plugin.run_script(SCRIPTS / "turn_entry_25deg_1s_left.xml", path, duration_s=20.0)
     s = series(hlog.read_log(path, topics=ANALYSIS_TOPICS))
     return path, compare.compare_series([s], sources=[str(path)]).pairs[0]
 

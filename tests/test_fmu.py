@@ -32,12 +32,13 @@ from fmpy.fmi2 import FMU2Slave  # noqa: E402
 from fmpy.validation import validate_fmu  # noqa: E402
 
 from horizon_plugin import log as hlog  # noqa: E402
-from horizon_plugin.analysis.replay import instrument_outputs  # noqa: E402
+from horizon_plugin.analysis.replay import replay_rows  # noqa: E402
 from horizon_plugin.core.samples import FdmSample  # noqa: E402
 from horizon_plugin.export.fmu import export_fmu  # noqa: E402
 from horizon_plugin.export.fmu_slave import INPUTS, OUTPUTS, PARAMETERS, UNITS  # noqa: E402
 from horizon_plugin.instrument.gyro import GyroHorizon  # noqa: E402
 from horizon_plugin.instrument.params import HorizonParams  # noqa: E402
+from horizon_plugin.instrument.rows import outputs_from_rows  # noqa: E402
 from horizon_plugin.loop.runner import step_instrument  # noqa: E402
 
 #: The Real outputs compared with the log's /horizon fields of the same names.
@@ -288,7 +289,7 @@ def test_the_instrument_options_through_the_fmu(flight, tmp_path):
     assert float(by["position_x_m"].start) == 1.5 and float(by["latitude_rad"].start) == params.latitude_rad
     assert by["rotor_model"].start in ("true", True)
     rows = cosimulate(out, tmp_path / "unzip", samples, log.dt_s)
-    outs = instrument_outputs(samples, log.dt_s, params)
+    outs = outputs_from_rows(replay_rows(samples, params, dt_s=log.dt_s))
     ref = np.array([[getattr(o, n) for n in REAL_OUTPUTS] + [o.regime, o.tumbled] for o in outs])
     worst, where = _max_diff(rows, ref)
     assert worst <= 1e-9, where

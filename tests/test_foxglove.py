@@ -18,7 +18,7 @@ from pathlib import Path
 import pytest
 from helpers import REPO, SCRIPTS
 
-from horizon_plugin import flight
+import horizon_plugin
 from horizon_plugin import log as hlog
 
 LAYOUT = REPO / "foxglove" / "horizon_layout.json"
@@ -36,7 +36,7 @@ PANELS = {"Plot!roll", "Plot!pitch", "Plot!errors", "Plot!tilt", "3D!attitude"}
 def flown(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A JSBSim flight's log (the 25 deg case-b entry, 8 s), as ``horizon run`` writes it."""
     path = tmp_path_factory.mktemp("fox") / "turn.mcap"
-    flight.run_script(SCRIPTS / "turn_entry_25deg_1s_case_b.xml", path, duration_s=8.0)
+    horizon_plugin.run_script(SCRIPTS / "turn_entry_25deg_1s_case_b.xml", path, duration_s=8.0)
     return path
 
 

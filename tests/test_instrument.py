@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 
 from horizon_plugin.instrument import gyro as instrument
 from horizon_plugin.instrument.gyro import GyroHorizon, HorizonParams, indicated_attitude
-from horizon_plugin.loop.runner import Collector, drive, instrument_step
+from horizon_plugin.loop.runner import Collector, drive, instrument_step, sample_blocks
 from horizon_plugin.paper import model as paper
 from horizon_plugin.paper import ramp
 
@@ -23,7 +23,7 @@ V = paper.V_PAPER_M_S
 
 def run_ramp(spec: ramp.RampSpec, params: HorizonParams | None = None) -> Collector:
     col = Collector(keep_all=True)
-    drive(ramp.samples(spec), instrument_step(GyroHorizon(params)), spec.dt_s, [col])
+    drive(sample_blocks(ramp.samples(spec), instrument_step(GyroHorizon(params)), spec.dt_s), [col])
     return col
 
 

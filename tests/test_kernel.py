@@ -24,6 +24,7 @@ from helpers import SCRIPTS
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+import horizon_plugin
 from horizon_plugin import log as hlog
 from horizon_plugin.instrument import batch, compiled, kernel
 from horizon_plugin.instrument.gyro import GyroHorizon, HorizonOutput, HorizonParams
@@ -80,10 +81,9 @@ def run_both(params: HorizonParams, samples, dt_s: float) -> tuple[list[HorizonO
 
 @pytest.fixture(scope="module")
 def case_b_log(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    from horizon_plugin import flight
 
     path = tmp_path_factory.mktemp("kernel") / "case_b.mcap"
-    flight.run_script(SCRIPTS / "turn_entry_25deg_1s_case_b.xml", path)
+    horizon_plugin.run_script(SCRIPTS / "turn_entry_25deg_1s_case_b.xml", path)
     return path
 
 
@@ -314,17 +314,21 @@ def test_batch_equals_compiled_scalar_and_reference_fallback(case_b_log, monkeyp
     ids=["paper", "compensated", "located", "inertial", "rotor"],
 )
 def test_compiled_flight_loop_equals_the_step_loop(params):
-    # the replay's compiled loop over a whole flight (compiled.flight_outputs: each step's row
-    # written into a preallocated block) against the instrument stepped as the co-simulation steps
-    # it: equal value for value (the same kernel on the same inputs), options included
-    from horizon_plugin.analysis.replay import instrument_outputs
-    from horizon_plugin.instrument.compiled import flight_outputs
+    # the replay's compiled loop over a whole flight (replay_rows: CompiledGyroHorizon.run_flight)
+    # against the instrument stepped as the co-simulation steps it (the loop's per-step
+    # callback): equal value for value (the same kernel on the same inputs), options included
+    from horizon_plugin.analysis.replay import output_columns, replay_rows
+    from horizon_plugin.instrument.compiled import make_instrument
+    from horizon_plugin.instrument.rows import outputs_from_rows
+    from horizon_plugin.loop.runner import Collector, drive, instrument_step, sample_blocks
     from horizon_plugin.paper.ramp import RampSpec, samples
 
     spec = RampSpec(c_rad_s2=0.05, case="b", bank_deg=25.0, duration_s=40.0)
     flight = list(samples(spec))
-    ref = instrument_outputs(flight, spec.dt_s, params)
-    cols = flight_outputs(flight, spec.dt_s, params)
+    col = Collector(keep_all=True)
+    drive(sample_blocks(flight, instrument_step(make_instrument(params)), spec.dt_s), [col])
+    ref = outputs_from_rows(col.rows)
+    cols = output_columns(replay_rows(flight, params, dt_s=spec.dt_s))
     for f in HorizonOutput._fields:
         want = np.array([getattr(o, f) for o in ref])
         assert np.array_equal(cols[f], want), f

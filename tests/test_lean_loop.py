@@ -1,8 +1,10 @@
-"""The co-simulation's lean loop (#15 item 2) against the general per-step loop, on real JSBSim runs.
+"""The co-simulation's compiled row step against its per-step callback, on real JSBSim runs.
 
-The lean loop (``flight/lean.py``, ``row_step.py``) must be a faster way of doing the same thing:
-every number it logs or keeps is the general loop's, bit for bit, and its log file is the same
-file byte for byte (the chunks close where they did). Tolerances are therefore zero.
+Both producers (``flight/lean.py``: ``compiled_blocks`` on ``row_step.cosim_row``, and
+``step_blocks``, which steps an instrument object on the step's sample) feed the one loop, and
+the compiled one must be a faster way of doing the same thing: every number it logs or keeps is
+the per-step one's, bit for bit, and its log file is the same file byte for byte. Tolerances are
+therefore zero.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ import pytest
 from helpers import SCRIPTS
 
 from horizon_plugin import flight
+from horizon_plugin.analysis.runs import fly
 from horizon_plugin.instrument.compiled import CompiledGyroHorizon
 from horizon_plugin.instrument.gyro import HorizonParams
 from horizon_plugin.instrument.kernel import COMPILED
@@ -37,7 +40,7 @@ def both(tmp_path_factory: pytest.TempPathFactory) -> dict[bool, tuple[flight.Co
     for lean in (True, False):
         path = tmp / f"lean_{lean}.mcap"
         with flight.Cosim(SCRIPT, duration_s=12.0) as c:
-            res = c.run(path, keep_all=True, lean=lean)
+            res = fly(c, path, keep_all=True, lean=lean)
         out[lean] = (res, path.read_bytes())
     return out
 
@@ -53,7 +56,7 @@ def test_lean_loop_keeps_and_logs_what_the_general_loop_does(both: dict) -> None
 
 
 def test_the_lean_run_publishes_the_last_indication() -> None:
-    """After the run the property tree holds the last step's indication, as PropertyTreeSink writes it."""
+    """After the run the property tree holds the last step's indication, as the tree's publisher sets it."""
     with flight.Cosim(SCRIPT, duration_s=6.5) as c:
         res = c.run(None, keep_all=True)
         last = res.collector.out[-1]
@@ -69,8 +72,8 @@ def test_a_run_that_keeps_nothing_reads_only_the_inputs_and_summarizes_alike(bot
     assert lite.summary == both[True][0].summary
 
 
-def test_block_writes_give_the_step_writes_file_for_any_block_size() -> None:
-    """LogWriter.write_block closes its chunks where write_step does, however the blocks fall."""
+def test_block_writes_give_one_file_for_any_block_size() -> None:
+    """LogWriter.write_block closes its chunks at the same steps however the blocks fall (one row each too)."""
     with flight.Cosim(SCRIPT, duration_s=4.0) as c:
         res = c.run(None, keep_all=True)
     rows = res.collector.rows
@@ -80,7 +83,7 @@ def test_block_writes_give_the_step_writes_file_for_any_block_size() -> None:
         w = LogWriter(None, res.run, stream=buf)
         if sizes is None:
             for k, (f, o) in enumerate(zip(res.collector.fdm, res.collector.out)):
-                w.write_step(k, f, o)
+                w.write_block(k, np.array([step_row(f, o)]))
         else:
             k, j = 0, 0
             while k < len(rows):
@@ -121,7 +124,7 @@ def test_row_step_status_names_what_the_caller_must_do() -> None:
     assert r[0] == 0.0 and block[1, ROW["indicated_roll_rad"]] == r[3]
 
 
-def test_collector_takes_blocks_and_steps_alike(both: dict) -> None:
+def test_collector_keeps_the_summary_columns_of_blocks(both: dict) -> None:
     general = both[False][0].collector
     col = Collector()
     col.write_block(0, general.rows)
@@ -149,15 +152,18 @@ class _FailsOnSecondBlock:
 
 def test_a_failing_sink_stops_the_run_and_the_others_keep_whole_steps_once() -> None:
     """A sink's failure ends the loop; a sink before it got each block once, none twice."""
-    from horizon_plugin.flight.lean import lean_drive
+    from horizon_plugin.flight.lean import compiled_blocks
     from horizon_plugin.flight.tree import StateNodes
     from horizon_plugin.instrument.compiled import make_instrument
+    from horizon_plugin.loop.runner import drive
 
     with flight.Cosim(SCRIPT, duration_s=5.0) as c:
         c.load()
         col, bad = Collector(keep_all=True), _FailsOnSecondBlock()
+        inst = make_instrument(c.params)
+        assert isinstance(inst, CompiledGyroHorizon)
         with pytest.raises(OSError, match="disk full"):
-            lean_drive(c, StateNodes(c.fdm), make_instrument(c.params), [col, bad])
+            drive(compiled_blocks(c, StateNodes(c.fdm), inst), [col, bad])
     assert bad.blocks == 2
     assert len(col.rows) == 240 and np.array_equal(col.t_s, np.arange(240) * (1 / 120))
 
@@ -165,7 +171,7 @@ def test_a_failing_sink_stops_the_run_and_the_others_keep_whole_steps_once() -> 
 @pytest.mark.parametrize("logged", [False, True])
 def test_a_diverging_flight_is_one_line_whether_logged_or_not(tmp_path, logged) -> None:
     """A NaN the lite step does not read (the wind, so TAS and alpha) still ends the run as the
-    general loop ends it: 'the flight diverged', one line, exit 1 (the review of #15's lean loop)."""
+    per-step callback ends it: 'the flight diverged', one line, exit 1."""
     from helpers import INIT_FILE, horizon
 
     src = SCRIPT.read_text()
@@ -188,19 +194,18 @@ def test_a_diverging_flight_is_one_line_whether_logged_or_not(tmp_path, logged) 
     )
     for lean in (True, False):
         with flight.Cosim(tmp_path / "nan_wind.xml") as c, pytest.raises(Exception) as e:
-            c.run(tmp_path / f"y{lean}.mcap" if logged else None, lean=lean)
+            fly(c, tmp_path / f"y{lean}.mcap" if logged else None, lean=lean)
         assert "the flight diverged (NaN state) at t = 2.50" in str(e.value)
 
 
-def test_a_collector_refuses_steps_and_blocks_mixed(both: dict) -> None:
+def test_a_collectors_rows_are_not_stale_after_a_further_block(both: dict) -> None:
     general = both[False][0].collector
     col = Collector(keep_all=True)
-    col.write_step(0, general.fdm[0], general.out[0])
-    assert len(col.rows) == 1
-    col.write_step(1, general.fdm[1], general.out[1])
-    assert len(col.rows) == 2  # not a stale copy
-    with pytest.raises(ValueError, match="not both"):
-        col.write_block(2, general.rows[2:5])
+    col.write_block(0, general.rows[:1])
+    assert len(col.rows) == 1 and col.out == general.out[:1]
+    col.write_block(1, general.rows[1:5])
+    assert len(col.rows) == 5 and col.out == general.out[:5]  # not a stale copy
+    assert col.fdm == general.fdm[:5]
 
 
 def test_a_module_restating_an_old_kernel_layout_is_refused() -> None:

@@ -23,6 +23,7 @@ from horizon_plugin import log as hlog
 from horizon_plugin.analysis.replay import replay
 from horizon_plugin.core.errors import UserInputError
 from horizon_plugin.instrument.gyro import HorizonParams
+from horizon_plugin.instrument.rows import step_row
 from horizon_plugin.log import NS_PER_S, read_log
 from horizon_plugin.loop.runner import Collector
 from horizon_plugin.paper import model as paper
@@ -51,8 +52,8 @@ def ramp_log(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Collector,
     with hlog.LogWriter(path, ramp.run_description(spec, params)) as w:
         for k, s in enumerate(ramp.samples(spec)):
             out = step_instrument(gh, k, spec.dt_s, s)
-            w.write_step(k, s, out)
-            col.write_step(k, s, out)
+            w.write_block(k, np.array([step_row(s, out)]))
+            col.write_block(k, np.array([step_row(s, out)]))
     return path, col, spec
 
 
@@ -414,7 +415,7 @@ def test_interrupted_run_is_a_finished_log_marked_incomplete(tmp_path):
         hlog.LogWriter(target, ramp.run_description(spec, HorizonParams())) as w,
     ):
         for k, s in enumerate(ramp.samples(spec)):
-            w.write_step(k, s, step_instrument(gh, k, spec.dt_s, s))
+            w.write_block(k, np.array([step_row(s, step_instrument(gh, k, spec.dt_s, s))]))
             if k == 500:
                 raise KeyboardInterrupt
     log = read_log(target)
@@ -429,13 +430,15 @@ CHILD = textwrap.dedent("""
     from horizon_plugin import log as hlog
     from horizon_plugin.instrument.gyro import GyroHorizon, HorizonParams
     from horizon_plugin.loop.runner import step_instrument
+    from horizon_plugin.instrument.rows import step_row
+    import numpy as np
     target, progress = sys.argv[1], sys.argv[2]
     spec = ramp.RampSpec(0.05, 'a', 25.0, duration_s=3600.0)
     gh = GyroHorizon()
     fd = os.open(progress, os.O_WRONLY | os.O_CREAT | os.O_TRUNC)
     w = hlog.LogWriter(target, ramp.run_description(spec, HorizonParams()))
     for k, s in enumerate(ramp.samples(spec)):
-        w.write_step(k, s, step_instrument(gh, k, spec.dt_s, s))
+        w.write_block(k, np.array([step_row(s, step_instrument(gh, k, spec.dt_s, s))]))
         os.pwrite(fd, repr(s.t_s).ljust(32).encode(), 0)
 """)
 
@@ -486,7 +489,7 @@ def test_json_log_is_deterministic_and_decodes_to_the_values_written(tmp_path):
         outs = []
         for k, s in enumerate(samples):
             outs.append(step_instrument(gh, k, spec.dt_s, s))
-            w.write_step(k, s, outs[-1])
+            w.write_block(k, np.array([step_row(s, outs[-1])]))
         w.close()
         return buf.getvalue(), outs
 
@@ -550,7 +553,7 @@ def test_json_logs_still_read_replay_and_recover(tmp_path, ramp_log):
     old = tmp_path / "old.mcap"
     with hlog.LogWriter(old, ramp.run_description(spec, HorizonParams()), encoding="json") as w:
         for k, (s, o) in enumerate(zip(col.fdm, col.out)):
-            w.write_step(k, s, o)
+            w.write_block(k, np.array([step_row(s, o)]))
     log = read_log(old)
     assert log.metadata["schema_version"] == "1" and log.run["schema_version"] == 1
     new = read_log(_path)
@@ -626,7 +629,7 @@ def test_a_json_log_keeps_an_optional_field_measured_in_its_middle_only(tmp_path
     with hlog.LogWriter(path, ramp.run_description(spec, HorizonParams()), encoding="json") as w:
         for k, s in enumerate(ramp.samples(spec)):
             s = s._replace(suction_inhg=suction[k])
-            w.write_step(k, s, step_instrument(gh, k, spec.dt_s, s))
+            w.write_block(k, np.array([step_row(s, step_instrument(gh, k, spec.dt_s, s))]))
     got = read_log(path).topic("/fdm")["suction_inhg"]
     np.testing.assert_array_equal(got, np.array(suction[: len(got)]))
     assert len(got) == 7

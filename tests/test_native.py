@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from helpers import SCRIPTS
 
+import horizon_plugin
 from horizon_plugin import flight
 from horizon_plugin import log as hlog
 from horizon_plugin.analysis.closed_loop import flies_on_instrument
@@ -45,8 +46,8 @@ OPEN_LOOP = [p.name for p in flight.scenario_scripts(SCRIPTS) if not flies_on_in
 @pytest.mark.parametrize("script", OPEN_LOOP)
 def test_native_agrees_with_python_instrument(script):
     path = SCRIPTS / script
-    a = flight.run_script(path, keep_all=True)
-    b = flight.run_script(path, keep_all=True, native=True)
+    a = horizon_plugin.run_script(path, keep_all=True)
+    b = horizon_plugin.run_script(path, keep_all=True, native=True)
     ca, cb = a.collector, b.collector
     assert ca is not None and cb is not None
     n = min(len(ca.out), len(cb.out))
@@ -82,7 +83,7 @@ def test_stock_aircraft_carries_the_exported_system_and_shows_turn_error(tmp_pat
     # t6texan2 from the jsbsim package, its folder copied with <system file="gyro_horizon"/> added
     # and nothing else changed, flies the pilot-style turn entry; the native horizon reads wrong
     out = tmp_path / "t6_native.mcap"
-    res = flight.run_script(
+    res = horizon_plugin.run_script(
         SCRIPTS / "turn_entry_25deg_1s_pilot.xml",
         out,
         aircraft="t6texan2",
@@ -152,9 +153,9 @@ def test_native_at_the_panel_agrees_with_python_instrument():
 
     p = HorizonParams(position_m=A5M4_PANEL_M)
     path = SCRIPTS / "turn_entry_25deg_1s_case_b.xml"
-    a = flight.run_script(path, params=p, keep_all=True, duration_s=20.0)
-    b = flight.run_script(path, params=p, keep_all=True, duration_s=20.0, native=True)
-    c = flight.run_script(path, keep_all=True, duration_s=20.0)
+    a = horizon_plugin.run_script(path, params=p, keep_all=True, duration_s=20.0)
+    b = horizon_plugin.run_script(path, params=p, keep_all=True, duration_s=20.0, native=True)
+    c = horizon_plugin.run_script(path, keep_all=True, duration_s=20.0)
     ca, cb, cc = a.collector, b.collector, c.collector
     assert ca is not None and cb is not None and cc is not None
     n = min(len(ca.out), len(cb.out), len(cc.out))

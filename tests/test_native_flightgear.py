@@ -16,12 +16,13 @@ import pytest
 from helpers import SCRIPTS
 from test_native import AGREEMENT_RAD
 
-from horizon_plugin import flight
-from horizon_plugin.analysis.replay import instrument_outputs
+import horizon_plugin
+from horizon_plugin.analysis.replay import replay_rows
 from horizon_plugin.core import properties as P
 from horizon_plugin.core.samples import FdmSample
 from horizon_plugin.export.native import DISPLAY_EXECRATE, write_system
 from horizon_plugin.instrument.gyro import HorizonParams
+from horizon_plugin.instrument.rows import outputs_from_rows
 
 AI = P.FG_ATTITUDE_INDICATOR
 #: the JSBSim command-line program the jsbsim wheel installs beside this Python
@@ -188,7 +189,7 @@ def _python_twin(c: dict, start: int, params: HorizonParams = FG_PARAMS) -> list
         )
         for k in range(start, len(c["t_s"]))
     ]
-    return instrument_outputs(samples, DT_S, params)
+    return outputs_from_rows(replay_rows(samples, params, dt_s=DT_S))
 
 
 def _freed(c: dict) -> int:
@@ -298,12 +299,12 @@ def test_native_rotor_agrees_with_python_through_a_pump_failure():
     # 2.6e-7 after the failure, 2.4e-7 in pitch; the rotor too slow to hold a vertical within
     # one display frame of the Python instrument
     p = HorizonParams(rotor_model=True)
-    res = flight.run_script(
+    res = horizon_plugin.run_script(
         SCRIPTS / "vacuum_failure_in_turn_on_instrument.xml", params=p, keep_all=True, native=True
     )
     col = res.collector
     assert col is not None
-    py = instrument_outputs(col.fdm, DT_S, p)
+    py = outputs_from_rows(replay_rows(col.fdm, p, dt_s=DT_S))
     n = min(len(py), len(col.out))
     assert n > 30000
     t = np.array([s.t_s for s in col.fdm[:n]])

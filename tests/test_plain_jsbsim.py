@@ -27,8 +27,8 @@ import numpy as np
 import pytest
 from helpers import INIT_FILE, REPO, SCRIPTS, tool
 
+from horizon_plugin import run_script
 from horizon_plugin.export import native
-from horizon_plugin.flight import run_script
 from horizon_plugin.instrument.gyro import HorizonParams
 
 JSBSIM_CLI = Path(sys.executable).parent / "jsbsim"

@@ -12,6 +12,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 from helpers import INIT_FILE, SCRIPTS, horizon, rewrite_log
 from hypothesis import HealthCheck, given, settings
@@ -22,6 +23,7 @@ from horizon_plugin.analysis import info
 from horizon_plugin.analysis.replay import replay
 from horizon_plugin.core.errors import HorizonError, RunFailedError
 from horizon_plugin.instrument.gyro import GyroHorizon, HorizonParams
+from horizon_plugin.instrument.rows import step_row
 from horizon_plugin.paper import ramp
 
 
@@ -107,7 +109,7 @@ def test_wrong_schema_messages_are_a_clear_error(small_log, tmp_path):
     gh = GyroHorizon()
     with hlog.LogWriter(json_log, ramp.run_description(spec, HorizonParams()), encoding="json") as w:
         for k, s in enumerate(ramp.samples(spec)):
-            w.write_step(k, s, step_instrument(gh, k, spec.dt_s, s))
+            w.write_block(k, np.array([step_row(s, step_instrument(gh, k, spec.dt_s, s))]))
     cases = (
         (small_log, b"\x00\x01\x00\x00" + bytes(5), "not a 180-byte little-endian CDR record"),
         (small_log, b"\x01\x00\x00\x00" + bytes(161), "not a 165-byte little-endian CDR record"),
@@ -186,7 +188,7 @@ def test_enospc_from_the_os_is_reported_as_disk_full(tmp_path):
     with pytest.raises(RunFailedError, match="no space left on device"):
         with hlog.LogWriter(None, run, stream=Full()) as w:  # type: ignore[arg-type]
             for k, s in enumerate(ramp.samples(spec)):
-                w.write_step(k, s, step_instrument(gh, k, spec.dt_s, s))
+                w.write_block(k, np.array([step_row(s, step_instrument(gh, k, spec.dt_s, s))]))
 
 
 # -- interruptions ------------------------------------------------------------------------------

@@ -14,20 +14,21 @@ import numpy as np
 import pytest
 from helpers import SCRIPTS
 
+import horizon_plugin
 from horizon_plugin import log as hlog
-from horizon_plugin.analysis.replay import run_instrument
+from horizon_plugin.analysis.replay import replay_rows
 from horizon_plugin.instrument import batch
 from horizon_plugin.instrument.gyro import HorizonParams
+from horizon_plugin.instrument.rows import outputs_from_rows
 from horizon_plugin.paper import ramp
 from horizon_plugin.study.sweep import load_config, run_sweep
 
 
 @pytest.fixture(scope="module")
 def flight_log(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    from horizon_plugin import flight
 
     path = tmp_path_factory.mktemp("flight") / "flight.mcap"
-    flight.run_script(SCRIPTS / "turn_entry_25deg_1s_uncoordinated.xml", path, duration_s=20.0)
+    horizon_plugin.run_script(SCRIPTS / "turn_entry_25deg_1s_uncoordinated.xml", path, duration_s=20.0)
     return path
 
 
@@ -48,7 +49,7 @@ def test_batch_replay_equals_scalar_replay_for_every_set(flight_log):
         and res.tilt_rad is not None
     )
     for i, p in enumerate(sets):
-        outs = run_instrument(log, p)
+        outs = outputs_from_rows(replay_rows(log, p))
         for name, arr in (
             ("indicated_roll_rad", res.indicated_roll_rad),
             ("indicated_pitch_rad", res.indicated_pitch_rad),

@@ -17,7 +17,7 @@ from helpers import INIT_FILE, SCRIPTS
 from horizon_plugin import log as hlog
 from horizon_plugin.analysis import compare, matching, metrics
 from horizon_plugin.instrument.gyro import GyroHorizon, HorizonParams
-from horizon_plugin.loop.runner import Collector, drive, instrument_step
+from horizon_plugin.loop.runner import Collector, drive, instrument_step, sample_blocks
 from horizon_plugin.paper import ramp
 from horizon_plugin.report import markdown as report
 
@@ -78,7 +78,7 @@ def test_long_steady_turn_settles_on_the_limit_cycle():
     spec = ramp.RampSpec(0.05, "b", 25.0, duration_s=1500.0, dt_s=0.05, v_m_s=300 / 3.6, g_m_s2=9.8)
     p = HorizonParams()
     col = Collector(keep_all=True)
-    drive(ramp.samples(spec), instrument_step(GyroHorizon(p)), spec.dt_s, [col])
+    drive(sample_blocks(ramp.samples(spec), instrument_step(GyroHorizon(p)), spec.dt_s), [col])
     s = metrics.series_from_steps("long", "ramp", col.fdm, col.out, spec.lead_in_s, spec.dt_s, {})
     start = spec.lead_in_s + spec.roll_in_time_s
     omega = 9.8 * math.tan(math.radians(25.0)) / (300 / 3.6)
@@ -234,14 +234,15 @@ def test_sensitivity_on_the_batch_replay_equals_replaying_each_set(short_study):
     from dataclasses import replace
 
     from horizon_plugin import log as hlog
-    from horizon_plugin.analysis.replay import run_instrument
+    from horizon_plugin.analysis.replay import replay_rows
+    from horizon_plugin.instrument.rows import outputs_from_rows
     from horizon_plugin.study import run as study
 
     log = hlog.read_log(short_study / "logs" / "turn_360_25deg.mcap")
     base = metrics.series(log)
     rows = {r.param_set: r for r in study.sensitivity_of(base, list(hlog.iter_fdm_samples(log)))}
     for name, params in study.PARAM_SETS.items():
-        outs = run_instrument(log, params)
+        outs = outputs_from_rows(replay_rows(log, params))
         col = {
             f: np.array([getattr(o, f) for o in outs])
             for f in ("tilt_rad", "roll_error_rad", "pitch_error_rad")

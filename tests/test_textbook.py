@@ -13,9 +13,9 @@ from __future__ import annotations
 import pytest
 from helpers import SCRIPTS
 
+from horizon_plugin import run_script
 from horizon_plugin.analysis import metrics
 from horizon_plugin.analysis.textbook import TEXTBOOK_SETS, textbook_markdown, textbook_pattern
-from horizon_plugin.flight import run_script
 
 
 @pytest.fixture(scope="module")

@@ -27,9 +27,10 @@ import numpy as np
 import pytest
 from helpers import INIT_FILE, SCRIPTS
 
-from horizon_plugin.analysis.replay import instrument_outputs, replay
-from horizon_plugin.flight import run_script
+from horizon_plugin import run_script
+from horizon_plugin.analysis.replay import replay, replay_rows
 from horizon_plugin.instrument.gyro import HorizonParams
+from horizon_plugin.instrument.rows import outputs_from_rows
 from horizon_plugin.log import read_log
 
 FAIL_S = 20.0
@@ -91,7 +92,7 @@ def test_cold_start_spin_up_in_flight():
     dt = t[1] - t[0]
     tilt = np.array([o.tilt_rad for o in c.out])
     # the same flight through an instrument that never erects (eps = 0): equal until the spin-up
-    dead = instrument_outputs(c.fdm, dt, replace(p, eps_per_s=0.0))
+    dead = outputs_from_rows(replay_rows(c.fdm, replace(p, eps_per_s=0.0), dt_s=dt))
     apart = np.flatnonzero(np.abs(tilt - np.array([o.tilt_rad for o in dead])) > 0.0)
     expected = t[0] + p.spin_up_time_s * math.log(2.0)
     assert apart.size and abs(t[apart[0]] - expected) <= 2 * dt, (t[apart[0]], expected)

@@ -24,7 +24,7 @@ import numpy as np
 
 from horizon_plugin.core.samples import FdmSample
 
-from .gyro import GyroHorizon, HorizonParams, apparent_vertical
+from .gyro import HorizonParams, apparent_vertical
 from .kernel import (
     P_ALPHA,
     P_COMP_COS,
@@ -149,9 +149,8 @@ def replay_batch(
 
     Notes
     -----
-    Each set runs on the compiled instrument step (:func:`batch_loop`,
-    one compiled loop over sets and steps); where the compiled path is unavailable each set runs
-    through the pure-Python reference :class:`~horizon_plugin.instrument.gyro.GyroHorizon`. With
+    Each set runs on the compiled instrument step (:func:`batch_loop`, one compiled loop over
+    sets and steps; the same loop runs uncompiled where numba is unavailable). With
     ``record`` the results are the scalar replay's to the last bit; without, the RK4 stages run
     vectorised over blocks of sets and equal it to rounding (see the module's docstring).
     """
@@ -163,7 +162,7 @@ def replay_batch(
         raise ValueError(
             "replay_batch models the paper's instrument and its compensating tilt only (at the CG, "
             f"heading rate only, rotor at speed): got a set with position_m={o.position_m} "
-            f"inertial_rotation={o.inertial_rotation} rotor_model={o.rotor_model}; replay it with replay.run_instrument"
+            f"inertial_rotation={o.inertial_rotation} rotor_model={o.rotor_model}; replay it with replay.replay_rows"
         )
     fmin = {p.min_specific_force_m_s2 for p in params}
     if len(fmin) != 1:
@@ -183,27 +182,24 @@ def replay_batch(
     tumbled = np.zeros(n, dtype=bool)
     shape = (steps, n) if record else (0, 0)
     rec_r, rec_p, rec_t = np.empty(shape), np.empty(shape), np.empty(shape)
-    if kernel.COMPILED:
-        batch_loop(
-            float(inputs.dt_s),
-            np.ascontiguousarray(inputs.turn_rate_rad_s, dtype=np.float64),
-            np.ascontiguousarray(inputs.av_x_rad, dtype=np.float64),
-            np.ascontiguousarray(inputs.av_y_rad, dtype=np.float64),
-            np.ascontiguousarray(inputs.erect, dtype=np.bool_),
-            np.ascontiguousarray(inputs.roll_rad, dtype=np.float64),
-            np.ascontiguousarray(inputs.pitch_rad, dtype=np.float64),
-            np.stack([kernel.params_array(p) for p in params]),
-            want_row,
-            record,
-            tilt_at,
-            max_tilt,
-            tumbled,
-            rec_r,
-            rec_p,
-            rec_t,
-        )
-    else:
-        _replay_reference(inputs, params, want_row, record, tilt_at, max_tilt, tumbled, rec_r, rec_p, rec_t)
+    batch_loop(
+        float(inputs.dt_s),
+        np.ascontiguousarray(inputs.turn_rate_rad_s, dtype=np.float64),
+        np.ascontiguousarray(inputs.av_x_rad, dtype=np.float64),
+        np.ascontiguousarray(inputs.av_y_rad, dtype=np.float64),
+        np.ascontiguousarray(inputs.erect, dtype=np.bool_),
+        np.ascontiguousarray(inputs.roll_rad, dtype=np.float64),
+        np.ascontiguousarray(inputs.pitch_rad, dtype=np.float64),
+        np.stack([kernel.params_array(p) for p in params]),
+        want_row,
+        record,
+        tilt_at,
+        max_tilt,
+        tumbled,
+        rec_r,
+        rec_p,
+        rec_t,
+    )
     return BatchResult(
         list(params),
         tilt_at,
@@ -214,46 +210,6 @@ def replay_batch(
         rec_p if record else None,
         rec_t if record else None,
     )
-
-
-def _replay_reference(
-    inputs: BatchInputs,
-    params: Sequence[HorizonParams],
-    want_row: np.ndarray,
-    record: bool,
-    tilt_at: np.ndarray,
-    max_tilt: np.ndarray,
-    tumbled: np.ndarray,
-    rec_r: np.ndarray,
-    rec_p: np.ndarray,
-    rec_t: np.ndarray,
-) -> None:
-    """The batch on the pure-Python reference, one set after another (where numba is unavailable)."""
-    f_all = inputs.specific_force_body_m_s2
-    if f_all is None:
-        raise ValueError("replay_batch without numba needs the specific force of prepare()'s inputs")
-    for i, p in enumerate(params):
-        gh = GyroHorizon(p)
-        top = 0.0
-        for k in range(len(inputs.t_s)):
-            o = gh.step(
-                0.0 if k == 0 else inputs.dt_s,
-                float(inputs.turn_rate_rad_s[k]),
-                float(f_all[k, 0]),
-                float(f_all[k, 1]),
-                float(f_all[k, 2]),
-                float(inputs.roll_rad[k]),
-                float(inputs.pitch_rad[k]),
-            )
-            top = max(top, o.tilt_rad)
-            if want_row[k] >= 0:
-                tilt_at[want_row[k], i] = o.tilt_rad
-            if record:
-                rec_r[k, i] = o.indicated_roll_rad
-                rec_p[k, i] = o.indicated_pitch_rad
-                rec_t[k, i] = o.tilt_rad
-        max_tilt[i] = top
-        tumbled[i] = gh.tumbled
 
 
 # -- the compiled loop over the sets and the steps --------------------------------------------
