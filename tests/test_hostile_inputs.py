@@ -16,6 +16,7 @@ import pytest
 from helpers import SCRIPTS, horizon, rewrite_log
 
 from horizon_plugin import log as hlog
+from horizon_plugin.analysis.runs import log_ramp
 from horizon_plugin.instrument.gyro import HorizonParams
 from horizon_plugin.log import cdr
 from horizon_plugin.log.checks import DT_TOLERANCE
@@ -27,7 +28,7 @@ def seed(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A 3 s ramp log at 60 Hz."""
     path = tmp_path_factory.mktemp("seed") / "seed.mcap"
     spec = ramp.RampSpec(0.05, "b", 25.0, duration_s=3.0, lead_in_s=0.5, dt_s=1 / 60)
-    ramp.run_ramp(spec, HorizonParams(), path)
+    log_ramp(spec, HorizonParams(), path)
     return path
 
 

@@ -14,6 +14,7 @@ import math
 import pytest
 
 from horizon_plugin.analysis.replay import replay
+from horizon_plugin.analysis.runs import log_ramp as run_ramp
 from horizon_plugin.instrument.compiled import CompiledGyroHorizon, make_instrument
 from horizon_plugin.instrument.gyro import GyroHorizon, HorizonParams
 from horizon_plugin.instrument.kernel import COMPILED
@@ -26,7 +27,7 @@ from horizon_plugin.instrument.mounting import (
     specific_force_at,
 )
 from horizon_plugin.loop.runner import step_instrument
-from horizon_plugin.paper.ramp import RampSpec, run_ramp, samples
+from horizon_plugin.paper.ramp import RampSpec, samples
 
 G = 9.80665
 

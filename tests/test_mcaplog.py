@@ -426,7 +426,7 @@ def test_interrupted_run_is_a_finished_log_marked_incomplete(tmp_path):
 
 CHILD = textwrap.dedent("""
     import os, sys
-    from horizon_plugin import ramp
+    from horizon_plugin.paper import ramp
     from horizon_plugin import log as hlog
     from horizon_plugin.instrument.gyro import GyroHorizon, HorizonParams
     from horizon_plugin.loop.runner import step_instrument

@@ -21,6 +21,7 @@ import pytest
 from helpers import INIT_FILE, SCRIPTS, horizon, rewrite_log
 
 from horizon_plugin import log as hlog
+from horizon_plugin.analysis.runs import log_ramp
 from horizon_plugin.core import interrupts
 from horizon_plugin.instrument.gyro import HorizonParams
 from horizon_plugin.paper import ramp
@@ -42,7 +43,7 @@ def one_line(p: subprocess.CompletedProcess[str], status: int, needle: str = "")
 def seed(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A 3 s ramp log."""
     path = tmp_path_factory.mktemp("seed") / "seed.mcap"
-    ramp.run_ramp(ramp.RampSpec(0.05, "b", 25.0, duration_s=3.0, lead_in_s=0.5), HorizonParams(), path)
+    log_ramp(ramp.RampSpec(0.05, "b", 25.0, duration_s=3.0, lead_in_s=0.5), HorizonParams(), path)
     return path
 
 
@@ -340,7 +341,7 @@ def test_an_interrupt_before_the_first_step_leaves_no_log(tmp_path):
     try:
         interrupts._handler(signal.SIGINT, None)  # Ctrl-C as the run starts
         with pytest.raises(KeyboardInterrupt):
-            ramp.run_ramp(ramp.RampSpec(0.05, "b", 25.0, duration_s=3.0), HorizonParams(), out)
+            log_ramp(ramp.RampSpec(0.05, "b", 25.0, duration_s=3.0), HorizonParams(), out)
     finally:
         interrupts.restore(previous)
     assert not out.exists() and not hlog.partial_path(out).exists()

@@ -19,6 +19,7 @@ from pathlib import Path
 import pytest
 from helpers import INIT_FILE, SCRIPTS, horizon, rewrite_log
 
+from horizon_plugin.analysis.runs import log_ramp
 from horizon_plugin.core.doc import Bullet, Bullets, Image, Link, Links, Page, Paragraph, Table, md_text
 from horizon_plugin.core.outputs import printable
 from horizon_plugin.instrument.gyro import HorizonParams
@@ -374,7 +375,7 @@ def test_printable_escapes_control_and_format_characters():
 
 def test_info_prints_a_logs_strings_escaped(tmp_path):
     seed = tmp_path / "seed.mcap"
-    ramp.run_ramp(ramp.RampSpec(0.05, "b", 25.0, duration_s=2.0, lead_in_s=0.5), HorizonParams(), seed)
+    log_ramp(ramp.RampSpec(0.05, "b", 25.0, duration_s=2.0, lead_in_s=0.5), HorizonParams(), seed)
     bad = tmp_path / "bad.mcap"
     rewrite_log(
         seed,

@@ -21,6 +21,7 @@ from hypothesis import strategies as st
 from horizon_plugin import log as hlog
 from horizon_plugin.analysis import info
 from horizon_plugin.analysis.replay import replay
+from horizon_plugin.analysis.runs import log_ramp
 from horizon_plugin.core.errors import HorizonError, RunFailedError
 from horizon_plugin.instrument.gyro import GyroHorizon, HorizonParams
 from horizon_plugin.instrument.rows import step_row
@@ -31,7 +32,7 @@ from horizon_plugin.paper import ramp
 def small_log(tmp_path_factory: pytest.TempPathFactory) -> bytes:
     """A 3 s ramp log (three chunks), as bytes: the seed of the damaged files."""
     path = tmp_path_factory.mktemp("seed") / "seed.mcap"
-    ramp.run_ramp(
+    log_ramp(
         ramp.RampSpec(0.05, "b", 25.0, duration_s=3.0, lead_in_s=0.5, dt_s=1 / 60), HorizonParams(), path
     )
     return path.read_bytes()
@@ -158,7 +159,7 @@ def test_disk_full_while_logging_stops_with_one_line_and_removes_the_partial_fil
     other.write_text("keep me")
     target = tmp_path / "full.mcap"
     with pytest.raises(RunFailedError, match="no space left on device"):
-        ramp.run_ramp(ramp.RampSpec(0.05, "b", 25.0, duration_s=60.0), HorizonParams(), target)
+        log_ramp(ramp.RampSpec(0.05, "b", 25.0, duration_s=60.0), HorizonParams(), target)
     assert not target.exists() and not hlog.partial_path(target).exists()
     assert other.read_text() == "keep me"
 
@@ -321,7 +322,7 @@ def test_same_inputs_give_byte_identical_logs_across_processes(tmp_path):
         assert p.returncode == 0, p.stderr
     assert a.read_bytes() == b.read_bytes()
     # and the ramp, in this process and in another
-    ramp.run_ramp(ramp.RampSpec(0.05, "a", 25.0, duration_s=5.0), HorizonParams(), tmp_path / "r1.mcap")
+    log_ramp(ramp.RampSpec(0.05, "a", 25.0, duration_s=5.0), HorizonParams(), tmp_path / "r1.mcap")
     assert (
         horizon(
             "ramp",

@@ -185,6 +185,15 @@ def replay_blocks(
     the steps before it, and the step loop's error), the instrument steps sample by sample
     (:func:`~horizon_plugin.loop.runner.sample_blocks`).
 
+    Parameters
+    ----------
+    samples
+        The recorded inputs, one per step.
+    dt_s
+        The step, s.
+    params
+        Instrument parameters.
+
     Yields
     ------
     (int, numpy.ndarray)

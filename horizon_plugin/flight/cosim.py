@@ -85,7 +85,17 @@ class RunLog(BlockSink, Protocol):
         ...
 
     def close(self, status: str = "complete", reason: str | None = None, **extra: Any) -> None:
-        """Finish the record with the run's status, why it stopped, and the run's findings."""
+        """Finish the record.
+
+        Parameters
+        ----------
+        status
+            ``complete``, or ``incomplete`` for a run that failed or was interrupted.
+        reason
+            Why an incomplete run stopped.
+        **extra
+            The run's findings (the flight's kind, its settle check, its figures).
+        """
 
     def abort(self) -> None:
         """Drop the record (a run that failed before its first step)."""

@@ -131,7 +131,15 @@ class StateNodes:
         return ws
 
     def bind(self, dt_s: float, terrain_m: float) -> None:
-        """Set up :meth:`sample`: the step, s, and the terrain elevation read at the run's start, m."""
+        """Set up :meth:`sample`.
+
+        Parameters
+        ----------
+        dt_s
+            The step, s.
+        terrain_m
+            The terrain elevation read at the run's start, m (minus infinity: no ground check).
+        """
         self._ws = self.workspace(terrain_m, dt_s, 1)
         self._one = np.zeros((1, ROW_SIZE))
 
