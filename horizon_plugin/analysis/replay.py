@@ -12,9 +12,9 @@ from typing import Any
 import numpy as np
 
 from horizon_plugin.core.errors import UserInputError
-from horizon_plugin.core.samples import FdmSample
+from horizon_plugin.core.samples import CONTROL_FIELDS, FdmSample
 from horizon_plugin.instrument.gyro import REGIME_OF_INDEX, HorizonOutput, HorizonParams
-from horizon_plugin.instrument.rows import ROW, step_row
+from horizon_plugin.instrument.rows import ROW, ROW_SIZE
 from horizon_plugin.log import (
     HORIZON_FLOAT_FIELDS,
     TOPIC_FDM,
@@ -208,7 +208,7 @@ def replay_blocks(
         except ValueError:
             inst = make_instrument(params)
         else:
-            rows = np.array([step_row(s, _NO_OUTPUT) for s in samples])
+            rows = _sample_rows(samples)
             rows[:, _OUT_COLUMNS[:8]] = np.column_stack([cols[f] for f in _OUT_FLOAT_FIELDS])
             rows[:, ROW["regime_index"]] = _REGIME_INDEX_OF[cols["regime"]]
             rows[:, ROW["tumbled"]] = cols["tumbled"]
@@ -220,8 +220,23 @@ def replay_blocks(
     yield from sample_blocks(samples, instrument_step(inst), dt_s)
 
 
-#: A placeholder output for the sample part of a row (its output columns are overwritten).
-_NO_OUTPUT = HorizonOutput(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, REGIME_OF_INDEX[0], False, (0.0, 0.0, 1.0))
+def _sample_rows(samples: Sequence[FdmSample]) -> np.ndarray:
+    """Rows holding the samples' columns (as :func:`~horizon_plugin.instrument.rows.step_row` writes them)."""
+    rows = np.zeros((len(samples), ROW_SIZE))
+    for name, col in zip(FdmSample._fields, zip(*samples)):
+        if name == "specific_force_body_m_s2":
+            rows[:, [ROW[f"specific_force_{a}_m_s2"] for a in "xyz"]] = col
+        elif name == "controls":
+            known = [c is not None for c in col]
+            rows[:, ROW["has_controls"]] = known
+            rows[:, [ROW[f"controls.{c}"] for c in CONTROL_FIELDS]] = [
+                c if c is not None else (0.0, 0.0, 0.0, 0.0) for c in col
+            ]
+        else:
+            rows[:, ROW[name]] = col
+    return rows
+
+
 _OUT_FLOAT_FIELDS = HorizonOutput._fields[: HorizonOutput._fields.index("regime")]
 _OUT_COLUMNS = [ROW[f] for f in _OUT_FLOAT_FIELDS]
 _REGIME_INDEX_OF = np.zeros(max(REGIME_OF_INDEX) + 1)

@@ -454,26 +454,28 @@ def sample_blocks(
     Yields
     ------
     (int, numpy.ndarray)
-        The block's first step and its rows (one buffer, reused).
+        The block's first step and its rows.
     """
     n = per_block if per_block is not None else steps_per_block(dt_s)
-    block = np.zeros((n, ROW_SIZE))
-    k0 = i = 0
+    rows: list[tuple[float, ...]] = []
+    add = rows.append
+    k0 = 0
     try:
         for k, s in enumerate(samples):
-            block[i] = step_row(s, step(k, dt_s, s))
-            i += 1
-            if i == n:
+            add(step_row(s, step(k, dt_s, s)))
+            if len(rows) == n:
+                block = np.array(rows)
+                rows.clear()
                 yield k0, block
-                k0, i = k0 + n, 0
+                k0 += n
     except GeneratorExit:
         raise
     except BaseException:
-        if i:
-            yield k0, block[:i]
+        if rows:
+            yield k0, np.array(rows).reshape(-1, ROW_SIZE)
         raise
-    if i:
-        yield k0, block[:i]
+    if rows:
+        yield k0, np.array(rows).reshape(-1, ROW_SIZE)
 
 
 def steps_per_block(dt_s: float) -> int:
