@@ -73,7 +73,7 @@ def test_a_run_that_keeps_nothing_reads_only_the_inputs_and_summarizes_alike(bot
 
 
 def test_block_writes_give_one_file_for_any_block_size() -> None:
-    """LogWriter.write_block closes its chunks at the same steps however the blocks fall (one row each too)."""
+    """LogWriter.write_block closes its chunks at the same steps however the blocks fall (one row too)."""
     with flight.Cosim(SCRIPT, duration_s=4.0) as c:
         res = c.run(None, keep_all=True)
     rows = res.collector.rows

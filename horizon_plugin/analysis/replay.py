@@ -61,7 +61,7 @@ class ReplayResult:
     parent: str
 
     def to_dict(self) -> dict[str, Any]:
-        """The result as a JSON-ready dict: the written log, the summary, the differences and the parameters."""
+        """The result as a JSON-ready dict: the written log, the summary, the differences, the parameters."""
         return {
             "log": self.log,
             **self.summary.to_dict(),
@@ -161,7 +161,7 @@ def replay_rows(
     -------
     numpy.ndarray
         One row per step (:data:`~horizon_plugin.instrument.rows.ROW_COLUMNS`); its outputs as
-        columns by :func:`output_columns`, as objects by :func:`~horizon_plugin.instrument.rows.outputs_from_rows`.
+        columns by :func:`output_columns`, as objects by ``rows.outputs_from_rows``.
     """
     if isinstance(source, LogData):
         samples, dt = list(iter_fdm_samples(source)), source.dt_s

@@ -1,8 +1,7 @@
 """Ctrl-C and SIGTERM honoured at step boundaries, so an interrupted log ends on a whole step.
 
-The command line installs :func:`install`; the run loops call :func:`check` between steps (the
-general loop every step, the co-simulation's lean loop every simulated second), which
-raises ``KeyboardInterrupt`` (or :class:`Terminated`) there instead of wherever the signal landed.
+The command line installs :func:`install`; the run loop calls :func:`check` between its blocks
+of steps (every simulated second), which raises ``KeyboardInterrupt`` (or :class:`Terminated`) there instead of wherever the signal landed.
 
 A pool worker (:func:`worker_init`) runs each task inside :func:`task`: a signal that no step
 boundary takes within :data:`STEP_WAIT_S` (the task is reading or analysing, not stepping) is

@@ -63,7 +63,8 @@ class AttachedHorizon:
             raise UserInputError(f"attach: expected a jsbsim.FGFDMExec, got {type(fdm).__name__}")
         if not fdm.get_model_name():
             raise UserInputError(
-                "attach: the FDM has no aircraft loaded (call fdm.load_script(...) or fdm.load_model(...) first)"
+                "attach: the FDM has no aircraft loaded "
+                "(call fdm.load_script(...) or fdm.load_model(...) first)"
             )
         pm = fdm.get_property_manager()
         if pm.hasNode(f"{P.OUT_PREFIX}/internal/int-sx"):

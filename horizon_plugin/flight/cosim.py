@@ -193,11 +193,11 @@ class Cosim:
         self.close()
 
     def attachments(self) -> list[tuple[str, str, bytes]]:
-        """The script, its initialization file and the aircraft's files, for the log (:func:`~horizon_plugin.flight.aircraft_files.attachments`)."""
+        """The script, its initialization file and the aircraft's files, for the log (``aircraft_files``)."""
         return attachments(self)
 
     def prepare_aircraft(self) -> None:
-        """The aircraft as this run flies it (:func:`~horizon_plugin.flight.aircraft_files.prepare_aircraft`)."""
+        """The aircraft as this run flies it (:func:`.aircraft_files.prepare_aircraft`)."""
         prepare_aircraft(self)
 
     def speed_altitude_heading(self) -> tuple[float, float, float]:
@@ -269,7 +269,7 @@ class Cosim:
         self.fdm = fdm
 
     def load_as_jsbsim(self) -> None:
-        """Load the script as JSBSim's own runner does (:func:`~horizon_plugin.flight.as_jsbsim.load_as_jsbsim`)."""
+        """Load the script as JSBSim's own runner does (:func:`.as_jsbsim.load_as_jsbsim`)."""
         load_as_jsbsim(self)
 
     def load_plain(self) -> None:
@@ -368,7 +368,7 @@ class Cosim:
         return fdm
 
     def run_description(self) -> dict[str, Any]:
-        """The run description a JSBSim log carries (:func:`~horizon_plugin.flight.findings.run_description`)."""
+        """The run description a JSBSim log carries (:func:`.findings.run_description`)."""
         return run_description(self)
 
     def run(
@@ -436,7 +436,8 @@ class Cosim:
                         native = _NativeStep(self, NativeOutputs(fdm))
                         blocks = step_blocks(self, nodes, native, native)
                     else:
-                        blocks = step_blocks(self, nodes, instrument_step(instrument))  # type: ignore[arg-type]
+                        step = instrument_step(instrument)  # type: ignore[arg-type]
+                        blocks = step_blocks(self, nodes, step)
                     drive(blocks, sinks, progress)
                 except HorizonError:
                     raise

@@ -84,7 +84,7 @@ class StateNodes:
         self.out = [node(name, True) for name in P.OUT_PROPERTIES]
 
     def read_row(self, ws: np.ndarray, block: np.ndarray, k: int) -> float:
-        """Step ``k``'s frame, read now, into the sample's columns of its row (:func:`~horizon_plugin.loop.row_step.sample_row`).
+        """Step ``k``'s frame, read now, into the sample's columns of its row (``row_step.sample_row``).
 
         Parameters
         ----------
@@ -155,7 +155,7 @@ class StateNodes:
         return samples_from_rows(self._one)[0], status
 
     def scale(self, terrain_m: float) -> tuple[np.ndarray, float]:
-        """The SI factors of :attr:`raw`'s first 16 values and the ground-check altitude (``row_step.set_scale``).
+        """The SI factors of :attr:`raw`'s first 16 values and the ground-check altitude (``set_scale``'s).
 
         Parameters
         ----------

@@ -162,7 +162,8 @@ def replay_batch(
         raise ValueError(
             "replay_batch models the paper's instrument and its compensating tilt only (at the CG, "
             f"heading rate only, rotor at speed): got a set with position_m={o.position_m} "
-            f"inertial_rotation={o.inertial_rotation} rotor_model={o.rotor_model}; replay it with replay.replay_rows"
+            f"inertial_rotation={o.inertial_rotation} rotor_model={o.rotor_model}; "
+            "replay it with replay.replay_rows"
         )
     fmin = {p.min_specific_force_m_s2 for p in params}
     if len(fmin) != 1:

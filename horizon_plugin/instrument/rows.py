@@ -1,11 +1,11 @@
-"""A step as one row of floats: the layout the co-simulation's lean loop writes and the sinks read.
+"""A step as one row of floats: the layout the producers write and the sinks read.
 
 The JSBSim co-simulation writes each step's sample and the instrument's output straight into a
 preallocated block of rows (one simulated second of steps, ``float64``), without building a
 :class:`~horizon_plugin.core.samples.FdmSample` or a :class:`~horizon_plugin.instrument.gyro.HorizonOutput`
 per step; the sinks (the log writer, the collector) take the whole block. The producers that do
-build those objects (the ramp, replay, imports) turn them into the same rows with
-:func:`step_row`, so every sink reads one layout.
+build those objects (the ramp, imports, the options' co-simulation) turn them into the same rows
+with :func:`step_row`, so every sink reads one layout.
 """
 
 from __future__ import annotations

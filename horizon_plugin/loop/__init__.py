@@ -1,3 +1,3 @@
-"""The loop: a producer's samples through the instrument to the sinks, and the manoeuvres found in its columns."""
+"""The loop: a producer's blocks of rows to the sinks, the instrument's row steps, a flight's manoeuvres."""
 
 __all__: list[str] = []

@@ -51,7 +51,7 @@ LITE_INPUTS = ("roll", "pitch", "psi_dot", "altitude", "fx", "fy", "fz", "mass")
 # here until this file changes too (and is recompiled)
 check_layout(__name__, (math.pi, 2 * math.pi, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 1e-06, 1e-12, 0, 1, 2, 3, 4, 5, 6, 7, 8))  # fmt: skip
 _STATE_SIZE, _SCALE_OFFSET, _SCALE_SIZE = 11, 19, 20
-_DEG = 57.29577951308232  # as flight.tree.PropertyTreeSink publishes degrees: 1 / DEG_TO_RAD
+_DEG = 57.29577951308232  # the published degrees: 1 / DEG_TO_RAD
 _R1, _R2, _R3, _R4 = 1.0, 2.0, 4.0, 3.0  # the published regime number of each regime index
 _OUT0 = 22  # the rows' first output column; the sample's columns (written by number below):
 _ROW_COLUMNS = (
@@ -83,7 +83,7 @@ def set_scale(workspace: np.ndarray, factors: np.ndarray, ground_m: float, dt_s:
     Parameters
     ----------
     workspace
-        :attr:`CompiledGyroHorizon.workspace <horizon_plugin.instrument.compiled.CompiledGyroHorizon.workspace>`.
+        The instrument's workspace (``CompiledGyroHorizon.workspace``), or one of the scale alone.
     factors
         The SI factor of each of :data:`RAW_INPUTS`' first 16 values.
     ground_m
@@ -96,7 +96,8 @@ def set_scale(workspace: np.ndarray, factors: np.ndarray, ground_m: float, dt_s:
     s = workspace[_SCALE_OFFSET:]
     if len(s) != _SCALE_SIZE or len(factors) != _FACTORS:
         raise ValueError(
-            f"a workspace of {len(s)} scale values and {len(factors)} factors, expected {_SCALE_SIZE} and {_FACTORS}"
+            f"a workspace of {len(s)} scale values and {len(factors)} factors, "
+            f"expected {_SCALE_SIZE} and {_FACTORS}"
         )
     s[:] = 0.0
     s[:_FACTORS] = factors
@@ -112,7 +113,7 @@ def _sample(
     load_factor: float, fx: float, fy: float, fz: float, mass: float, aileron: float,
     elevator: float, rudder: float, throttle: float, suction_inhg: float,
 ) -> float:  # fmt: skip
-    """The raw state into SI, checked, into the sample's columns of row ``k % rows`` (see :func:`sample_row`)."""
+    """The raw state into SI, checked, into the sample's columns of row ``k % rows`` (:func:`sample_row`)."""
     s = ws[_SCALE_OFFSET:]
     roll = roll * s[0]
     pitch = pitch * s[1]
@@ -179,8 +180,8 @@ def _row(
 ) -> tuple[float, ...]:  # fmt: skip
     """The body of both row steps (see :func:`cosim_row`)."""
     z = (0.0,) * 13
-    status = _sample(ws, block, k, roll, pitch, heading, p, q, r, psi_dot, tas, altitude, alpha, beta,
-                     load_factor, fx, fy, fz, mass, aileron, elevator, rudder, throttle, suction_inhg)  # fmt: skip
+    raw = (roll, pitch, heading, p, q, r, psi_dot, tas, altitude, alpha, beta, load_factor, fx, fy, fz)
+    status = _sample(ws, block, k, *raw, mass, aileron, elevator, rudder, throttle, suction_inhg)
     if status == 1.0:
         return (1.0, *z)
     row = block[k % int(ws[_SCALE_OFFSET + _ROWS])]
@@ -217,8 +218,8 @@ def sample_row(
         1.0 for a state that is not finite (the flight diverged); 3.0 for a sample at or below
         the scale's ground-check altitude (the caller asks JSBSim); else 0.0.
     """
-    return _sample(ws, block, k, roll, pitch, heading, p, q, r, psi_dot, tas, altitude, alpha, beta,
-                   load_factor, fx, fy, fz, mass, aileron, elevator, rudder, throttle, suction_inhg)  # fmt: skip
+    raw = (roll, pitch, heading, p, q, r, psi_dot, tas, altitude, alpha, beta, load_factor, fx, fy, fz)
+    return _sample(ws, block, k, *raw, mass, aileron, elevator, rudder, throttle, suction_inhg)
 
 
 @jit("UniTuple(float64, 14)(float64[::1])")

@@ -339,7 +339,7 @@ _FLIGHT_FDM_FIELDS = (
     "t_s", "roll_rad", "pitch_rad", "heading_rad", "p_rad_s", "q_rad_s", "r_rad_s", "tas_m_s", "altitude_m",
 )  # fmt: skip
 _FLIGHT_OUT_FIELDS = ("roll_error_rad", "pitch_error_rad", "tilt_rad")
-#: The names of the columns a collector keeps, in order (rows' names, :data:`~horizon_plugin.instrument.rows.ROW`).
+#: The names of the columns a collector keeps, in order (the rows' names, ``rows.ROW``).
 FLIGHT_COLUMN_NAMES = (
     *_FLIGHT_FDM_FIELDS,
     *(f"specific_force_{a}_m_s2" for a in "xyz"),
@@ -352,7 +352,7 @@ _FLIGHT_INDEX = {name: i for i, name in enumerate(FLIGHT_COLUMN_NAMES)}
 
 
 def _wants_extra_inputs(instrument: Instrument) -> bool:
-    """Whether an instrument option (location, inertial rotation, rotor) consumes the sample's extra inputs."""
+    """Whether an option (location, inertial rotation, rotor) consumes the sample's extra inputs."""
     p = getattr(instrument, "params", None)
     return p is not None and p.transforms_inputs
 
