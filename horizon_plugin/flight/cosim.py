@@ -102,7 +102,7 @@ class RunLog(BlockSink, Protocol):
 
 
 class Cosim:
-    """One co-simulation: a script, an aircraft, an instrument, optionally a log.
+    """One co-simulation: a script, an aircraft, an instrument, the sinks its steps go to.
 
     Parameters
     ----------

@@ -496,7 +496,8 @@ def drive(
 ) -> int:
     """The one loop: hand each of a producer's blocks of rows to every sink.
 
-    An interrupt (Ctrl-C, SIGTERM) is honoured between blocks, so every sink holds whole steps.
+    An interrupt (Ctrl-C, SIGTERM) is honoured before the first block and after each, so every
+    sink holds whole steps.
 
     Parameters
     ----------
@@ -515,6 +516,7 @@ def drive(
     writers = tuple(sink.write_block for sink in sinks)
     n = 0
     t = _T
+    check_interrupt()  # before the first step too: a run interrupted as it starts writes nothing
     for first, rows in blocks:
         n = first + len(rows)
         for write in writers:
