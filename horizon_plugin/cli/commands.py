@@ -127,7 +127,9 @@ def cmd_ramp(args: argparse.Namespace) -> int:
 
     check_steps("--duration-s / --dt-s", args.duration_s, args.dt_s, args.max_steps)
     out = log_out(args.out, args.force)
-    summary = ramp.run_ramp(spec, params, out)
+    from horizon_plugin.analysis.runs import log_ramp
+
+    summary = log_ramp(spec, params, out)
     obj = {
         "log": str(out),
         **summary.to_dict(),
@@ -143,7 +145,6 @@ def cmd_ramp(args: argparse.Namespace) -> int:
 
 def cmd_run(args: argparse.Namespace) -> int:
     """``horizon run``: a JSBSim co-simulation of a scenario, the instrument resolved from the aircraft."""
-    from horizon_plugin import flight
     from horizon_plugin.report.run_text import run_summary_text
 
     choice = instrument_choice(args)
@@ -152,7 +153,9 @@ def cmd_run(args: argparse.Namespace) -> int:
 
     check_run_size(args.script, args.duration_s, args.max_steps, args.root)
     out = log_out(args.out, args.force) if args.out else None
-    res = flight.run_script(
+    from horizon_plugin.analysis.runs import run_script
+
+    res = run_script(
         args.script,
         out,
         aircraft=args.aircraft,

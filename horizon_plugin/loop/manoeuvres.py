@@ -239,7 +239,10 @@ class FlightKind:
         )
         k = self.kind
         if k == "turn entry":
-            what = f"a turn entry, the roll-in at {self.roll_in_start_s:.3f} s, to {n['max_bank_deg']:.1f} deg of bank"
+            what = (
+                f"a turn entry, the roll-in at {self.roll_in_start_s:.3f} s, "
+                f"to {n['max_bank_deg']:.1f} deg of bank"
+            )
         elif k == "steady turn":
             what = f"a steady turn, banked {n['median_bank_deg']:.1f} deg (median)"
         elif k == "ground":
@@ -249,7 +252,10 @@ class FlightKind:
         elif k == "pull-up":
             what = f"a pull-up to {n['max_load_factor_g']:.2f} g"
         elif k in ("acceleration", "deceleration"):
-            what = f"{'an' if k == 'acceleration' else 'a'} {k} of {n['accel_m_s2']:+.2f} m/s^2 (the largest {ACCEL_MIN_S:g} s average)"
+            what = (
+                f"{'an' if k == 'acceleration' else 'a'} {k} of {n['accel_m_s2']:+.2f} m/s^2 "
+                f"(the largest {ACCEL_MIN_S:g} s average)"
+            )
         elif k in ("climb", "descent"):
             what = f"a {k} at {n['climb_m_s']:+.1f} m/s on average"
         else:
