@@ -14,6 +14,7 @@ from helpers import cli
 
 from horizon_plugin import log as hlog
 from horizon_plugin.analysis import compare, matching, metrics
+from horizon_plugin.analysis.runs import log_ramp
 from horizon_plugin.instrument.gyro import GyroHorizon, HorizonParams
 from horizon_plugin.loop.runner import Collector, drive, instrument_step, sample_blocks
 from horizon_plugin.paper import ramp
@@ -25,7 +26,7 @@ from horizon_plugin.report.markdown import summary_text
 def ramp_log(tmp_path_factory: pytest.TempPathFactory) -> Path:
     d = tmp_path_factory.mktemp("ramp")
     path = d / "ramp.mcap"
-    ramp.run_ramp(ramp.RampSpec(0.045, "b", 25.0, duration_s=30.0, lead_in_s=3.0), HorizonParams(), path)
+    log_ramp(ramp.RampSpec(0.045, "b", 25.0, duration_s=30.0, lead_in_s=3.0), HorizonParams(), path)
     return path
 
 
@@ -52,7 +53,7 @@ def test_steady_turn_analysis_of_a_long_ramp(tmp_path):
     # A 10-minute ramp turn at 25 deg: the regime-III orbit is centred on the paper's fixed point
     # x = y = eps alpha / Omega (4.56 deg, PAPER_NOTES.md), to 3 % (exact vs small-angle geometry).
     path = tmp_path / "long.mcap"
-    ramp.run_ramp(ramp.RampSpec(0.05, "b", 25.0, duration_s=600.0, dt_s=1 / 60), HorizonParams(), path)
+    log_ramp(ramp.RampSpec(0.05, "b", 25.0, duration_s=600.0, dt_s=1 / 60), HorizonParams(), path)
     s = metrics.series(hlog.read_log(path, topics=metrics.ANALYSIS_TOPICS))
     st = compare.steady_turn(s)
     assert st is not None
@@ -151,7 +152,7 @@ def test_report_numbers_equal_those_from_the_reader_api(short_study, tmp_path):
         metrics.series(log), matching.METHOD_LSQ, duration_s=metrics.turn_end_s(metrics.series(log))
     )
     ramp_log = tmp_path / "entry_matched_ramp.mcap"
-    ramp.run_ramp(matched.spec, HorizonParams(), ramp_log)
+    log_ramp(matched.spec, HorizonParams(), ramp_log)
     rm = metrics.run_metrics(metrics.series(hlog.read_log(ramp_log)))
     assert float(rows[ENTRY]["E_1s_ramp_rad"]) == rm.E_1s_rad
     assert not list((out / "logs").glob("*.ramp_*"))  # compare analyses in memory
@@ -193,7 +194,7 @@ def test_compare_cli_on_a_jsbsim_log(short_study, tmp_path):
     s = metrics.series(log)
     end_s = metrics.turn_end_s(s)
     matched = matching.match(s, matching.METHOD_LSQ, duration_s=end_s if end_s < s.t_s[-1] else None)
-    ramp.run_ramp(matched.spec, HorizonParams(), tmp_path / "ramp.mcap")
+    log_ramp(matched.spec, HorizonParams(), tmp_path / "ramp.mcap")
     rlog = hlog.read_log(tmp_path / "ramp.mcap")
     e_ramp = float(
         np.interp(rlog.roll_in_start_s + 1.0, rlog.topic("/fdm")["t_s"], rlog.topic("/horizon")["tilt_rad"])
