@@ -370,3 +370,23 @@ def test_native_on_a_script_that_trims_in_flight_says_what_that_does(user_root):
     python = json.loads(cli("run", script, "--root", str(user_root), "--json", "--duration-s", "2").stdout)
     assert any("inside the trim's iterations" in w for w in native["warnings"])
     assert not any("trim" in w for w in python["warnings"])
+
+
+def test_a_linearizing_script_writes_where_it_says_and_never_over_a_file(tmp_path, monkeypatch, user_root):
+    """JSBSim writes a linearization (``simulation/do_linearization``) to ``<model>_lin.sce`` in the
+    current folder: the run says so, and a second run refuses to write over the first's file."""
+    monkeypatch.chdir(tmp_path)
+    script = user_root / "scripts" / "737_cruise_steady_turn_linearize.xml"
+    args = ["run", str(script), "--root", str(user_root), "--duration-s", "1", "--json"]
+    first = cli(*args, "--out", str(tmp_path / "a.mcap"))
+    assert first.returncode == 0, first.stderr
+    written = tmp_path / "737_lin.sce"
+    assert written.read_text().startswith("737.x0=")
+    assert f"simulation/do_linearization: JSBSim writes its linearization to {written}" in " ".join(
+        json.loads(first.stdout)["warnings"]
+    )
+    before = written.read_bytes()
+    second = cli(*args, "--out", str(tmp_path / "b.mcap"))
+    assert second.returncode == 2
+    assert second.stderr.strip().count("\n") == 0 and str(written) in second.stderr, second.stderr
+    assert written.read_bytes() == before and not (tmp_path / "b.mcap").exists()

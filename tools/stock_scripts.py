@@ -30,12 +30,16 @@ from pathlib import Path
 import jsbsim
 
 
-def _run(cmd: list[str], timeout_s: float) -> tuple[int | str, float, float, str, str]:
-    """Exit status, wall and CPU seconds (user + system, the child's: less moved by a loaded machine)."""
+def _run(cmd: list[str], timeout_s: float, cwd: Path) -> tuple[int | str, float, float, str, str]:
+    """Exit status, wall and CPU seconds (user + system, the child's: less moved by a loaded machine).
+
+    Each run has a folder of its own as its current folder: JSBSim writes a linearization there.
+    """
+    cwd.mkdir(exist_ok=True)
     t0 = time.perf_counter()
     r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     try:
-        p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout_s)
+        p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout_s, cwd=cwd)
     except subprocess.TimeoutExpired:
         return "timeout", time.perf_counter() - t0, math.nan, "", ""
     r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -99,11 +103,13 @@ def main() -> int:
                     *rate,
                 ],
                 args.timeout_s,
+                plain_out,
             )
             log = out / f"{script.stem}.mcap"
             rc_h, wall_h, cpu_h, so, se = _run(
                 [*horizon, "run", str(script), "--root", str(root), "--json", "--out", str(log)],
                 args.timeout_s,
+                out / f"{script.stem}_horizon",
             )
             row: dict[str, object] = {
                 "script": script.name,

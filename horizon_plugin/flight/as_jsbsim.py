@@ -16,9 +16,21 @@ from horizon_plugin.core.errors import UserInputError
 
 from .console import captured_output, last_jsbsim_message
 from .jsbsim_env import jsbsim
+from .script import read_script_tree
 from .search import prepared_script
 
-__all__ = ["check_flight_options", "confine_outputs", "load_as_jsbsim", "load_script"]
+__all__ = [
+    "LINEARIZATION",
+    "check_flight_options",
+    "confine_outputs",
+    "linearization_file",
+    "load_as_jsbsim",
+    "load_script",
+]
+
+#: The property a script sets to have JSBSim linearize the aircraft: JSBSim then writes
+#: ``<model>_lin.sce`` into the process's current folder, not into its output path.
+LINEARIZATION = "simulation/do_linearization"
 
 
 def load_script(cosim: Any, fdm: Any, script: Path, console: Any) -> None:
@@ -161,3 +173,30 @@ def confine_outputs(fdm: Any, also: Sequence[Path] = ()) -> list[str]:
             raise UserInputError(f"output {name!r}: could not be kept inside the run's folder")
         names.append(Path(fdm.get_output_filename(n)).name)
     return names
+
+
+def linearization_file(script: Path, aircraft: str) -> Path | None:
+    """Where JSBSim writes the linearization a script asks for, refused if a file is already there.
+
+    Parameters
+    ----------
+    script
+        The scenario script.
+    aircraft
+        The model JSBSim loads (the file is named after it).
+
+    Returns
+    -------
+    Path or None
+        ``<current folder>/<aircraft>_lin.sce``, or ``None`` for a script that does not linearize.
+    """
+    sets = (e.get("name", "").strip() for e in read_script_tree(script).iter("set"))
+    if LINEARIZATION not in sets:
+        return None
+    path = Path.cwd() / f"{aircraft}_lin.sce"
+    if path.exists() or path.is_symlink():
+        raise UserInputError(
+            f"{script}: sets {LINEARIZATION}, so JSBSim would write its linearization over {path}; "
+            "move that file away or run from another folder"
+        )
+    return path

@@ -50,7 +50,14 @@ from horizon_plugin.instrument.gyro import HorizonOutput, HorizonParams
 from horizon_plugin.loop.runner import BlockSink, Collector, drive, instrument_step, roll_in_missing
 
 from .aircraft_files import NATIVE_SYSTEM, attachments, prepare_aircraft
-from .as_jsbsim import check_flight_options, confine_outputs, load_as_jsbsim, load_script
+from .as_jsbsim import (
+    LINEARIZATION,
+    check_flight_options,
+    confine_outputs,
+    linearization_file,
+    load_as_jsbsim,
+    load_script,
+)
 from .console import captured_output, last_jsbsim_message
 from .findings import analyse, manoeuvre_start_s, run_description, stated_roll_in_s
 from .jsbsim_env import JSBSIM_ROOT, jsbsim
@@ -172,6 +179,11 @@ class Cosim:
         self.outputs: list[str] = []
         #: what the run must tell its user (``CosimResult.notes``)
         self.notes: list[str] = []
+        linearization = linearization_file(self.scenario.path, self.aircraft)
+        if linearization is not None:
+            self.notes.append(
+                f"the script sets {LINEARIZATION}: JSBSim writes its linearization to {linearization}"
+            )
         #: folders of the caller's own where a script's ``<output>`` may write (else the work folder)
         self.output_dirs: list[Path] = []
         self.trim: TrimResult | None = None
