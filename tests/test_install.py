@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import shutil
 import subprocess
 import sys
 import zipfile
@@ -24,8 +25,12 @@ def installed(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A fresh venv holding the wheel of the checkout; returns its ``bin`` folder."""
     tmp = tmp_path_factory.mktemp("wheel")
     dist = tmp / "dist"
+    # built from a copy: a build in the checkout writes build/ there, beside the other tests' runs
+    src = tmp / "src"
+    skip = (".git", ".venv*", "build", "*.egg-info", "__pycache__", "node_modules", ".*_cache", "logs")
+    shutil.copytree(REPO, src, symlinks=True, ignore=shutil.ignore_patterns(*skip))
     p = subprocess.run(
-        [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(dist), str(REPO)],
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(dist), str(src)],
         capture_output=True,
         text=True,
         timeout=600,
