@@ -2,9 +2,9 @@
 
 Run: ``.venv/bin/python benchmarks/log_bench.py [--minutes M]``. A real JSBSim flight (the 25 deg
 case-b roll-in and its turn) is flown first, everything kept; only the writer is timed, into a file
-in a temporary folder, best of three. ``block`` writes the flight as the co-simulation's lean loop
-does (one simulated second of rows at a time, ``LogWriter.write_block``), ``step`` a step at a time
-from the sample and output objects (``LogWriter.write_step``: the ramp, replay, imports).
+in a temporary folder, best of three. ``block`` writes the flight as the co-simulation's compiled
+producer does (one simulated second of rows at a time, ``LogWriter.write_block``), ``step`` a
+one-row block at a time (as ``horizon_plugin.flight.attach`` logs a user's frames).
 """
 
 from __future__ import annotations
@@ -39,7 +39,7 @@ def main() -> None:
         res = c.run(None, keep_all=True)
     col = res.collector
     assert col is not None
-    rows, fdm, out = col.rows, col.fdm, col.out
+    rows = col.rows
     per_block = int(round(1.0 / res.summary.dt_s))
     n = len(rows)
     print(f"{n} steps ({args.minutes:g} simulated min at {per_block} Hz, JSBSim)")
@@ -57,8 +57,8 @@ def main() -> None:
                         for k in range(0, n, per_block):
                             w.write_block(k, rows[k : k + per_block])
                     else:
-                        for k, (s, o) in enumerate(zip(fdm, out)):
-                            w.write_step(k, s, o)
+                        for k in range(n):
+                            w.write_block(k, rows[k : k + 1])
                 best = min(best, time.perf_counter() - t0)
             log_writer.ZSTD_LEVEL = default_level
             size_mb = path.stat().st_size / 1e6 / args.minutes
