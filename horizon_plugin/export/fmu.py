@@ -45,8 +45,9 @@ The slave is horizon_plugin's own class: this FMU runs the installed package's i
 
 # pythonfmu 0.7.0's loader runs this file again in this module's namespace at every instantiation
 # and then releases a reference to that namespace it never took (findClass: Py_DECREF of the
-# borrowed PyModule_GetDict), which frees it by the second instance in one process (pythonfmu
-# issue 228). Each run of this line takes the reference that release gives back.
+# borrowed PyModule_GetDict), which frees it by the second instance in one process (a bug
+# reported upstream, on pythonfmu's tracker). Each run of this line takes the reference that
+# release gives back.
 globals().setdefault("_NAMESPACE_REFS", []).append(globals())
 
 try:
