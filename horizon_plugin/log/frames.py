@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from horizon_plugin.instrument.kernel import jit
+from horizon_plugin.instrument.compiling import jit
 
 from .schema import FRAME_WORLD
 
